@@ -1,0 +1,270 @@
+//! The robot model: a serial chain of revolute and prismatic joints between a base and a tool.
+
+use nalgebra::{Isometry3, Unit, Vector3};
+
+use crate::error::{check_finite, Error, Result};
+use crate::kinematics::Task;
+
+/// How a joint moves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum JointKind {
+    /// Rotation by `q` radians about the joint axis.
+    Revolute,
+    /// Translation by `q` metres along the joint axis.
+    Prismatic,
+}
+
+impl JointKind {
+    /// `"revolute"` or `"prismatic"`.
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Revolute => "revolute",
+            Self::Prismatic => "prismatic",
+        }
+    }
+}
+
+/// Lower and upper bound of a joint value (radians or metres).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits {
+    /// Lower bound.
+    pub lower: f64,
+    /// Upper bound, `>= lower`.
+    pub upper: f64,
+}
+
+impl Limits {
+    /// Checked constructor.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] for NaN bounds, [`Error::InvalidParameter`] when `lower > upper`.
+    pub fn new(lower: f64, upper: f64) -> Result<Self> {
+        if lower.is_nan() || upper.is_nan() {
+            return Err(Error::NonFinite {
+                what: "joint limits".into(),
+                index: usize::from(!lower.is_nan()),
+                value: f64::NAN,
+            });
+        }
+        if lower > upper {
+            return Err(Error::InvalidParameter {
+                name: "joint limits".into(),
+                reason: format!("lower bound {lower} is above upper bound {upper}"),
+            });
+        }
+        Ok(Self { lower, upper })
+    }
+}
+
+/// One joint of the chain.
+///
+/// The joint frame sits at `origin` in the frame of the previous joint (after that joint's
+/// motion), or in the base frame for the first joint. The joint then moves about (revolute) or
+/// along (prismatic) `axis`, a unit vector expressed in its own frame, through the frame origin.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Joint {
+    /// Joint name (unique within a robot).
+    pub name: String,
+    /// Revolute or prismatic.
+    pub kind: JointKind,
+    /// Placement of the joint frame in the parent frame at `q = 0`.
+    pub origin: Isometry3<f64>,
+    /// Unit axis in the joint frame.
+    pub axis: Unit<Vector3<f64>>,
+    /// Joint limits; `None` for a continuous joint.
+    pub limits: Option<Limits>,
+}
+
+/// A serial manipulator: base transform, joints, and the fixed transforms to the tool point.
+///
+/// Poses and Jacobians are expressed in the *base frame*: the reference frame in which
+/// [`Robot::base`] places the chain (the world frame of a URDF or of Pinocchio). The tool frame
+/// is `base · Π(origin_i · motion_i(q_i)) · flange · tool`; its origin is the *tool point* at
+/// which Jacobians are taken.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Robot {
+    name: String,
+    joints: Vec<Joint>,
+    base: Isometry3<f64>,
+    flange: Isometry3<f64>,
+    tool: Isometry3<f64>,
+    task: Task,
+}
+
+impl Robot {
+    /// Builds a robot from its joints, the fixed transform `flange` from the last joint frame to
+    /// the end link, and identity base and tool transforms.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for an empty chain or duplicate joint names,
+    /// [`Error::NonFinite`] for non-finite transforms or limits.
+    pub fn new(name: impl Into<String>, joints: Vec<Joint>, flange: Isometry3<f64>) -> Result<Self> {
+        if joints.is_empty() {
+            return Err(Error::InvalidParameter {
+                name: "joints".into(),
+                reason: "a robot needs at least one joint".into(),
+            });
+        }
+        for (i, joint) in joints.iter().enumerate() {
+            if joints[..i].iter().any(|other| other.name == joint.name) {
+                return Err(Error::InvalidParameter {
+                    name: "joint names".into(),
+                    reason: format!("'{}' appears twice", joint.name),
+                });
+            }
+            check_isometry(&format!("origin of joint '{}'", joint.name), &joint.origin)?;
+            check_finite(&format!("axis of joint '{}'", joint.name), joint.axis.as_slice())?;
+        }
+        check_isometry("flange", &flange)?;
+        Ok(Self {
+            name: name.into(),
+            joints,
+            base: Isometry3::identity(),
+            flange,
+            tool: Isometry3::identity(),
+            task: Task::Full,
+        })
+    }
+
+    /// The same robot with another base transform (placement of the first joint's parent frame
+    /// in the base frame).
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] when the transform has a non-finite entry.
+    pub fn with_base(mut self, base: Isometry3<f64>) -> Result<Self> {
+        check_isometry("base transform", &base)?;
+        self.base = base;
+        Ok(self)
+    }
+
+    /// The same robot with another tool transform (tool point and orientation in the end link).
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] when the transform has a non-finite entry.
+    pub fn with_tool(mut self, tool: Isometry3<f64>) -> Result<Self> {
+        check_isometry("tool transform", &tool)?;
+        self.tool = tool;
+        Ok(self)
+    }
+
+    /// The same robot with another default task (the rows of `[v; ω]` that the analysis uses
+    /// when none is given; [`Task::Full`] unless set).
+    ///
+    /// # Errors
+    /// As [`Task::rows`].
+    pub fn with_task(mut self, task: Task) -> Result<Self> {
+        task.rows()?;
+        self.task = task;
+        Ok(self)
+    }
+
+    /// The same robot under another name.
+    #[must_use]
+    pub fn with_name(mut self, name: impl Into<String>) -> Self {
+        self.name = name.into();
+        self
+    }
+
+    /// The same robot with another flange (fixed transform from the last joint frame to the end
+    /// link).
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] when the transform has a non-finite entry.
+    pub fn with_flange(mut self, flange: Isometry3<f64>) -> Result<Self> {
+        check_isometry("flange", &flange)?;
+        self.flange = flange;
+        Ok(self)
+    }
+
+    /// The same robot with other joint limits, one entry per joint (`None`: unlimited).
+    ///
+    /// # Errors
+    /// [`Error::Shape`] when `limits` does not have one entry per joint.
+    pub fn with_limits(mut self, limits: &[Option<Limits>]) -> Result<Self> {
+        if limits.len() != self.dof() {
+            return Err(Error::Shape {
+                what: "limits".into(),
+                expected: format!("({},)", self.dof()),
+                got: format!("({},)", limits.len()),
+            });
+        }
+        for (joint, limit) in self.joints.iter_mut().zip(limits) {
+            joint.limits = *limit;
+        }
+        Ok(self)
+    }
+
+    /// The robot's name.
+    #[must_use]
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Number of joints `n`.
+    #[must_use]
+    pub fn dof(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// The joints, base to tip.
+    #[must_use]
+    pub fn joints(&self) -> &[Joint] {
+        &self.joints
+    }
+
+    /// Base transform.
+    #[must_use]
+    pub fn base(&self) -> &Isometry3<f64> {
+        &self.base
+    }
+
+    /// Fixed transform from the last joint frame (after its motion) to the end link.
+    #[must_use]
+    pub fn flange(&self) -> &Isometry3<f64> {
+        &self.flange
+    }
+
+    /// Tool transform in the end link.
+    #[must_use]
+    pub fn tool(&self) -> &Isometry3<f64> {
+        &self.tool
+    }
+
+    /// The default task of the analysis.
+    #[must_use]
+    pub fn task(&self) -> &Task {
+        &self.task
+    }
+
+    /// Index of the joint called `name`.
+    ///
+    /// # Errors
+    /// [`Error::UnknownJoint`].
+    pub fn joint_index(&self, name: &str) -> Result<usize> {
+        self.joints
+            .iter()
+            .position(|j| j.name == name)
+            .ok_or_else(|| Error::UnknownJoint(name.to_owned()))
+    }
+
+    /// Checks that `q` has one finite entry per joint.
+    ///
+    /// # Errors
+    /// [`Error::Shape`] or [`Error::NonFinite`].
+    pub fn check_q(&self, q: &[f64]) -> Result<()> {
+        if q.len() != self.dof() {
+            return Err(Error::Shape {
+                what: "q".into(),
+                expected: format!("({},)", self.dof()),
+                got: format!("({},)", q.len()),
+            });
+        }
+        check_finite("q", q)
+    }
+}
+
+fn check_isometry(what: &str, iso: &Isometry3<f64>) -> Result<()> {
+    check_finite(what, iso.translation.vector.as_slice())?;
+    check_finite(what, iso.rotation.coords.as_slice())
+}

@@ -1,0 +1,1 @@
+//! Robots from URDF descriptions (urdf-rs).
