@@ -42,8 +42,8 @@ impl Default for PaperParams {
 
 const DEG: f64 = PI / 180.0;
 
-fn build(name: &str, convention: DhConvention, rows: Vec<DhRow>) -> Robot {
-    Robot::from_dh(name, convention, &rows).expect("catalog tables are valid")
+fn build(name: &str, convention: DhConvention, rows: &[DhRow]) -> Robot {
+    Robot::from_dh(name, convention, rows).expect("catalog tables are valid")
 }
 
 /// The robot of Sharifi and Black, "Identification Algorithm to Determine the Trajectory of
@@ -95,14 +95,14 @@ pub fn paper(params: PaperParams) -> Result<Robot> {
 
 fn universal_robot(name: &str, d: [f64; 6], a: [f64; 6]) -> Robot {
     let alpha = [FRAC_PI_2, 0.0, 0.0, FRAC_PI_2, -FRAC_PI_2, 0.0];
-    let rows = (0..6)
+    let rows: Vec<DhRow> = (0..6)
         .map(|i| {
             DhRow::revolute(a[i], alpha[i], d[i], 0.0)
                 .named(format!("joint{}", i + 1))
                 .limited(-2.0 * PI, 2.0 * PI)
         })
         .collect();
-    build(name, DhConvention::Standard, rows)
+    build(name, DhConvention::Standard, &rows)
 }
 
 /// Universal Robots UR5 (CB series), standard DH from Universal Robots, "Parameters for
@@ -143,7 +143,7 @@ pub fn puma560() -> Robot {
         DhRow::revolute(0.0, -FRAC_PI_2, 0.0, 0.0).limited(-100.0 * DEG, 100.0 * DEG),
         DhRow::revolute(0.0, 0.0, 0.0, 0.0).limited(-266.0 * DEG, 266.0 * DEG),
     ];
-    build("puma560", DhConvention::Standard, rows)
+    build("puma560", DhConvention::Standard, &rows)
 }
 
 /// The Stanford arm (Scheinman), standard DH of Corke's Robotics Toolbox (`Stanford`, from
@@ -160,7 +160,7 @@ pub fn stanford() -> Robot {
         DhRow::revolute(0.0, FRAC_PI_2, 0.0, 0.0).limited(-90.0 * DEG, 90.0 * DEG),
         DhRow::revolute(0.0, 0.0, 0.0, 0.0).limited(-170.0 * DEG, 170.0 * DEG),
     ];
-    build("stanford", DhConvention::Standard, rows)
+    build("stanford", DhConvention::Standard, &rows)
 }
 
 /// Franka Emika Panda (7 joints), modified DH of Franka's "Robot and interface specifications"
@@ -183,14 +183,14 @@ pub fn panda() -> Robot {
         (-0.0175, 3.7525),
         (-2.8973, 2.8973),
     ];
-    let rows = (0..7)
+    let rows: Vec<DhRow> = (0..7)
         .map(|i| {
             DhRow::revolute(a[i], alpha[i], d[i], 0.0)
                 .named(format!("panda_joint{}", i + 1))
                 .limited(limits[i].0, limits[i].1)
         })
         .collect();
-    let robot = build("panda", DhConvention::Modified, rows);
+    let robot = build("panda", DhConvention::Modified, &rows);
     let flange = *robot.flange() * Isometry3::translation(0.0, 0.0, 0.107);
     robot.with_flange(flange).expect("finite flange")
 }
@@ -209,14 +209,14 @@ pub fn iiwa14() -> Robot {
         -FRAC_PI_2, FRAC_PI_2, FRAC_PI_2, -FRAC_PI_2, -FRAC_PI_2, FRAC_PI_2, 0.0,
     ];
     let limit = [170.0, 120.0, 170.0, 120.0, 170.0, 120.0, 175.0];
-    let rows = (0..7)
+    let rows: Vec<DhRow> = (0..7)
         .map(|i| {
             DhRow::revolute(0.0, alpha[i], d[i], 0.0)
                 .named(format!("iiwa_joint_{}", i + 1))
                 .limited(-limit[i] * DEG, limit[i] * DEG)
         })
         .collect();
-    build("iiwa14", DhConvention::Standard, rows)
+    build("iiwa14", DhConvention::Standard, &rows)
 }
 
 /// A planar arm of revolute joints about z with the given link lengths; its default task is the

@@ -259,21 +259,34 @@ pub(crate) fn base_jacobian(robot: &Robot, state: &ChainState) -> Matrix6xX<f64>
     jac
 }
 
-/// Hessian of the base-frame tool-point Jacobian, from the Jacobian alone:
-/// for `k < j`, `∂J_j/∂q_k = [ω_k × v_j; ω_k × ω_j]`; for `k ≥ j`, `[ω_j × v_k; 0]`.
+/// Column j of `∂J/∂q_k` for the base-frame tool-point Jacobian, from the twists `a = J_k` and
+/// `b = J_j`: for `k < j`, `[ω_a × v_b; ω_a × ω_b]`; for `k ≥ j`, `[ω_b × v_a; 0]`.
+///
+/// The map is bilinear in `(a, b)`, so the derivative of the Hessian along a joint direction
+/// follows from the same formula (used for the third-order term of the analysis).
+pub(crate) fn hessian_column(
+    a: &Matrix6xX<f64>,
+    k: usize,
+    b: &Matrix6xX<f64>,
+    j: usize,
+) -> (Vector3<f64>, Vector3<f64>) {
+    if k < j {
+        let wa = angular(a, k);
+        (wa.cross(&linear(b, j)), wa.cross(&angular(b, j)))
+    } else {
+        (angular(b, j).cross(&linear(a, k)), Vector3::zeros())
+    }
+}
+
+/// Hessian of the base-frame tool-point Jacobian, from the Jacobian alone (see
+/// [`hessian_column`]).
 pub(crate) fn base_hessian(jac: &Matrix6xX<f64>) -> Vec<Matrix6xX<f64>> {
     let n = jac.ncols();
     (0..n)
         .map(|k| {
             let mut hk = Matrix6xX::zeros(n);
-            let wk = angular(jac, k);
-            let vk = linear(jac, k);
             for j in 0..n {
-                let (v, w) = if k < j {
-                    (wk.cross(&linear(jac, j)), wk.cross(&angular(jac, j)))
-                } else {
-                    (angular(jac, j).cross(&vk), Vector3::zeros())
-                };
+                let (v, w) = hessian_column(jac, k, jac, j);
                 hk.fixed_view_mut::<3, 1>(0, j).copy_from(&v);
                 hk.fixed_view_mut::<3, 1>(3, j).copy_from(&w);
             }

@@ -1,13 +1,25 @@
 #![doc = include_str!("../README.md")]
 
+pub mod analysis;
 pub mod catalog;
+pub mod classification;
 pub mod dh;
 pub mod error;
+pub mod escape;
 pub mod kinematics;
 pub mod model;
+pub mod partition;
+pub mod second_order;
+pub mod svd;
 pub mod urdf;
 
+pub use analysis::{Analysis, AnalysisOptions, SingularTerms, Tolerances};
+pub use classification::{Classification, DirectionVerdict, TwoSidedCause};
 pub use dh::{DhConvention, DhRow};
 pub use error::{Error, Result};
+pub use escape::{AccelerationRoots, Escape, Feasibility};
 pub use kinematics::{ChainState, Frame, Task};
 pub use model::{Joint, JointKind, Limits, Robot};
+pub use partition::{Partition, PartitionChoice};
+pub use second_order::Derivatives;
+pub use svd::Svd;

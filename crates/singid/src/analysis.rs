@@ -1,0 +1,407 @@
+//! The identification algorithm for one configuration: SVD and rank, the rotated task, the
+//! partition, `A` and the classification (THEORY.md §2–§7).
+
+use nalgebra::{DMatrix, DVector, SymmetricEigen};
+
+use crate::classification::{Classification, DirectionVerdict, TwoSidedCause};
+use crate::error::{Error, Result};
+use crate::kinematics::Task;
+use crate::model::Robot;
+use crate::partition::{Partition, PartitionChoice};
+use crate::second_order::{
+    constant_coefficient, linear_coefficient, mixed_coefficient, quadratic_coefficient, symmetric_part,
+    Derivatives,
+};
+use crate::svd::{canonical_sign, Svd};
+
+/// Tolerances of the analysis, all relative to the problem's own scale.
+///
+/// - A singular value counts as zero when `σ_i ≤ rank_rtol · σ_1`. The default `1e-4` counts
+///   as singular a configuration located numerically (`σ_min ≈ 1e-12 σ_1`) and a pose read from
+///   a controller whose angles are rounded to 0.01° (about 1e-4 rad off the singular set).
+/// - A full-rank configuration is `near_singular` when `σ_min ≤ near_singular_rtol · σ_1`
+///   (default `1e-2`: joint rates amplified a hundredfold over the best direction).
+/// - `A`'s eigenvalues, `‖c‖` and `|T₀|` count as zero under
+///   `zero_tolerance = h · max(zero_rtol, 10 · σ_min/σ_1)`, with `h` the task Hessian's scale
+///   ([`Derivatives::hessian_scale`]): the second term absorbs the error of evaluating them a
+///   little off the singular set.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tolerances {
+    /// Relative rank tolerance, in `(0, 1)`; default `1e-4`.
+    pub rank_rtol: f64,
+    /// Relative near-singular threshold, in `[rank_rtol, 1)`; default `1e-2`.
+    pub near_singular_rtol: f64,
+    /// Relative zero tolerance of the second- and third-order terms, in `(0, 1)`; default
+    /// `1e-9`.
+    pub zero_rtol: f64,
+}
+
+impl Default for Tolerances {
+    fn default() -> Self {
+        Self {
+            rank_rtol: 1e-4,
+            near_singular_rtol: 1e-2,
+            zero_rtol: 1e-9,
+        }
+    }
+}
+
+impl Tolerances {
+    /// Checks the ranges.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming the offending tolerance.
+    pub fn validate(&self) -> Result<()> {
+        let check = |name: &str, v: f64, lo: f64| {
+            if v.is_finite() && v >= lo && v > 0.0 && v < 1.0 {
+                Ok(())
+            } else {
+                Err(Error::InvalidParameter {
+                    name: name.into(),
+                    reason: format!("{v} is outside [{lo:e}, 1) or not positive"),
+                })
+            }
+        };
+        check("rank_rtol", self.rank_rtol, 0.0)?;
+        check(
+            "near_singular_rtol (threshold)",
+            self.near_singular_rtol,
+            self.rank_rtol,
+        )?;
+        check("zero_rtol", self.zero_rtol, 0.0)
+    }
+}
+
+/// Options of [`Robot::analyze`].
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct AnalysisOptions {
+    /// The task; `None` uses the robot's default task ([`Robot::task`]).
+    pub task: Option<Task>,
+    /// Tolerances.
+    pub tolerances: Tolerances,
+    /// How `q_s` is chosen.
+    pub partition: PartitionChoice,
+}
+
+/// What the analysis computes at a singular configuration (rank r < m).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SingularTerms {
+    /// `K`: the r regular rows of `Uᵀ J` (r × n).
+    pub k: DMatrix<f64>,
+    /// `L`: the lost rows `u_kᵀ J` (corank × n), zero at an exact singularity.
+    pub l: DMatrix<f64>,
+    /// The partition into `K_p`, `K_s` with `M`, `N`.
+    pub partition: Partition,
+    /// `Θ_k` per singular direction (n × n each).
+    pub theta: Vec<DMatrix<f64>>,
+    /// `A_k = Nᵀ Θ_k N` per direction, for the chosen partition (`q̇_s` = joint rates of the
+    /// secondary joints, as in the paper).
+    pub a: Vec<DMatrix<f64>>,
+    /// `A_k` for an orthonormal basis `Q` of the null space span of N (`A_unit = Qᵀ Θ_sym Q`;
+    /// `A / ‖N‖²` when `n − r = 1`), the form the fibre check measures.
+    pub a_unit: Vec<DMatrix<f64>>,
+    /// Eigenvalues of each `A_unit`, ascending.
+    pub a_eigenvalues: Vec<DVector<f64>>,
+    /// The orthonormal null basis `Q` (n × (n − r)) that `a_unit` refers to.
+    pub null_basis: DMatrix<f64>,
+    /// Absolute zero tolerance used on `A`, `c` and `T₀`.
+    pub zero_tolerance: f64,
+    /// Third-order terms along the unit null direction where `A` vanishes (corank 1):
+    /// `(direction, c, T₀)`.
+    pub third_order: Option<(DVector<f64>, DVector<f64>, f64)>,
+}
+
+/// The analysis of one configuration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Analysis {
+    /// The configuration.
+    pub q: DVector<f64>,
+    /// Task rows of `[v; ω]`.
+    pub task_rows: Vec<usize>,
+    /// The kinematic derivatives (Jacobian, Hessian) at `q`.
+    pub derivatives: Derivatives,
+    /// Task Jacobian in the base frame at the tool point (m × n).
+    pub jacobian: DMatrix<f64>,
+    /// Full SVD of the task Jacobian.
+    pub svd: Svd,
+    /// Rank under `rank_tolerance`.
+    pub rank: usize,
+    /// `m − rank`.
+    pub corank: usize,
+    /// Absolute rank tolerance `rank_rtol · σ_1`.
+    pub rank_tolerance: f64,
+    /// Absolute near-singular threshold `near_singular_rtol · σ_1`.
+    pub near_singular_threshold: f64,
+    /// Singular directions `u_{r+1} … u_m` (m × corank), canonical signs; at a near-singular
+    /// configuration the one direction being lost.
+    pub singular_directions: DMatrix<f64>,
+    /// Null-space basis of J: the last `n − r` columns of V.
+    pub null_space: DMatrix<f64>,
+    /// The terms of §3–§7 at a singular configuration.
+    pub singular: Option<SingularTerms>,
+    /// The verdict.
+    pub classification: Classification,
+}
+
+impl Analysis {
+    /// Smallest singular value.
+    #[must_use]
+    pub fn sigma_min(&self) -> f64 {
+        self.svd.sigma_min()
+    }
+
+    /// `B` and `C` of `d̈ = q̇_sᵀ A q̇_s + B q̇_s + C` for regular task rates `Ẏ` (length r),
+    /// one pair per singular direction.
+    ///
+    /// # Errors
+    /// [`Error::NotSingular`] at a full-rank configuration, [`Error::Shape`] or
+    /// [`Error::NonFinite`] for a bad `Ẏ`.
+    pub fn coefficients(&self, ydot: &[f64]) -> Result<Vec<(DVector<f64>, f64)>> {
+        let terms = self.singular.as_ref().ok_or(Error::NotSingular {
+            sigma_min: self.sigma_min(),
+            tolerance: self.rank_tolerance,
+        })?;
+        if ydot.len() != self.rank {
+            return Err(Error::Shape {
+                what: "ydot".into(),
+                expected: format!("({},) (the rank r)", self.rank),
+                got: format!("({},)", ydot.len()),
+            });
+        }
+        crate::error::check_finite("ydot", ydot)?;
+        let ydot = DVector::from_column_slice(ydot);
+        Ok(terms
+            .theta
+            .iter()
+            .map(|theta| {
+                (
+                    linear_coefficient(&terms.partition.m, &terms.partition.n, theta, &ydot),
+                    constant_coefficient(&terms.partition.m, theta, &ydot),
+                )
+            })
+            .collect())
+    }
+}
+
+/// Orthonormal basis of the column span of `n` (thin QR), sign-fixed so that
+/// `diag(R) > 0`.
+fn orthonormal_basis(n: &DMatrix<f64>) -> DMatrix<f64> {
+    let qr = n.clone().qr();
+    let (q, r) = (qr.q(), qr.r());
+    let mut q = q;
+    for i in 0..r.nrows().min(q.ncols()) {
+        if r[(i, i)] < 0.0 {
+            q.column_mut(i).neg_mut();
+        }
+    }
+    q
+}
+
+impl Robot {
+    /// Analyses the configuration `q`: rank, singular directions and, at a singularity, the
+    /// partition, `A` and the classification with the feasible direction.
+    ///
+    /// ```
+    /// use singid::{catalog, AnalysisOptions};
+    /// // UR5 at its elbow singularity (θ₃ = 0): a fold.
+    /// let robot = catalog::ur5();
+    /// let analysis = robot.analyze(&[0.3, -1.0, 0.0, 0.4, 1.1, 0.2], &AnalysisOptions::default())?;
+    /// assert_eq!(analysis.classification.name(), "fold");
+    /// # Ok::<(), singid::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`Error::Shape`] / [`Error::NonFinite`] for a bad `q`; [`Error::InvalidParameter`] for
+    /// bad tolerances or a task with more rows than joints; the partition's errors when a forced
+    /// partition does not fit.
+    pub fn analyze(&self, q: &[f64], options: &AnalysisOptions) -> Result<Analysis> {
+        self.check_q(q)?;
+        options.tolerances.validate()?;
+        let rows = options.task.as_ref().unwrap_or(self.task()).rows()?;
+        let (m, n) = (rows.len(), self.dof());
+        if m > n {
+            return Err(Error::InvalidParameter {
+                name: "task".into(),
+                reason: format!(
+                    "the task has {m} rows but the robot only {n} joints, so it is rank deficient \
+                     everywhere; choose a task of at most {n} rows"
+                ),
+            });
+        }
+        let derivatives = Derivatives::new(self, q, rows.clone())?;
+        let jacobian = derivatives.jacobian();
+        let svd = Svd::new(&jacobian)?;
+        let tol = options.tolerances;
+        let sigma1 = svd.sigma_max();
+        let rank_tolerance = tol.rank_rtol * sigma1;
+        let near_singular_threshold = tol.near_singular_rtol * sigma1;
+        let rank = svd.rank(rank_tolerance);
+        let corank = m - rank;
+        let null_space = svd.v.columns(rank, n - rank).into_owned();
+        let lost = corank.max(1);
+        let mut singular_directions = svd.u.columns(m - lost, lost).into_owned();
+        for mut col in singular_directions.column_iter_mut() {
+            let mut c = col.clone_owned();
+            canonical_sign(&mut c);
+            col.copy_from(&c);
+        }
+        let mut analysis = Analysis {
+            q: DVector::from_column_slice(q),
+            task_rows: rows,
+            derivatives,
+            jacobian,
+            svd,
+            rank,
+            corank,
+            rank_tolerance,
+            near_singular_threshold,
+            singular_directions,
+            null_space,
+            singular: None,
+            classification: Classification::Regular,
+        };
+        if corank == 0 {
+            if analysis.sigma_min() <= near_singular_threshold {
+                analysis.classification = Classification::NearSingular {
+                    direction: analysis.singular_directions.column(0).into_owned(),
+                };
+            }
+            return Ok(analysis);
+        }
+        let (terms, classification) = singular_terms(&analysis, &tol, &options.partition)?;
+        analysis.singular = Some(terms);
+        analysis.classification = classification;
+        Ok(analysis)
+    }
+}
+
+/// The terms of §3–§7 and the verdict at a configuration of rank r < m.
+fn singular_terms(
+    analysis: &Analysis,
+    tol: &Tolerances,
+    choice: &PartitionChoice,
+) -> Result<(SingularTerms, Classification)> {
+    let (m, r) = (analysis.task_rows.len(), analysis.rank);
+    // Uᵀ J with the singular directions in their canonical signs.
+    let mut u = analysis.svd.u.clone();
+    u.columns_mut(r, m - r).copy_from(&analysis.singular_directions);
+    let rotated = u.transpose() * &analysis.jacobian;
+    let k = rotated.rows(0, r).into_owned();
+    let l = rotated.rows(r, m - r).into_owned();
+    let partition = Partition::new(&k, choice)?;
+    let null_basis = orthonormal_basis(&partition.n);
+    // Q = N R⁻¹, so with A = Nᵀ Θ_sym N, A_unit = Qᵀ Θ_sym Q.
+    let sigma_ratio = analysis.sigma_min() / analysis.svd.sigma_max();
+    let zero_tolerance = analysis.derivatives.hessian_scale() * tol.zero_rtol.max(10.0 * sigma_ratio);
+    let mut theta = Vec::new();
+    let mut a = Vec::new();
+    let mut a_unit = Vec::new();
+    let mut a_eigenvalues = Vec::new();
+    for dir in analysis.singular_directions.column_iter() {
+        let th = analysis.derivatives.theta(&dir.into_owned());
+        let sym = symmetric_part(&th);
+        let unit = null_basis.transpose() * &sym * &null_basis;
+        a.push(quadratic_coefficient(&partition.n, &th));
+        let mut eig = SymmetricEigen::new(unit.clone()).eigenvalues;
+        eig.as_mut_slice().sort_by(f64::total_cmp);
+        a_eigenvalues.push(eig);
+        a_unit.push(unit);
+        theta.push(th);
+    }
+    let mut terms = SingularTerms {
+        k,
+        l,
+        partition,
+        theta,
+        a,
+        a_unit,
+        a_eigenvalues,
+        null_basis,
+        zero_tolerance,
+        third_order: None,
+    };
+    let definiteness = |eig: &DVector<f64>| -> Definiteness {
+        let pos = eig.iter().filter(|&&e| e > zero_tolerance).count();
+        let neg = eig.iter().filter(|&&e| e < -zero_tolerance).count();
+        match (pos, neg) {
+            (p, 0) if p == eig.len() => Definiteness::Positive,
+            (0, q) if q == eig.len() => Definiteness::Negative,
+            (p, q) if p > 0 && q > 0 => Definiteness::Indefinite,
+            _ => Definiteness::Semidefinite,
+        }
+    };
+    let classification = if m - r >= 2 {
+        let verdicts = terms
+            .a_eigenvalues
+            .iter()
+            .zip(analysis.singular_directions.column_iter())
+            .map(|(eig, dir)| match definiteness(eig) {
+                Definiteness::Positive => DirectionVerdict::OneSided {
+                    feasible_direction: dir.into_owned(),
+                },
+                Definiteness::Negative => DirectionVerdict::OneSided {
+                    feasible_direction: -dir.into_owned(),
+                },
+                Definiteness::Indefinite => DirectionVerdict::BothSides,
+                Definiteness::Semidefinite => DirectionVerdict::Undecided,
+            })
+            .collect();
+        Classification::HigherCorank { verdicts }
+    } else {
+        let u = analysis.singular_directions.column(0).into_owned();
+        match definiteness(&terms.a_eigenvalues[0]) {
+            Definiteness::Positive => Classification::Fold {
+                feasible_direction: u,
+            },
+            Definiteness::Negative => Classification::Fold {
+                feasible_direction: -u,
+            },
+            Definiteness::Indefinite => Classification::TwoSided {
+                cause: TwoSidedCause::IndefiniteA,
+            },
+            Definiteness::Semidefinite => {
+                // A vanishes along its kernel: decide at third order (§6), along the kernel
+                // direction with the largest cubic evidence.
+                let eig = SymmetricEigen::new(terms.a_unit[0].clone());
+                let mut best: Option<(DVector<f64>, DVector<f64>, f64, f64)> = None;
+                for (i, &lambda) in eig.eigenvalues.iter().enumerate() {
+                    if lambda.abs() > zero_tolerance {
+                        continue;
+                    }
+                    let mut dir = &terms.null_basis * eig.eigenvectors.column(i);
+                    canonical_sign(&mut dir);
+                    let c = mixed_coefficient(&terms.theta[0], &dir);
+                    let t0 = analysis.derivatives.third_order(&u, &dir);
+                    let evidence = c.norm().max(t0.abs());
+                    if best.as_ref().is_none_or(|b| evidence > b.3) {
+                        best = Some((dir, c, t0, evidence));
+                    }
+                }
+                let (dir, c, t0, evidence) = best.expect("a semidefinite A has a kernel");
+                let c_norm = c.norm();
+                terms.third_order = Some((dir, c, t0));
+                if evidence > zero_tolerance {
+                    Classification::TwoSided {
+                        cause: TwoSidedCause::ThirdOrder { c_norm, t0 },
+                    }
+                } else {
+                    Classification::Degenerate {
+                        vanishing: format!(
+                            "A (eigenvalues {:?}), c (|c| = {c_norm:.3e}) and T0 ({t0:.3e}) all vanish \
+                             along a null direction (zero tolerance {zero_tolerance:.3e})",
+                            terms.a_eigenvalues[0].as_slice()
+                        ),
+                    }
+                }
+            }
+        }
+    };
+    Ok((terms, classification))
+}
+
+enum Definiteness {
+    Positive,
+    Negative,
+    Indefinite,
+    Semidefinite,
+}

@@ -1,0 +1,324 @@
+//! The motion out of a singularity: joint rate and acceleration that start the tool along a
+//! requested task direction (THEORY.md §4–§6), and the quadratic of §4 for moving through one.
+
+use nalgebra::{DVector, SymmetricEigen};
+
+use crate::analysis::{Analysis, AnalysisOptions};
+use crate::classification::Classification;
+use crate::error::{check_finite, Error, Result};
+use crate::model::Robot;
+
+/// Whether a requested direction can be taken.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Feasibility {
+    /// The returned motion starts the tool along the direction.
+    Feasible,
+    /// No joint motion starting from rest moves the tool that way (the far side of a fold).
+    Infeasible,
+    /// Not decided by the terms singid computes (corank ≥ 2 combinations, degenerate cases).
+    Undecided,
+}
+
+/// A joint motion that starts at the singular configuration from rest (`Ẏ(0) = 0`).
+///
+/// Follow `q(t) = q₀ + q̇ t + ½ q̈ t²` for small `t`. The tool's displacement along the
+/// requested direction grows like `½·magnitude·t²` (order 2) or `(1/6)·magnitude·t³` (order 3,
+/// the two-sided curve of §6).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Escape {
+    /// Whether the direction can be taken.
+    pub feasibility: Feasibility,
+    /// Order in `t` at which the tool leaves along the singular direction: 1 when the request has
+    /// no component along it (ordinary motion, `q̇ = 0`, `q̈ = M·a·Y`), 2 for `d̈ = A q̇_s²`, 3
+    /// for the cubic of §6.
+    pub order: u8,
+    /// Joint rate `q̇ = N q̇_s` (length n); zero when infeasible or undecided.
+    pub qdot: DVector<f64>,
+    /// Joint acceleration `q̈` (length n): cancels the second-order drift of the regular task
+    /// rows and adds the requested regular component.
+    pub qddot: DVector<f64>,
+    /// Predicted `d̈` (order 1, 2) or `d⃛` (order 3) along the singular direction `u`.
+    pub predicted: f64,
+    /// The singular direction `u` the prediction refers to (length m).
+    pub direction: DVector<f64>,
+    /// What was decided, in words.
+    pub reason: String,
+}
+
+/// Real roots of `A q̇_s² + B q̇_s + (C − d̈*) = 0` and the joint rates they give.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AccelerationRoots {
+    /// Real roots `q̇_s` (0, 1 or 2 of them), ascending.
+    pub roots: Vec<f64>,
+    /// `q̇ = M Ẏ + N q̇_s` for each root.
+    pub joint_rates: Vec<DVector<f64>>,
+    /// `(A, B, C)` of the scalar quadratic, for the chosen partition.
+    pub coefficients: (f64, f64, f64),
+}
+
+fn require_singular(analysis: &Analysis) -> Result<()> {
+    if analysis.classification.is_singular() {
+        Ok(())
+    } else {
+        Err(Error::NotSingular {
+            sigma_min: analysis.sigma_min(),
+            tolerance: analysis.rank_tolerance,
+        })
+    }
+}
+
+/// `Θ_Y(q̇, q̇)`: the second-order drift of the regular rotated task rows, `U_rᵀ Σ_k q̇_k H_k q̇`.
+fn regular_drift(analysis: &Analysis, qdot: &DVector<f64>) -> DVector<f64> {
+    let d = &analysis.derivatives;
+    let n = qdot.len();
+    let mut acc6 = nalgebra::Vector6::zeros();
+    for k in 0..n {
+        if qdot[k] != 0.0 {
+            acc6 += &d.hessian6[k] * qdot * qdot[k];
+        }
+    }
+    let acc = DVector::from_fn(d.rows.len(), |i, _| acc6[d.rows[i]]);
+    analysis.svd.u.columns(0, analysis.rank).transpose() * acc
+}
+
+impl Robot {
+    /// Joint motion that starts the tool along `direction` (a task-space vector of length m, in
+    /// the base frame; normalised here) from the singular configuration `q`, with tool
+    /// acceleration (order 2) or jerk (order 3) `magnitude` along it.
+    ///
+    /// # Errors
+    /// [`Error::NotSingular`] when `q` is not singular; [`Error::Shape`],
+    /// [`Error::NonFinite`] or [`Error::InvalidParameter`] for a bad `direction` or a
+    /// non-positive `magnitude`; the errors of [`Robot::analyze`].
+    pub fn escape(
+        &self,
+        q: &[f64],
+        direction: &[f64],
+        magnitude: f64,
+        options: &AnalysisOptions,
+    ) -> Result<Escape> {
+        let analysis = self.analyze(q, options)?;
+        escape_from(&analysis, direction, magnitude)
+    }
+
+    /// Solves `A q̇_s² + B q̇_s + (C − d̈*) = 0` at the singular configuration `q` for regular task
+    /// rates `ydot` (length m − 1) and a requested singular acceleration `dddot` (THEORY.md §4).
+    /// Non-redundant corank-1 configurations only (`q̇_s` a scalar).
+    ///
+    /// # Errors
+    /// [`Error::NotSingular`], [`Error::InvalidParameter`] for a redundant or corank ≥ 2
+    /// configuration, [`Error::Shape`] / [`Error::NonFinite`] for bad input.
+    pub fn feasible_acceleration(
+        &self,
+        q: &[f64],
+        ydot: &[f64],
+        dddot: f64,
+        options: &AnalysisOptions,
+    ) -> Result<AccelerationRoots> {
+        check_finite("dddot", &[dddot])?;
+        let analysis = self.analyze(q, options)?;
+        require_singular(&analysis)?;
+        let terms = analysis
+            .singular
+            .as_ref()
+            .expect("singular terms at a singularity");
+        if analysis.corank != 1 || terms.partition.n.ncols() != 1 {
+            return Err(Error::InvalidParameter {
+                name: "configuration".into(),
+                reason: format!(
+                    "the scalar quadratic needs corank 1 and n = m; here corank {} with {} secondary joints",
+                    analysis.corank,
+                    terms.partition.n.ncols()
+                ),
+            });
+        }
+        let (b, c) = analysis.coefficients(ydot)?.remove(0);
+        let (a, b) = (terms.a[0][(0, 0)], b[0]);
+        let roots = real_roots(
+            a,
+            b,
+            c - dddot,
+            terms.zero_tolerance * terms.partition.n.norm_squared(),
+        );
+        let ydot = DVector::from_column_slice(ydot);
+        let base = &terms.partition.m * &ydot;
+        let joint_rates = roots
+            .iter()
+            .map(|&s| &base + terms.partition.n.column(0) * s)
+            .collect();
+        Ok(AccelerationRoots {
+            roots,
+            joint_rates,
+            coefficients: (a, b, c),
+        })
+    }
+}
+
+/// Real roots of `a x² + b x + c`, treating `|a| ≤ zero` as a linear equation.
+fn real_roots(a: f64, b: f64, c: f64, zero: f64) -> Vec<f64> {
+    if a.abs() <= zero {
+        return if b == 0.0 { Vec::new() } else { vec![-c / b] };
+    }
+    let disc = b * b - 4.0 * a * c;
+    if disc < 0.0 {
+        return Vec::new();
+    }
+    // Numerically stable form: q = −(b + sign(b)√disc)/2, roots q/a and c/q.
+    let sq = disc.sqrt();
+    let qq = -0.5 * (b + if b >= 0.0 { sq } else { -sq });
+    let mut roots = if qq == 0.0 {
+        vec![0.0, 0.0]
+    } else {
+        vec![qq / a, c / qq]
+    };
+    roots.sort_by(f64::total_cmp);
+    if disc == 0.0 {
+        roots.truncate(1);
+    }
+    roots
+}
+
+/// [`Robot::escape`] on a computed analysis.
+///
+/// # Errors
+/// As [`Robot::escape`].
+pub fn escape_from(analysis: &Analysis, direction: &[f64], magnitude: f64) -> Result<Escape> {
+    require_singular(analysis)?;
+    let m = analysis.task_rows.len();
+    if direction.len() != m {
+        return Err(Error::Shape {
+            what: "direction".into(),
+            expected: format!("({m},) (the task rows)"),
+            got: format!("({},)", direction.len()),
+        });
+    }
+    check_finite("direction", direction)?;
+    if !(magnitude.is_finite() && magnitude > 0.0) {
+        return Err(Error::InvalidParameter {
+            name: "magnitude".into(),
+            reason: format!("{magnitude} must be positive and finite"),
+        });
+    }
+    let dir = DVector::from_column_slice(direction);
+    let norm = dir.norm();
+    if norm == 0.0 {
+        return Err(Error::InvalidParameter {
+            name: "direction".into(),
+            reason: "the zero vector has no direction".into(),
+        });
+    }
+    let dir = dir / norm;
+    let terms = analysis
+        .singular
+        .as_ref()
+        .expect("singular terms at a singularity");
+    let n = analysis.q.len();
+    let r = analysis.rank;
+    let regular = analysis.svd.u.columns(0, r).transpose() * &dir;
+    let along: DVector<f64> = analysis.singular_directions.transpose() * &dir;
+    let m_mat = &terms.partition.m;
+    let zero = DVector::zeros(n);
+    let u0 = analysis.singular_directions.column(0).into_owned();
+    let undecided = |reason: String| Escape {
+        feasibility: Feasibility::Undecided,
+        order: 0,
+        qdot: zero.clone(),
+        qddot: zero.clone(),
+        predicted: 0.0,
+        direction: u0.clone(),
+        reason,
+    };
+    // Components along the lost directions below this are treated as absent.
+    let negligible = 1e-9;
+    if along.amax() <= negligible {
+        return Ok(Escape {
+            feasibility: Feasibility::Feasible,
+            order: 1,
+            qdot: zero.clone(),
+            qddot: m_mat * (&regular * magnitude),
+            predicted: 0.0,
+            direction: u0,
+            reason: "the direction lies in the range of J: ordinary first-order motion".into(),
+        });
+    }
+    if analysis.corank >= 2 {
+        return Ok(undecided(
+            "corank >= 2: reaching a combination of lost directions is not decided at second order".into(),
+        ));
+    }
+    let delta = along[0];
+    let u = u0.clone();
+    let basis = &terms.null_basis;
+    let eig = SymmetricEigen::new(terms.a_unit[0].clone());
+    // Second order: the unit null direction whose eigenvalue has the sign of δ and the largest
+    // magnitude gives d̈ = λ ρ² along u.
+    let best = eig
+        .eigenvalues
+        .iter()
+        .enumerate()
+        .filter(|(_, &l)| l * delta > 0.0 && l.abs() > terms.zero_tolerance)
+        .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()));
+    if let Some((i, &lambda)) = best {
+        let rho = (magnitude * delta.abs() / lambda.abs()).sqrt();
+        let qdot = basis * eig.eigenvectors.column(i) * rho;
+        let drift = regular_drift(analysis, &qdot);
+        let qddot = m_mat * (&regular * magnitude - drift);
+        return Ok(Escape {
+            feasibility: Feasibility::Feasible,
+            order: 2,
+            qdot,
+            qddot,
+            predicted: lambda * rho * rho,
+            direction: u,
+            reason: format!("second order: d̈ = A q̇_s² with A = {lambda:.6e} along the null direction"),
+        });
+    }
+    match &analysis.classification {
+        Classification::Fold { .. } => Ok(Escape {
+            feasibility: Feasibility::Infeasible,
+            order: 2,
+            qdot: zero.clone(),
+            qddot: zero,
+            predicted: 0.0,
+            direction: u,
+            reason: "fold: the requested side is the far side; the tool can only leave toward sign(A)·u"
+                .into(),
+        }),
+        Classification::TwoSided { .. } => {
+            let (ndir, c, t0) = terms
+                .third_order
+                .clone()
+                .expect("third-order terms of a two-sided fold");
+            // q(s) = q₀ + s n + ½ s² w: start with the w that keeps the regular rows still at
+            // second order, then add a component along c if the cubic needs it.
+            let w0 = -(m_mat * regular_drift(analysis, &ndir));
+            let kappa0 = t0 + 3.0 * c.dot(&w0);
+            let (w, kappa) = if kappa0.abs() > terms.zero_tolerance {
+                (w0, kappa0)
+            } else {
+                let chat = &c / c.norm();
+                let w = &w0 + &chat * (1.0 / 3.0);
+                let kappa = t0 + 3.0 * c.dot(&w);
+                (w, kappa)
+            };
+            // Orient s so that d''' has the sign of δ.
+            let sign = if kappa * delta > 0.0 { 1.0 } else { -1.0 };
+            let rho = (magnitude * delta.abs() / kappa.abs()).cbrt();
+            Ok(Escape {
+                feasibility: Feasibility::Feasible,
+                order: 3,
+                qdot: &ndir * (sign * rho),
+                qddot: &w * (rho * rho),
+                predicted: kappa * sign * rho.powi(3),
+                direction: u,
+                reason: format!(
+                    "third order (A = 0): d''' = T0 + 3 c.w = {kappa:.6e} per unit null rate; both sides reachable"
+                ),
+            })
+        }
+        _ => Ok(undecided(format!(
+            "{}: not decided by the second- and third-order terms",
+            analysis.classification
+        ))),
+    }
+}
