@@ -1,1 +1,20 @@
+//! Python bindings of singid: the extension module `singid._singid`.
+//!
+//! Glue only: each entry point extracts its arguments, releases the GIL for the real work,
+//! calls the core crate and converts the result. All mathematics lives in `singid`.
 
+mod arrays;
+mod errors;
+mod robot;
+
+use pyo3::prelude::*;
+
+/// The extension module; the package `singid` re-exports everything in it.
+#[pymodule]
+fn _singid(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_class::<robot::PyRobot>()?;
+    m.add_function(wrap_pyfunction!(robot::catalog_names, m)?)?;
+    errors::register(m)?;
+    Ok(())
+}

@@ -1,0 +1,282 @@
+//! Reading configurations and transforms from Python array-likes, and shaping result arrays.
+//!
+//! Inputs may be any array-like that NumPy converts to `float64`, in C order, Fortran order or
+//! with arbitrary strides: everything is read through strided views, never through raw slices.
+
+use nalgebra::storage::RawStorage;
+use nalgebra::{Dim, Isometry3, Matrix, Matrix3, Matrix4, Rotation3, Translation3, UnitQuaternion};
+use numpy::ndarray::{ArrayD, ArrayView2, ArrayViewMutD, Axis, IxDyn};
+use numpy::{
+    AllowTypeChange, PyArray1, PyArray2, PyArrayLikeDyn, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2,
+    PyUntypedArrayMethods,
+};
+use pyo3::prelude::*;
+
+use crate::errors::to_py_err;
+
+/// How far the rotation block of a 4×4 input may be from orthonormal (max-abs of `RᵀR − I`) and
+/// its last row from `[0, 0, 0, 1]`; the rotation is re-normalised (through a unit quaternion).
+pub(crate) const RIGID_TOLERANCE: f64 = 1e-6;
+
+fn shape_text(shape: &[usize]) -> String {
+    match shape {
+        [n] => format!("({n},)"),
+        _ => format!(
+            "({})",
+            shape
+                .iter()
+                .map(ToString::to_string)
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    }
+}
+
+/// A `ShapeError` for `what`, which has `shape` instead of `expected`.
+pub(crate) fn shape_error(what: &str, expected: String, shape: &[usize]) -> PyErr {
+    to_py_err(singid::Error::Shape {
+        what: what.to_owned(),
+        expected,
+        got: shape_text(shape),
+    })
+}
+
+fn float_array<'py>(obj: &Bound<'py, PyAny>) -> PyResult<PyArrayLikeDyn<'py, f64, AllowTypeChange>> {
+    obj.extract()
+}
+
+/// Configurations `q`: one of length `n`, or a batch of shape `(N, n)`.
+pub(crate) enum Configurations<'py> {
+    /// A single configuration.
+    Single(PyReadonlyArray1<'py, f64>),
+    /// `N` configurations, one per row.
+    Batch(PyReadonlyArray2<'py, f64>),
+}
+
+impl<'py> Configurations<'py> {
+    /// Reads `q` for a robot with `dof` joints.
+    ///
+    /// # Errors
+    /// `ShapeError` for another shape, `NonFiniteError` for a NaN or infinite entry, and NumPy's
+    /// own error when the input does not convert to floats.
+    pub(crate) fn extract(q: &Bound<'py, PyAny>, dof: usize) -> PyResult<Self> {
+        let array = float_array(q)?;
+        let shape = array.shape().to_vec();
+        let this = match shape.as_slice() {
+            [n] if *n == dof => Self::Single(array.cast::<PyArray1<f64>>()?.readonly()),
+            [_, n] if *n == dof => Self::Batch(array.cast::<PyArray2<f64>>()?.readonly()),
+            _ => return Err(shape_error("q", format!("({dof},) or (N, {dof})"), &shape)),
+        };
+        this.check_finite()?;
+        Ok(this)
+    }
+
+    /// The configurations as rows of a matrix (one row for a single configuration).
+    pub(crate) fn rows(&self) -> ArrayView2<'_, f64> {
+        match self {
+            Self::Single(q) => q.as_array().insert_axis(Axis(0)),
+            Self::Batch(q) => q.as_array(),
+        }
+    }
+
+    fn check_finite(&self) -> PyResult<()> {
+        for (i, row) in self.rows().outer_iter().enumerate() {
+            if let Some((index, &value)) = row.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                let what = match self {
+                    Self::Single(_) => "q".to_owned(),
+                    Self::Batch(_) => format!("q[{i}]"),
+                };
+                return Err(to_py_err(singid::Error::NonFinite { what, index, value }));
+            }
+        }
+        Ok(())
+    }
+
+    /// Drops the leading batch axis of `out` again for a single configuration.
+    pub(crate) fn finish(&self, out: ArrayD<f64>) -> ArrayD<f64> {
+        match self {
+            Self::Single(_) => out.index_axis_move(Axis(0), 0),
+            Self::Batch(_) => out,
+        }
+    }
+}
+
+/// Evaluates `item` for every row of `rows` into an array of shape `(N, *item_shape)`.
+///
+/// Each row is copied into a contiguous buffer of `n` values before the call, so any row
+/// stride works.
+pub(crate) fn map_rows(
+    rows: &ArrayView2<'_, f64>,
+    item_shape: &[usize],
+    mut item: impl FnMut(&[f64], ArrayViewMutD<'_, f64>) -> singid::Result<()>,
+) -> singid::Result<ArrayD<f64>> {
+    let mut shape = Vec::with_capacity(item_shape.len() + 1);
+    shape.push(rows.nrows());
+    shape.extend_from_slice(item_shape);
+    let mut out = ArrayD::zeros(IxDyn(&shape));
+    let mut q = vec![0.0; rows.ncols()];
+    for (row, slot) in rows.outer_iter().zip(out.outer_iter_mut()) {
+        q.iter_mut().zip(row.iter()).for_each(|(dst, &src)| *dst = src);
+        item(&q, slot)?;
+    }
+    Ok(out)
+}
+
+/// Writes a rigid transform as a 4×4 homogeneous matrix into `slot` (shape `(4, 4)`).
+pub(crate) fn write_homogeneous(pose: &Isometry3<f64>, slot: &mut ArrayViewMutD<'_, f64>) {
+    let m = pose.to_homogeneous();
+    for r in 0..4 {
+        for c in 0..4 {
+            slot[[r, c]] = m[(r, c)];
+        }
+    }
+}
+
+/// Writes a matrix into `slot` of the same shape.
+pub(crate) fn write_matrix<R: Dim, C: Dim, S: RawStorage<f64, R, C>>(
+    m: &Matrix<f64, R, C, S>,
+    slot: &mut ArrayViewMutD<'_, f64>,
+) {
+    for r in 0..m.nrows() {
+        for c in 0..m.ncols() {
+            slot[[r, c]] = m[(r, c)];
+        }
+    }
+}
+
+/// The 4×4 homogeneous matrix of a rigid transform as an array.
+pub(crate) fn homogeneous(pose: &Isometry3<f64>) -> ArrayD<f64> {
+    let mut out = ArrayD::zeros(IxDyn(&[4, 4]));
+    write_homogeneous(pose, &mut out.view_mut());
+    out
+}
+
+/// Reads a 4×4 homogeneous rigid transform, `what` naming it in errors.
+///
+/// # Errors
+/// `ShapeError` unless the shape is `(4, 4)`, `NonFiniteError` for a non-finite entry,
+/// `InvalidParameterError` unless the last row is `[0, 0, 0, 1]` and the upper-left 3×3 block a
+/// proper rotation, both to [`RIGID_TOLERANCE`].
+pub(crate) fn extract_transform(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Isometry3<f64>> {
+    let array = float_array(obj)?;
+    let shape = array.shape().to_vec();
+    if shape != [4, 4] {
+        return Err(shape_error(what, "(4, 4)".into(), &shape));
+    }
+    let view = array.as_array();
+    let m = Matrix4::from_fn(|r, c| view[[r, c]]);
+    rigid_transform(what, &m).map_err(to_py_err)
+}
+
+fn rigid_transform(what: &str, m: &Matrix4<f64>) -> singid::Result<Isometry3<f64>> {
+    singid::error::check_finite(what, m.transpose().as_slice())?;
+    let reject = |reason: String| singid::Error::InvalidParameter {
+        name: what.to_owned(),
+        reason,
+    };
+    let last_row = (m.row(3) - nalgebra::RowVector4::new(0.0, 0.0, 0.0, 1.0)).amax();
+    if last_row > RIGID_TOLERANCE {
+        return Err(reject(format!(
+            "the last row must be [0, 0, 0, 1], got {}",
+            format_row(m.row(3).iter())
+        )));
+    }
+    let r: Matrix3<f64> = m.fixed_view::<3, 3>(0, 0).into_owned();
+    let deviation = (r.transpose() * r - Matrix3::identity()).amax();
+    if deviation > RIGID_TOLERANCE || r.determinant() <= 0.0 {
+        return Err(reject(format!(
+            "the upper-left 3x3 block is not a rotation (|R^T R - I| = {deviation:.3e}, \
+             det R = {:.6}; tolerance {RIGID_TOLERANCE:e})",
+            r.determinant()
+        )));
+    }
+    let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r));
+    Ok(Isometry3::from_parts(
+        Translation3::new(m[(0, 3)], m[(1, 3)], m[(2, 3)]),
+        rotation,
+    ))
+}
+
+fn format_row<'a>(values: impl Iterator<Item = &'a f64>) -> String {
+    let parts: Vec<String> = values.map(|v| format!("{v}")).collect();
+    format!("[{}]", parts.join(", "))
+}
+
+/// Reads an `(n, 2)` array of joint limits; a row `(-inf, inf)` means unlimited.
+///
+/// # Errors
+/// `ShapeError` for another shape. Bounds are checked by the core.
+pub(crate) fn extract_limits(obj: &Bound<'_, PyAny>, dof: usize) -> PyResult<Vec<Option<singid::Limits>>> {
+    let array = float_array(obj)?;
+    let shape = array.shape().to_vec();
+    if shape != [dof, 2] {
+        return Err(shape_error("limits", format!("({dof}, 2)"), &shape));
+    }
+    let view = array.as_array();
+    Ok((0..dof)
+        .map(|i| {
+            let (lower, upper) = (view[[i, 0]], view[[i, 1]]);
+            (lower != f64::NEG_INFINITY || upper != f64::INFINITY).then_some(singid::Limits { lower, upper })
+        })
+        .collect())
+}
+
+/// Reads a 1-D array of `expected` floats (a DH column), `what` naming it in errors.
+///
+/// # Errors
+/// `ShapeError` for another shape. Finiteness is checked by the core.
+pub(crate) fn extract_vector(
+    obj: &Bound<'_, PyAny>,
+    what: &str,
+    expected: Option<usize>,
+) -> PyResult<Vec<f64>> {
+    let array = float_array(obj)?;
+    let shape = array.shape().to_vec();
+    match (shape.as_slice(), expected) {
+        ([n], Some(e)) if *n == e => {}
+        ([_], None) => {}
+        _ => {
+            let expected = expected.map_or_else(|| "(n,)".to_owned(), |e| format!("({e},)"));
+            return Err(shape_error(what, expected, &shape));
+        }
+    }
+    Ok(array.as_array().iter().copied().collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rigid_transforms_round_trip() {
+        let pose = Isometry3::new(
+            nalgebra::Vector3::new(0.1, -0.2, 0.3),
+            nalgebra::Vector3::new(0.4, 2.9, -1.0),
+        );
+        let back = rigid_transform("T", &pose.to_homogeneous()).unwrap();
+        assert!((back.to_homogeneous() - pose.to_homogeneous()).amax() < 1e-15);
+    }
+
+    #[test]
+    fn non_rigid_transforms_are_rejected() {
+        let mut m = Matrix4::identity();
+        m[(0, 0)] = 2.0;
+        let err = rigid_transform("T", &m).unwrap_err();
+        assert!(matches!(err, singid::Error::InvalidParameter { .. }), "{err}");
+        let mut m = Matrix4::identity();
+        m[(0, 0)] = -1.0;
+        assert!(rigid_transform("T", &m).is_err());
+        let mut m = Matrix4::identity();
+        m[(3, 0)] = 0.5;
+        assert!(rigid_transform("T", &m)
+            .unwrap_err()
+            .to_string()
+            .contains("last row"));
+        let mut m = Matrix4::identity();
+        m[(1, 3)] = f64::NAN;
+        assert!(matches!(
+            rigid_transform("T", &m),
+            Err(singid::Error::NonFinite { .. })
+        ));
+    }
+}
