@@ -1,0 +1,56 @@
+"""singid: kinematic singularity identification for serial robot arms.
+
+The computational core is written in Rust (crate ``singid``) and exposed through the extension
+module ``singid._singid``; this package re-exports it.
+
+Examples
+--------
+>>> import singid
+>>> robot = singid.Robot.catalog("paper")
+>>> robot.jacobian([0.1, 0.2, 0.3, 0.4, 0.5, 0.6]).shape
+(6, 6)
+"""
+
+from ._singid import (
+    AmbiguousTipError,
+    InvalidParameterError,
+    MimicJointError,
+    NonFiniteError,
+    NoPathError,
+    NotATreeError,
+    NotSingularError,
+    Robot,
+    ShapeError,
+    SingidError,
+    SingularPartitionError,
+    UnknownJointError,
+    UnknownLinkError,
+    UnknownRobotError,
+    UnsupportedJointError,
+    UrdfError,
+    UrdfParseError,
+    __version__,
+    catalog_names,
+)
+
+__all__ = [
+    "AmbiguousTipError",
+    "InvalidParameterError",
+    "MimicJointError",
+    "NoPathError",
+    "NonFiniteError",
+    "NotATreeError",
+    "NotSingularError",
+    "Robot",
+    "ShapeError",
+    "SingidError",
+    "SingularPartitionError",
+    "UnknownJointError",
+    "UnknownLinkError",
+    "UnknownRobotError",
+    "UnsupportedJointError",
+    "UrdfError",
+    "UrdfParseError",
+    "__version__",
+    "catalog_names",
+]

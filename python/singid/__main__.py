@@ -1,0 +1,7 @@
+"""``python -m singid``: the command-line interface."""
+
+import sys
+
+from .cli import main
+
+sys.exit(main())
