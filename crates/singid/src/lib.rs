@@ -1,6 +1,7 @@
 #![doc = include_str!("../README.md")]
 
 pub mod analysis;
+pub mod batch;
 pub mod catalog;
 pub mod classification;
 pub mod dh;
@@ -14,6 +15,7 @@ pub mod svd;
 pub mod urdf;
 
 pub use analysis::{Analysis, AnalysisOptions, SingularTerms, Tolerances};
+pub use batch::{BatchOutput, BatchSummary, ConfigResult};
 pub use classification::{Classification, DirectionVerdict, TwoSidedCause};
 pub use dh::{DhConvention, DhRow};
 pub use error::{Error, Result};

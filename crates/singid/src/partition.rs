@@ -161,6 +161,7 @@ mod tests {
     use super::*;
 
     #[test]
+    #[allow(clippy::float_cmp)]
     fn m_and_n_invert_k() {
         let k = DMatrix::from_row_slice(2, 4, &[1.0, 2.0, 0.5, -1.0, 0.0, 1.0, 3.0, 2.0]);
         for choice in [PartitionChoice::Auto, PartitionChoice::Secondary(vec![0, 3])] {

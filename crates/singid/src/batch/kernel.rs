@@ -1,0 +1,481 @@
+//! The per-configuration classification loop for chains of `N ≤ 7` joints.
+//!
+//! It follows [`Robot::analyze`] step by step on stack arrays, with two shortcuts that keep it
+//! exact where it answers and hand the configuration to `analyze` where it could not be:
+//!
+//! - Screening: the extreme eigenvalues of `G = J Jᵀ` give `σ_1` and `σ_min`. Where
+//!   `σ_min ≥ 1e-3 σ_1` the Gram matrix's rounding error (`ε σ_1² / σ_min`) is below
+//!   `1e-13 σ_1`, so a configuration above the near-singular threshold is regular with this
+//!   `σ_min`, and nothing else is computed.
+//! - Singular side: `u` comes from inverse iteration on `G`; `σ_min = ‖uᵀJ‖`, which is accurate
+//!   to `ε σ_1²/σ_2` whatever σ_min is; `K` is J in a Householder basis of `u⊥`, which gives the
+//!   same `N`, `A` and pivoting as the SVD's `U_r`.
+//!
+//! Whatever lies within a relative `1e-6` of a decision threshold, corank ≥ 2 (or `σ_2` under
+//! `1e-3 σ_1`), and a forced partition go to `analyze` (the *fallback*), so classes agree with it
+//! exactly.
+// Index loops mirror the matrix formulas they implement.
+#![allow(clippy::needless_range_loop)]
+
+use nalgebra::{SMatrix, Vector3};
+
+use super::chain::FixedChain;
+use super::small::{eigen_extremes, jacobi_eigen, lu_in_place, lu_solve, Mat, MAX, ZERO};
+use super::ConfigResult;
+use crate::analysis::Tolerances;
+
+/// Margin around thresholds inside which the fallback decides.
+const MARGIN: f64 = 1e-6;
+
+/// Under `σ_2 < SEPARATION · σ_1` (or `σ_min` there, for the screening) the fast path hands over.
+const SEPARATION: f64 = 1e-3;
+
+/// What the fast path found.
+pub enum Outcome {
+    /// Decided here.
+    Done(ConfigResult),
+    /// Needs the general analysis.
+    Fallback,
+}
+
+fn cross(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+fn dot3(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// Twist columns `(v_j, ω_j)` of a 6 × N matrix.
+struct Twists<const N: usize> {
+    v: [[f64; 3]; N],
+    w: [[f64; 3]; N],
+}
+
+impl<const N: usize> Twists<N> {
+    fn from_jacobian(jac: &SMatrix<f64, 6, N>) -> Self {
+        let mut v = [[0.0; 3]; N];
+        let mut w = [[0.0; 3]; N];
+        for j in 0..N {
+            for r in 0..3 {
+                v[j][r] = jac[(r, j)];
+                w[j][r] = jac[(r + 3, j)];
+            }
+        }
+        Self { v, w }
+    }
+}
+
+/// `u₆ · h(a, k; b, j)` where `h` is the Hessian column formula of
+/// [`crate::kinematics::hessian_column`].
+fn u_dot_h<const N: usize>(
+    uv: &[f64; 3],
+    uw: &[f64; 3],
+    a: &Twists<N>,
+    k: usize,
+    b: &Twists<N>,
+    j: usize,
+) -> f64 {
+    if k < j {
+        dot3(&cross(&a.w[k], &b.v[j]), uv) + dot3(&cross(&a.w[k], &b.w[j]), uw)
+    } else {
+        dot3(&cross(&b.w[j], &a.v[k]), uv)
+    }
+}
+
+/// Sign convention of [`crate::svd::canonical_sign`]: the entry of largest magnitude positive.
+fn canonical_sign(u: &mut [f64]) {
+    let mut best = 0.0_f64;
+    let mut sign = 1.0;
+    for &x in u.iter() {
+        if x.abs() > best * (1.0 + 1e-12) {
+            best = x.abs();
+            sign = x.signum();
+        }
+    }
+    if sign < 0.0 {
+        for x in u.iter_mut() {
+            *x = -*x;
+        }
+    }
+}
+
+/// The per-configuration classifier for one robot, task and tolerances.
+pub struct Kernel<const N: usize> {
+    chain: FixedChain<N>,
+    rows: [usize; 6],
+    m: usize,
+    tol: Tolerances,
+}
+
+impl<const N: usize> Kernel<N> {
+    /// A kernel for `chain` and the task `rows` (at most 6, at most N).
+    #[must_use]
+    pub fn new(chain: FixedChain<N>, rows: &[usize], tol: Tolerances) -> Self {
+        let mut r = [0; 6];
+        r[..rows.len()].copy_from_slice(rows);
+        Self {
+            chain,
+            rows: r,
+            m: rows.len(),
+            tol,
+        }
+    }
+
+    /// Classifies one configuration (finite, length N).
+    #[must_use]
+    pub fn classify(&self, q: &[f64]) -> Outcome {
+        let m = self.m;
+        let jac = self.chain.jacobian(q);
+        // Task rows.
+        let mut jt: Mat = ZERO;
+        for i in 0..m {
+            for j in 0..N {
+                jt[i][j] = jac[(self.rows[i], j)];
+            }
+        }
+        let mut g: Mat = ZERO;
+        let mut trace = 0.0;
+        for i in 0..m {
+            for k in 0..=i {
+                let s: f64 = (0..N).map(|j| jt[i][j] * jt[k][j]).sum();
+                g[i][k] = s;
+                g[k][i] = s;
+            }
+            trace += g[i][i];
+        }
+        if trace.is_nan() || trace <= 0.0 {
+            return Outcome::Fallback;
+        }
+        let mut gs = g;
+        for row in gs.iter_mut().take(m) {
+            for x in row.iter_mut().take(m) {
+                *x /= trace;
+            }
+        }
+        let mut work = gs;
+        let (lo, hi) = eigen_extremes(&mut work, m);
+        let sigma1 = (hi * trace).sqrt();
+        let near = self.tol.near_singular_rtol * sigma1;
+        let rank_tol = self.tol.rank_rtol * sigma1;
+        let sigma_est = (lo.max(0.0) * trace).sqrt();
+        if sigma_est > near * (1.0 + MARGIN) && lo >= SEPARATION * SEPARATION * hi {
+            return Outcome::Done(ConfigResult::regular(sigma_est));
+        }
+        // Inverse iteration for u on G/trace − lo·I.
+        let mut shifted = gs;
+        for (i, row) in shifted.iter_mut().enumerate().take(m) {
+            row[i] -= lo;
+        }
+        let perm = lu_in_place(&mut shifted, m, 1e-300_f64.max(f64::EPSILON * 1e-3));
+        let mut u = [0.0; MAX];
+        for (i, x) in u.iter_mut().enumerate().take(m) {
+            *x = 1.0 + 0.1 * i as f64;
+        }
+        for _ in 0..3 {
+            u = lu_solve(&shifted, &perm, m, &u);
+            let norm = u[..m].iter().map(|x| x * x).sum::<f64>().sqrt();
+            if !(norm.is_finite() && norm > 0.0) {
+                return Outcome::Fallback;
+            }
+            for x in u.iter_mut().take(m) {
+                *x /= norm;
+            }
+        }
+        canonical_sign(&mut u[..m]);
+        let mut l = [0.0; MAX];
+        for (j, lj) in l.iter_mut().enumerate().take(N) {
+            *lj = (0..m).map(|i| u[i] * jt[i][j]).sum();
+        }
+        let sigma_min = l[..N].iter().map(|x| x * x).sum::<f64>().sqrt();
+        // Householder basis W of u⊥: H = I − 2 v vᵀ/(vᵀv), v = u + sign(u_last) e_last.
+        let last = m - 1;
+        let mut v = u;
+        v[last] += if u[last] >= 0.0 { 1.0 } else { -1.0 };
+        let vv: f64 = v[..m].iter().map(|x| x * x).sum();
+        let r = m - 1;
+        // K = Wᵀ J_t, W = columns 0..r of H.
+        let mut k: Mat = ZERO;
+        for c in 0..r {
+            for j in 0..N {
+                let mut s = jt[c][j];
+                let vj: f64 = (0..m).map(|i| v[i] * jt[i][j]).sum();
+                s -= 2.0 * v[c] * vj / vv;
+                k[c][j] = s;
+            }
+        }
+        if r > 0 {
+            let mut b: Mat = ZERO;
+            for i in 0..r {
+                for c in 0..=i {
+                    let s: f64 = (0..N).map(|j| k[i][j] * k[c][j]).sum::<f64>() / trace;
+                    b[i][c] = s;
+                    b[c][i] = s;
+                }
+            }
+            let (lo2, _) = eigen_extremes(&mut b, r);
+            let sigma2 = (lo2.max(0.0) * trace).sqrt();
+            if sigma2 < SEPARATION * sigma1 || sigma2 <= rank_tol * (1.0 + MARGIN) {
+                return Outcome::Fallback;
+            }
+        }
+        let near_border = |x: f64, t: f64| (x - t).abs() <= MARGIN * t;
+        if near_border(sigma_min, rank_tol) || near_border(sigma_min, near) {
+            return Outcome::Fallback;
+        }
+        if sigma_min > rank_tol {
+            return Outcome::Done(if sigma_min <= near {
+                ConfigResult::near_singular(sigma_min)
+            } else {
+                ConfigResult::regular(sigma_min)
+            });
+        }
+        self.singular(&jac, &k, r, &u, sigma_min, sigma1)
+    }
+
+    /// Corank-1 analysis: partition, Θ, A, classification (THEORY.md §3–§6).
+    fn singular(
+        &self,
+        jac: &SMatrix<f64, 6, N>,
+        k: &Mat,
+        r: usize,
+        u: &[f64; MAX],
+        sigma_min: f64,
+        sigma1: f64,
+    ) -> Outcome {
+        let m = self.m;
+        // Column pivoting on K, as `partition::Partition` does.
+        let mut residual = *k;
+        let mut primary = [0usize; MAX];
+        let mut used = [false; MAX];
+        for step in 0..r {
+            let mut best = usize::MAX;
+            let mut best_norm = -1.0;
+            for c in 0..N {
+                if used[c] {
+                    continue;
+                }
+                let norm: f64 = (0..r).map(|i| residual[i][c] * residual[i][c]).sum();
+                if norm > best_norm {
+                    best_norm = norm;
+                    best = c;
+                }
+            }
+            primary[step] = best;
+            used[best] = true;
+            let norm = best_norm.sqrt();
+            if norm == 0.0 {
+                continue;
+            }
+            let mut qv = [0.0; MAX];
+            for i in 0..r {
+                qv[i] = residual[i][best] / norm;
+            }
+            for _ in 0..2 {
+                for c in 0..N {
+                    let proj: f64 = (0..r).map(|i| qv[i] * residual[i][c]).sum();
+                    for i in 0..r {
+                        residual[i][c] -= proj * qv[i];
+                    }
+                }
+            }
+        }
+        let mut secondary = [0usize; MAX];
+        let mut ns = 0;
+        for c in 0..N {
+            if !used[c] {
+                secondary[ns] = c;
+                ns += 1;
+            }
+        }
+        // N = P [−K_p⁻¹ K_s; I].
+        let mut kp: Mat = ZERO;
+        for i in 0..r {
+            for c in 0..r {
+                kp[i][c] = k[i][primary[c]];
+            }
+        }
+        let mut nmat: Mat = ZERO;
+        if r > 0 {
+            let mut lu = kp;
+            let perm = lu_in_place(&mut lu, r, 0.0);
+            for s in 0..ns {
+                let mut col = [0.0; MAX];
+                for i in 0..r {
+                    col[i] = k[i][secondary[s]];
+                }
+                let x = lu_solve(&lu, &perm, r, &col);
+                if x[..r].iter().any(|v| !v.is_finite()) {
+                    return Outcome::Fallback;
+                }
+                for i in 0..r {
+                    nmat[primary[i]][s] = -x[i];
+                }
+            }
+        }
+        for s in 0..ns {
+            nmat[secondary[s]][s] = 1.0;
+        }
+        // u over the 6 rows.
+        let mut u6 = [0.0; 6];
+        for i in 0..m {
+            u6[self.rows[i]] = u[i];
+        }
+        let uv = [u6[0], u6[1], u6[2]];
+        let uw = [u6[3], u6[4], u6[5]];
+        let tw = Twists::from_jacobian(jac);
+        // Θ[k][j] = u₆ · ∂J_j/∂q_k, and the Hessian scale (largest task-row Frobenius norm).
+        let mut theta: Mat = ZERO;
+        let mut in_task = [false; 6];
+        for i in 0..m {
+            in_task[self.rows[i]] = true;
+        }
+        let mut hscale2 = 0.0_f64;
+        for kk in 0..N {
+            let mut frob = 0.0;
+            for j in 0..N {
+                let (hv, hw) = if kk < j {
+                    (cross(&tw.w[kk], &tw.v[j]), cross(&tw.w[kk], &tw.w[j]))
+                } else {
+                    (cross(&tw.w[j], &tw.v[kk]), [0.0; 3])
+                };
+                theta[kk][j] = dot3(&hv, &uv) + dot3(&hw, &uw);
+                for rr in 0..3 {
+                    if in_task[rr] {
+                        frob += hv[rr] * hv[rr];
+                    }
+                    if in_task[rr + 3] {
+                        frob += hw[rr] * hw[rr];
+                    }
+                }
+            }
+            hscale2 = hscale2.max(frob);
+        }
+        let hscale = hscale2.sqrt();
+        // Orthonormal basis Q of span N (Gram–Schmidt twice; the positive-diagonal thin QR).
+        let mut qb: Mat = nmat;
+        for c in 0..ns {
+            for _ in 0..2 {
+                for p in 0..c {
+                    let proj: f64 = (0..N).map(|i| qb[i][p] * qb[i][c]).sum();
+                    for i in 0..N {
+                        qb[i][c] -= proj * qb[i][p];
+                    }
+                }
+            }
+            let norm = (0..N).map(|i| qb[i][c] * qb[i][c]).sum::<f64>().sqrt();
+            if norm.is_nan() || norm <= 0.0 {
+                return Outcome::Fallback;
+            }
+            for i in 0..N {
+                qb[i][c] /= norm;
+            }
+        }
+        // A_unit = Qᵀ Θ_sym Q.
+        let mut tq: Mat = ZERO; // Θ_sym Q
+        for i in 0..N {
+            for c in 0..ns {
+                tq[i][c] = (0..N).map(|j| 0.5 * (theta[i][j] + theta[j][i]) * qb[j][c]).sum();
+            }
+        }
+        let mut a_unit: Mat = ZERO;
+        for a in 0..ns {
+            for b in 0..ns {
+                a_unit[a][b] = (0..N).map(|i| qb[i][a] * tq[i][b]).sum();
+            }
+        }
+        let (eig, vecs) = jacobi_eigen(&a_unit, ns);
+        let zero_tol = hscale * self.tol.zero_rtol.max(10.0 * sigma_min / sigma1);
+        let mut weakest = eig[0];
+        for &e in &eig[..ns] {
+            if e.abs() < weakest.abs() {
+                weakest = e;
+            }
+        }
+        if eig[..ns]
+            .iter()
+            .any(|e| (e.abs() - zero_tol).abs() <= MARGIN * zero_tol)
+        {
+            return Outcome::Fallback;
+        }
+        let pos = eig[..ns].iter().filter(|&&e| e > zero_tol).count();
+        let neg = eig[..ns].iter().filter(|&&e| e < -zero_tol).count();
+        let mut direction = [0.0; 6];
+        if pos == ns || neg == ns {
+            let sign = if pos == ns { 1.0 } else { -1.0 };
+            for i in 0..m {
+                direction[i] = sign * u[i];
+            }
+            return Outcome::Done(ConfigResult::singular(2, sigma_min, direction, weakest));
+        }
+        if pos > 0 && neg > 0 {
+            return Outcome::Done(ConfigResult::singular(3, sigma_min, direction, weakest));
+        }
+        // A vanishes along its kernel: third order along each kernel direction.
+        let mut evidence = 0.0_f64;
+        for e in 0..ns {
+            if eig[e].abs() > zero_tol {
+                continue;
+            }
+            let mut n = [0.0; MAX];
+            for i in 0..N {
+                n[i] = (0..ns).map(|c| qb[i][c] * vecs[c][e]).sum();
+            }
+            // c = (Θ + 2Θᵀ) n / 3.
+            let mut c2 = 0.0;
+            for i in 0..N {
+                let ci: f64 = (0..N)
+                    .map(|j| (theta[i][j] + 2.0 * theta[j][i]) * n[j])
+                    .sum::<f64>()
+                    / 3.0;
+                c2 += ci * ci;
+            }
+            let t0 = third_order(&tw, &uv, &uw, &n[..N]);
+            evidence = evidence.max(c2.sqrt()).max(t0.abs());
+        }
+        if (evidence - zero_tol).abs() <= MARGIN * zero_tol {
+            return Outcome::Fallback;
+        }
+        let class = if evidence > zero_tol { 3 } else { 4 };
+        Outcome::Done(ConfigResult::singular(class, sigma_min, direction, weakest))
+    }
+}
+
+/// `T₀ = uᵀ D³f(n, n, n)` (see [`crate::second_order::Derivatives::third_order`]), in O(N²):
+/// `J̇_j = [W_j × v_j + ω_j × V_j; W_j × ω_j]` with `W_j = Σ_{l<j} n_l ω_l`, `V_j = Σ_{l≥j} n_l v_l`.
+fn third_order<const N: usize>(tw: &Twists<N>, uv: &[f64; 3], uw: &[f64; 3], n: &[f64]) -> f64 {
+    let mut jdot = Twists::<N> {
+        v: [[0.0; 3]; N],
+        w: [[0.0; 3]; N],
+    };
+    let mut suffix_v = [Vector3::zeros(); N];
+    let mut acc = Vector3::zeros();
+    for l in (0..N).rev() {
+        acc += Vector3::from(tw.v[l]) * n[l];
+        suffix_v[l] = acc;
+    }
+    let mut prefix_w = Vector3::<f64>::zeros();
+    for j in 0..N {
+        let wj = Vector3::from(tw.w[j]);
+        let vj = Vector3::from(tw.v[j]);
+        let dv = prefix_w.cross(&vj) + wj.cross(&suffix_v[j]);
+        let dw = prefix_w.cross(&wj);
+        jdot.v[j] = dv.into();
+        jdot.w[j] = dw.into();
+        prefix_w += wj * n[j];
+    }
+    let mut total = 0.0;
+    for k in 0..N {
+        for j in 0..N {
+            let weight = n[k] * n[j];
+            if weight != 0.0 {
+                total += weight * (u_dot_h(uv, uw, &jdot, k, tw, j) + u_dot_h(uv, uw, tw, k, &jdot, j));
+            }
+        }
+    }
+    total
+}

@@ -1,0 +1,355 @@
+//! Classification of many configurations: a per-configuration loop on fixed-size types for
+//! chains of up to 7 joints, in one thread or in parallel (rayon), writing into caller-provided
+//! outputs.
+//!
+//! Each configuration gets what [`Robot::analyze`] would say of it, reduced to numbers: the class
+//! code (index in [`Classification::NAMES`]), `σ_min`, the corank, the feasible direction (fold
+//! only) and `A_unit`. Regular configurations cost a Jacobian and the extreme eigenvalues of
+//! `J Jᵀ`; the second-order analysis runs only under the near-singular threshold. Chains of more
+//! than 7 joints, and the rare configurations the fast loop leaves to it (see [`kernel`]), are
+//! analysed by [`Robot::analyze`] itself.
+
+mod chain;
+pub mod kernel;
+mod small;
+
+use rayon::prelude::*;
+
+use crate::analysis::{Analysis, AnalysisOptions};
+use crate::classification::Classification;
+use crate::error::{check_finite, Error, Result};
+use crate::model::Robot;
+use crate::partition::PartitionChoice;
+use chain::FixedChain;
+use kernel::{Kernel, Outcome};
+
+/// The result for one configuration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ConfigResult {
+    /// Class code, the index in [`Classification::NAMES`].
+    pub class: u8,
+    /// Smallest singular value of the task Jacobian.
+    pub sigma_min: f64,
+    /// Number of singular values under the rank tolerance.
+    pub corank: u8,
+    /// `sign(A)·u` for a fold (first m entries), zeros otherwise.
+    pub feasible_direction: [f64; 6],
+    /// For corank 1: the eigenvalue of `A_unit` of smallest magnitude (the scalar `A_unit` when
+    /// n = m), NaN for regular, near-singular and corank ≥ 2 configurations.
+    pub a_unit: f64,
+}
+
+impl ConfigResult {
+    fn regular(sigma_min: f64) -> Self {
+        Self {
+            class: 0,
+            sigma_min,
+            corank: 0,
+            feasible_direction: [0.0; 6],
+            a_unit: f64::NAN,
+        }
+    }
+
+    fn near_singular(sigma_min: f64) -> Self {
+        Self {
+            class: 1,
+            ..Self::regular(sigma_min)
+        }
+    }
+
+    fn singular(class: u8, sigma_min: f64, feasible_direction: [f64; 6], a_unit: f64) -> Self {
+        Self {
+            class,
+            sigma_min,
+            corank: 1,
+            feasible_direction,
+            a_unit,
+        }
+    }
+
+    /// The reduction of a full analysis.
+    #[must_use]
+    pub fn from_analysis(analysis: &Analysis) -> Self {
+        let mut feasible_direction = [0.0; 6];
+        if let Classification::Fold {
+            feasible_direction: f,
+        } = &analysis.classification
+        {
+            feasible_direction[..f.len()].copy_from_slice(f.as_slice());
+        }
+        let a_unit = match (&analysis.singular, analysis.corank) {
+            (Some(terms), 1) => terms.a_eigenvalues[0].iter().copied().fold(f64::NAN, |best, e| {
+                if best.is_nan() || e.abs() < best.abs() {
+                    e
+                } else {
+                    best
+                }
+            }),
+            _ => f64::NAN,
+        };
+        Self {
+            class: analysis.classification.code(),
+            sigma_min: analysis.sigma_min(),
+            corank: u8::try_from(analysis.corank).unwrap_or(u8::MAX),
+            feasible_direction,
+            a_unit,
+        }
+    }
+}
+
+/// Caller-provided outputs of a batch of `N` configurations with a task of `m` rows.
+#[derive(Debug)]
+pub struct BatchOutput<'a> {
+    /// Class codes (length N).
+    pub class: &'a mut [u8],
+    /// `σ_min` (length N).
+    pub sigma_min: &'a mut [f64],
+    /// Corank (length N).
+    pub corank: &'a mut [u8],
+    /// Feasible directions, row-major N × m (zeros unless the class is fold).
+    pub feasible_direction: &'a mut [f64],
+    /// `A_unit` (length N; see [`ConfigResult::a_unit`]).
+    pub a_unit: &'a mut [f64],
+}
+
+/// What a batch run did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct BatchSummary {
+    /// Configurations classified.
+    pub configurations: usize,
+    /// Configurations the fixed-size loop handed to the general analysis.
+    pub fallbacks: usize,
+}
+
+/// One robot, task and set of options, ready to classify configurations.
+enum Classifier {
+    Fixed1(Kernel<1>),
+    Fixed2(Kernel<2>),
+    Fixed3(Kernel<3>),
+    Fixed4(Kernel<4>),
+    Fixed5(Kernel<5>),
+    Fixed6(Kernel<6>),
+    Fixed7(Kernel<7>),
+    General,
+}
+
+struct Prepared<'a> {
+    robot: &'a Robot,
+    options: &'a AnalysisOptions,
+    m: usize,
+    classifier: Classifier,
+}
+
+impl<'a> Prepared<'a> {
+    fn new(robot: &'a Robot, options: &'a AnalysisOptions) -> Result<Self> {
+        options.tolerances.validate()?;
+        let rows = options.task.as_ref().unwrap_or(robot.task()).rows()?;
+        let m = rows.len();
+        let n = robot.dof();
+        if m > n {
+            return Err(Error::InvalidParameter {
+                name: "task".into(),
+                reason: format!(
+                    "the task has {m} rows but the robot only {n} joints; choose at most {n} rows"
+                ),
+            });
+        }
+        let tol = options.tolerances;
+        let general = !matches!(options.partition, PartitionChoice::Auto);
+        let classifier = match (n, general) {
+            (_, true) => Classifier::General,
+            (1, _) => Classifier::Fixed1(Kernel::new(FixedChain::new(robot), &rows, tol)),
+            (2, _) => Classifier::Fixed2(Kernel::new(FixedChain::new(robot), &rows, tol)),
+            (3, _) => Classifier::Fixed3(Kernel::new(FixedChain::new(robot), &rows, tol)),
+            (4, _) => Classifier::Fixed4(Kernel::new(FixedChain::new(robot), &rows, tol)),
+            (5, _) => Classifier::Fixed5(Kernel::new(FixedChain::new(robot), &rows, tol)),
+            (6, _) => Classifier::Fixed6(Kernel::new(FixedChain::new(robot), &rows, tol)),
+            (7, _) => Classifier::Fixed7(Kernel::new(FixedChain::new(robot), &rows, tol)),
+            _ => Classifier::General,
+        };
+        Ok(Self {
+            robot,
+            options,
+            m,
+            classifier,
+        })
+    }
+
+    /// Classifies one finite configuration; the flag says whether the general analysis ran.
+    fn classify(&self, q: &[f64]) -> Result<(ConfigResult, bool)> {
+        let outcome = match &self.classifier {
+            Classifier::Fixed1(k) => k.classify(q),
+            Classifier::Fixed2(k) => k.classify(q),
+            Classifier::Fixed3(k) => k.classify(q),
+            Classifier::Fixed4(k) => k.classify(q),
+            Classifier::Fixed5(k) => k.classify(q),
+            Classifier::Fixed6(k) => k.classify(q),
+            Classifier::Fixed7(k) => k.classify(q),
+            Classifier::General => Outcome::Fallback,
+        };
+        match outcome {
+            Outcome::Done(result) => Ok((result, false)),
+            Outcome::Fallback => {
+                let analysis = self.robot.analyze(q, self.options)?;
+                Ok((ConfigResult::from_analysis(&analysis), true))
+            }
+        }
+    }
+
+    /// Runs over the rows of `qs` (row-major, n per row) starting at row `first`.
+    fn run(&self, qs: &[f64], first: usize, out: &mut BatchOutput<'_>) -> Result<BatchSummary> {
+        let n = self.robot.dof();
+        let m = self.m;
+        let mut summary = BatchSummary::default();
+        for (i, q) in qs.chunks_exact(n).enumerate() {
+            if let Err(Error::NonFinite { index, value, .. }) = check_finite("q", q) {
+                return Err(Error::NonFinite {
+                    what: format!("configuration {} (row of Q)", first + i),
+                    index,
+                    value,
+                });
+            }
+            let (result, fell_back) = self.classify(q)?;
+            summary.configurations += 1;
+            summary.fallbacks += usize::from(fell_back);
+            out.class[i] = result.class;
+            out.sigma_min[i] = result.sigma_min;
+            out.corank[i] = result.corank;
+            out.feasible_direction[i * m..(i + 1) * m].copy_from_slice(&result.feasible_direction[..m]);
+            out.a_unit[i] = result.a_unit;
+        }
+        Ok(summary)
+    }
+}
+
+fn check_lengths(robot: &Robot, m: usize, qs: &[f64], out: &BatchOutput<'_>) -> Result<usize> {
+    let n = robot.dof();
+    if qs.len() % n != 0 {
+        return Err(Error::Shape {
+            what: "Q".into(),
+            expected: format!("(N, {n}) flattened row by row"),
+            got: format!("{} values, not a multiple of {n}", qs.len()),
+        });
+    }
+    let count = qs.len() / n;
+    let lens = [
+        ("class", out.class.len(), count),
+        ("sigma_min", out.sigma_min.len(), count),
+        ("corank", out.corank.len(), count),
+        ("feasible_direction", out.feasible_direction.len(), count * m),
+        ("a_unit", out.a_unit.len(), count),
+    ];
+    for (what, got, expected) in lens {
+        if got != expected {
+            return Err(Error::Shape {
+                what: format!("output {what}"),
+                expected: format!("({expected},)"),
+                got: format!("({got},)"),
+            });
+        }
+    }
+    Ok(count)
+}
+
+/// Classifies the configurations `qs` (row-major, `n` values per row) in this thread.
+///
+/// ```
+/// use singid::{batch, catalog, AnalysisOptions};
+/// let robot = catalog::ur5();
+/// let qs = [0.3, -1.0, 0.0, 0.4, 1.1, 0.2, 0.1, -1.2, 1.3, 0.3, 0.9, -0.4];
+/// let (mut class, mut sigma, mut corank) = ([0u8; 2], [0.0; 2], [0u8; 2]);
+/// let (mut dir, mut a) = ([0.0; 12], [0.0; 2]);
+/// let out = batch::BatchOutput {
+///     class: &mut class, sigma_min: &mut sigma, corank: &mut corank,
+///     feasible_direction: &mut dir, a_unit: &mut a,
+/// };
+/// batch::classify(&robot, &qs, &AnalysisOptions::default(), out)?;
+/// assert_eq!(class, [2, 0]); // fold (elbow), regular
+/// # Ok::<(), singid::Error>(())
+/// ```
+///
+/// # Errors
+/// [`Error::Shape`] for lengths that do not fit, [`Error::NonFinite`] naming the first bad row,
+/// and the errors of [`Robot::analyze`] for bad options.
+pub fn classify(
+    robot: &Robot,
+    qs: &[f64],
+    options: &AnalysisOptions,
+    out: BatchOutput<'_>,
+) -> Result<BatchSummary> {
+    let prepared = Prepared::new(robot, options)?;
+    check_lengths(robot, prepared.m, qs, &out)?;
+    let mut out = out;
+    prepared.run(qs, 0, &mut out)
+}
+
+/// Rows per parallel work item.
+const CHUNK: usize = 2048;
+
+/// [`classify`] on rayon's thread pool: `threads = None` uses the global pool, `Some(t)` a pool
+/// of `t` threads built for this call.
+///
+/// # Errors
+/// As [`classify`], and [`Error::InvalidParameter`] for `threads = Some(0)` or a pool that
+/// cannot be built.
+pub fn classify_parallel(
+    robot: &Robot,
+    qs: &[f64],
+    options: &AnalysisOptions,
+    out: BatchOutput<'_>,
+    threads: Option<usize>,
+) -> Result<BatchSummary> {
+    let prepared = Prepared::new(robot, options)?;
+    let m = prepared.m;
+    check_lengths(robot, m, qs, &out)?;
+    let n = robot.dof();
+    let work = || -> Result<BatchSummary> {
+        let BatchOutput {
+            class,
+            sigma_min,
+            corank,
+            feasible_direction,
+            a_unit,
+        } = out;
+        qs.par_chunks(CHUNK * n)
+            .zip(class.par_chunks_mut(CHUNK))
+            .zip(sigma_min.par_chunks_mut(CHUNK))
+            .zip(corank.par_chunks_mut(CHUNK))
+            .zip(feasible_direction.par_chunks_mut(CHUNK * m.max(1)))
+            .zip(a_unit.par_chunks_mut(CHUNK))
+            .enumerate()
+            .map(
+                |(chunk, (((((q, class), sigma_min), corank), feasible_direction), a_unit))| {
+                    let mut out = BatchOutput {
+                        class,
+                        sigma_min,
+                        corank,
+                        feasible_direction,
+                        a_unit,
+                    };
+                    prepared.run(q, chunk * CHUNK, &mut out)
+                },
+            )
+            .try_reduce(BatchSummary::default, |a, b| {
+                Ok(BatchSummary {
+                    configurations: a.configurations + b.configurations,
+                    fallbacks: a.fallbacks + b.fallbacks,
+                })
+            })
+    };
+    match threads {
+        None => work(),
+        Some(0) => Err(Error::InvalidParameter {
+            name: "threads".into(),
+            reason: "must be at least 1".into(),
+        }),
+        Some(t) => rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build()
+            .map_err(|e| Error::InvalidParameter {
+                name: "threads".into(),
+                reason: format!("cannot build a pool of {t} threads: {e}"),
+            })?
+            .install(work),
+    }
+}

@@ -1,0 +1,339 @@
+//! Dense linear algebra on small matrices held in stack arrays (at most 7 × 7): symmetric
+//! eigenvalue extremes, Jacobi eigen-decomposition, LU solves. No heap allocation.
+// Index loops mirror the matrix formulas they implement.
+#![allow(clippy::needless_range_loop)]
+
+/// Largest dimension handled here.
+pub const MAX: usize = 7;
+
+/// A small square or rectangular matrix in a stack array; only the leading block is used.
+pub type Mat = [[f64; MAX]; MAX];
+
+/// The zero matrix.
+pub const ZERO: Mat = [[0.0; MAX]; MAX];
+
+/// Householder reduction of the symmetric `a` (size k) to tridiagonal form: returns the
+/// diagonal `d` and the sub-diagonal `e` (`e[i]` couples `i` and `i + 1`). `a` is overwritten.
+fn tridiagonalize(a: &mut Mat, k: usize) -> ([f64; MAX], [f64; MAX]) {
+    let mut d = [0.0; MAX];
+    let mut e = [0.0; MAX];
+    for col in 0..k.saturating_sub(2) {
+        // Householder vector for a[col+1.., col].
+        let mut alpha = 0.0;
+        for i in (col + 1)..k {
+            alpha += a[i][col] * a[i][col];
+        }
+        let alpha_norm = alpha.sqrt();
+        if alpha_norm == 0.0 {
+            continue;
+        }
+        let x0 = a[col + 1][col];
+        let beta = if x0 >= 0.0 { -alpha_norm } else { alpha_norm };
+        let mut v = [0.0; MAX];
+        v[col + 1] = x0 - beta;
+        for i in (col + 2)..k {
+            v[i] = a[i][col];
+        }
+        let vnorm2: f64 = ((col + 1)..k).map(|i| v[i] * v[i]).sum();
+        if vnorm2 == 0.0 {
+            continue;
+        }
+        // A ← H A H with H = I − 2 v vᵀ / (vᵀv), applied to the trailing block.
+        let tau = 2.0 / vnorm2;
+        let mut p = [0.0; MAX];
+        for i in col..k {
+            p[i] = tau * ((col + 1)..k).map(|j| a[i][j] * v[j]).sum::<f64>();
+        }
+        let kappa = 0.5 * tau * ((col + 1)..k).map(|i| v[i] * p[i]).sum::<f64>();
+        let mut w = [0.0; MAX];
+        for i in col..k {
+            w[i] = p[i] - kappa * v[i];
+        }
+        for i in col..k {
+            for j in col..k {
+                a[i][j] -= v[i] * w[j] + w[i] * v[j];
+            }
+        }
+        a[col + 1][col] = beta;
+        a[col][col + 1] = beta;
+        for i in (col + 2)..k {
+            a[i][col] = 0.0;
+            a[col][i] = 0.0;
+        }
+    }
+    for i in 0..k {
+        d[i] = a[i][i];
+        if i + 1 < k {
+            e[i] = a[i + 1][i];
+        }
+    }
+    (d, e)
+}
+
+/// `p(x) = det(T − xI)` of the tridiagonal `(d, e)` of size k, with `p'` and `p''`.
+fn char_poly(d: &[f64; MAX], e: &[f64; MAX], k: usize, x: f64) -> (f64, f64, f64) {
+    let (mut p0, mut p1) = (1.0, d[0] - x);
+    let (mut d0, mut d1) = (0.0, -1.0);
+    let (mut s0, mut s1) = (0.0, 0.0);
+    for i in 1..k {
+        let diag = d[i] - x;
+        let e2 = e[i - 1] * e[i - 1];
+        let p2 = diag * p1 - e2 * p0;
+        let dd2 = -p1 + diag * d1 - e2 * d0;
+        let s2 = -2.0 * d1 + diag * s1 - e2 * s0;
+        (p0, p1) = (p1, p2);
+        (d0, d1) = (d1, dd2);
+        (s0, s1) = (s1, s2);
+    }
+    (p1, d1, s1)
+}
+
+/// Laguerre's iteration from `x0`, which lies left (right) of every eigenvalue of the
+/// tridiagonal matrix: it converges to the smallest (largest) one, cubically once close. The
+/// denominator takes the sign of `p'/p`, which is the direction toward the nearest root and stays
+/// stable when rounding flips the sign of `p` at convergence.
+fn laguerre(d: &[f64; MAX], e: &[f64; MAX], k: usize, x0: f64) -> f64 {
+    let kf = k as f64;
+    let mut x = x0;
+    for _ in 0..60 {
+        let (p, dp, ddp) = char_poly(d, e, k, x);
+        if p == 0.0 {
+            return x;
+        }
+        let g = dp / p;
+        let h = g * g - ddp / p;
+        let root = ((kf - 1.0) * (kf * h - g * g)).max(0.0).sqrt();
+        let denom = if g >= 0.0 { g + root } else { g - root };
+        if denom == 0.0 {
+            return x;
+        }
+        let step = kf / denom;
+        x -= step;
+        if step.abs() <= 4.0 * f64::EPSILON * x.abs().max(1e-300) {
+            return x;
+        }
+    }
+    x
+}
+
+/// Smallest and largest eigenvalue of the symmetric `a` (size k ≥ 1). `a` is overwritten.
+pub fn eigen_extremes(a: &mut Mat, k: usize) -> (f64, f64) {
+    if k == 1 {
+        return (a[0][0], a[0][0]);
+    }
+    let (d, e) = tridiagonalize(a, k);
+    let mut lo = f64::INFINITY;
+    let mut hi = f64::NEG_INFINITY;
+    for i in 0..k {
+        let radius = if i > 0 { e[i - 1].abs() } else { 0.0 } + if i + 1 < k { e[i].abs() } else { 0.0 };
+        lo = lo.min(d[i] - radius);
+        hi = hi.max(d[i] + radius);
+    }
+    let pad = 1e-12 * (hi - lo).abs().max(hi.abs()).max(f64::MIN_POSITIVE);
+    let min = laguerre(&d, &e, k, lo - pad);
+    let max = laguerre(&d, &e, k, hi + pad);
+    (min, max)
+}
+
+/// LU with partial pivoting of the leading k × k block, in place; returns the permutation.
+/// Pivots of magnitude under `floor` are replaced by `floor` (used for inverse iteration).
+pub fn lu_in_place(a: &mut Mat, k: usize, floor: f64) -> [usize; MAX] {
+    let mut perm = [0; MAX];
+    for (i, p) in perm.iter_mut().enumerate() {
+        *p = i;
+    }
+    for col in 0..k {
+        let mut best = col;
+        for row in (col + 1)..k {
+            if a[row][col].abs() > a[best][col].abs() {
+                best = row;
+            }
+        }
+        a.swap(col, best);
+        perm.swap(col, best);
+        if a[col][col].abs() < floor {
+            a[col][col] = if a[col][col] < 0.0 { -floor } else { floor };
+        }
+        let pivot = a[col][col];
+        for row in (col + 1)..k {
+            let f = a[row][col] / pivot;
+            a[row][col] = f;
+            for c in (col + 1)..k {
+                a[row][c] -= f * a[col][c];
+            }
+        }
+    }
+    perm
+}
+
+/// Solves `A x = b` with the factors of [`lu_in_place`].
+pub fn lu_solve(lu: &Mat, perm: &[usize; MAX], k: usize, b: &[f64; MAX]) -> [f64; MAX] {
+    let mut x = [0.0; MAX];
+    for i in 0..k {
+        x[i] = b[perm[i]];
+        for j in 0..i {
+            x[i] -= lu[i][j] * x[j];
+        }
+    }
+    for i in (0..k).rev() {
+        for j in (i + 1)..k {
+            x[i] -= lu[i][j] * x[j];
+        }
+        x[i] /= lu[i][i];
+    }
+    x
+}
+
+/// Eigen-decomposition of the symmetric `a` (size k) by cyclic Jacobi: eigenvalues ascending
+/// and the matching unit eigenvectors as columns of the returned matrix.
+pub fn jacobi_eigen(a: &Mat, k: usize) -> ([f64; MAX], Mat) {
+    let mut a = *a;
+    let mut v = ZERO;
+    for (i, row) in v.iter_mut().enumerate().take(k) {
+        row[i] = 1.0;
+    }
+    for _ in 0..50 {
+        let mut off = 0.0;
+        let mut diag = 0.0;
+        for i in 0..k {
+            diag += a[i][i] * a[i][i];
+            for j in (i + 1)..k {
+                off += a[i][j] * a[i][j];
+            }
+        }
+        if off <= f64::EPSILON * f64::EPSILON * diag || off == 0.0 {
+            break;
+        }
+        for p in 0..k {
+            for q in (p + 1)..k {
+                if a[p][q] == 0.0 {
+                    continue;
+                }
+                let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
+                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+                let t = if theta == 0.0 { 1.0 } else { t };
+                let c = 1.0 / (t * t + 1.0).sqrt();
+                let s = t * c;
+                for r in 0..k {
+                    let (arp, arq) = (a[r][p], a[r][q]);
+                    a[r][p] = c * arp - s * arq;
+                    a[r][q] = s * arp + c * arq;
+                }
+                for r in 0..k {
+                    let (apr, aqr) = (a[p][r], a[q][r]);
+                    a[p][r] = c * apr - s * aqr;
+                    a[q][r] = s * apr + c * aqr;
+                }
+                for row in v.iter_mut().take(k) {
+                    let (vp, vq) = (row[p], row[q]);
+                    row[p] = c * vp - s * vq;
+                    row[q] = s * vp + c * vq;
+                }
+            }
+        }
+    }
+    // Sort ascending.
+    let mut order = [0usize; MAX];
+    for (i, o) in order.iter_mut().enumerate() {
+        *o = i;
+    }
+    order[..k].sort_by(|&x, &y| a[x][x].total_cmp(&a[y][y]));
+    let mut values = [0.0; MAX];
+    let mut vectors = ZERO;
+    for (new, &old) in order[..k].iter().enumerate() {
+        values[new] = a[old][old];
+        for r in 0..k {
+            vectors[r][new] = v[r][old];
+        }
+    }
+    (values, vectors)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::DMatrix;
+
+    fn random_spd(k: usize, seed: u64) -> Mat {
+        let mut state = seed;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((state >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        };
+        let mut b = ZERO;
+        for row in b.iter_mut().take(k) {
+            for x in row.iter_mut().take(k) {
+                *x = next();
+            }
+        }
+        let mut a = ZERO;
+        for i in 0..k {
+            for j in 0..k {
+                a[i][j] = (0..k).map(|l| b[i][l] * b[j][l]).sum();
+            }
+        }
+        a
+    }
+
+    fn reference(a: &Mat, k: usize) -> Vec<f64> {
+        let m = DMatrix::from_fn(k, k, |i, j| a[i][j]);
+        let mut e: Vec<f64> = m.symmetric_eigen().eigenvalues.iter().copied().collect();
+        e.sort_by(f64::total_cmp);
+        e
+    }
+
+    #[test]
+    fn extremes_match_nalgebra() {
+        for k in 1..=7 {
+            for seed in 0..20 {
+                let a = random_spd(k, seed * 31 + k as u64);
+                let expected = reference(&a, k);
+                let mut work = a;
+                let (lo, hi) = eigen_extremes(&mut work, k);
+                assert!(
+                    (lo - expected[0]).abs() < 1e-13,
+                    "k={k} lo {lo} vs {}",
+                    expected[0]
+                );
+                assert!(
+                    (hi - expected[k - 1]).abs() < 1e-13,
+                    "k={k} hi {hi} vs {} {:?}",
+                    expected[k - 1],
+                    &a[..k].iter().map(|r| r[..k].to_vec()).collect::<Vec<_>>()
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn jacobi_matches_nalgebra() {
+        for k in 1..=7 {
+            let a = random_spd(k, 99 + k as u64);
+            let (values, vectors) = jacobi_eigen(&a, k);
+            let expected = reference(&a, k);
+            for i in 0..k {
+                assert!((values[i] - expected[i]).abs() < 1e-13);
+                // A v = λ v
+                for r in 0..k {
+                    let av: f64 = (0..k).map(|c| a[r][c] * vectors[c][i]).sum();
+                    assert!((av - values[i] * vectors[r][i]).abs() < 1e-12);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn lu_solves() {
+        let a = random_spd(5, 7);
+        let mut lu = a;
+        let perm = lu_in_place(&mut lu, 5, 0.0);
+        let b = [1.0, -2.0, 0.5, 3.0, 0.25, 0.0, 0.0];
+        let x = lu_solve(&lu, &perm, 5, &b);
+        for r in 0..5 {
+            let ax: f64 = (0..5).map(|c| a[r][c] * x[c]).sum();
+            assert!((ax - b[r]).abs() < 1e-10);
+        }
+    }
+}
