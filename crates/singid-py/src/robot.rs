@@ -14,7 +14,12 @@ use crate::arrays::{
 };
 use crate::errors::{guard, to_py_err};
 
-/// A serial robot arm (see the stub file for the Python documentation).
+/// A serial robot arm: base transform, revolute and prismatic joints, tool transform.
+///
+/// Immutable. Build one with `Robot.from_dh`, `Robot.from_urdf` or `Robot.catalog`. Methods
+/// taking `q` accept one configuration of length n or a batch of shape (N, n); poses and
+/// Jacobians are in the base frame unless a frame is named. Full documentation: the type stub
+/// `singid/_singid.pyi`.
 #[pyclass(frozen, eq, module = "singid", name = "Robot")]
 #[derive(Clone, PartialEq)]
 pub struct PyRobot {
