@@ -13,8 +13,13 @@ import singid
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 
+# No example database: nothing is written into the checkout, and runs depend on the seed only.
 settings.register_profile(
-    "default", deadline=None, max_examples=40, suppress_health_check=[HealthCheck.too_slow]
+    "default",
+    deadline=None,
+    max_examples=40,
+    database=None,
+    suppress_health_check=[HealthCheck.too_slow],
 )
 settings.register_profile("ci", parent=settings.get_profile("default"), derandomize=True)
 settings.load_profile("ci" if os.environ.get("CI") else "default")
