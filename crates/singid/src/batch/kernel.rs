@@ -104,32 +104,38 @@ fn canonical_sign(u: &mut [f64]) {
     }
 }
 
-/// The per-configuration classifier for one robot, task and tolerances.
-pub struct Kernel<const N: usize> {
+/// Classifies one configuration; implemented by [`Kernel`] for every supported `(M, N)`.
+pub trait Classify: Send + Sync {
+    /// Classifies one finite configuration of the robot's length.
+    fn classify(&self, q: &[f64]) -> Outcome;
+}
+
+/// The per-configuration classifier for one robot (`N` joints), task (`M` rows) and
+/// tolerances. Both sizes are compile-time constants, so every small loop unrolls.
+pub struct Kernel<const M: usize, const N: usize> {
     chain: FixedChain<N>,
-    rows: [usize; 6],
-    m: usize,
+    rows: [usize; M],
     tol: Tolerances,
 }
 
-impl<const N: usize> Kernel<N> {
-    /// A kernel for `chain` and the task `rows` (at most 6, at most N).
+impl<const M: usize, const N: usize> Classify for Kernel<M, N> {
+    fn classify(&self, q: &[f64]) -> Outcome {
+        self.classify_one(q)
+    }
+}
+
+impl<const M: usize, const N: usize> Kernel<M, N> {
+    /// A kernel for `chain` and the task `rows` (exactly `M` of them, `M ≤ min(6, N)`).
     #[must_use]
     pub fn new(chain: FixedChain<N>, rows: &[usize], tol: Tolerances) -> Self {
-        let mut r = [0; 6];
-        r[..rows.len()].copy_from_slice(rows);
-        Self {
-            chain,
-            rows: r,
-            m: rows.len(),
-            tol,
-        }
+        let mut r = [0; M];
+        r.copy_from_slice(rows);
+        Self { chain, rows: r, tol }
     }
 
     /// Classifies one configuration (finite, length N).
-    #[must_use]
-    pub fn classify(&self, q: &[f64]) -> Outcome {
-        let m = self.m;
+    fn classify_one(&self, q: &[f64]) -> Outcome {
+        let m = M;
         let jac = self.chain.jacobian(q);
         // Task rows.
         let mut jt: Mat = ZERO;
@@ -247,7 +253,7 @@ impl<const N: usize> Kernel<N> {
         sigma_min: f64,
         sigma1: f64,
     ) -> Outcome {
-        let m = self.m;
+        let m = M;
         // Column pivoting on K, as `partition::Partition` does.
         let mut residual = *k;
         let mut primary = [0usize; MAX];

@@ -15,13 +15,13 @@ mod small;
 
 use rayon::prelude::*;
 
-use crate::analysis::{Analysis, AnalysisOptions};
+use crate::analysis::{Analysis, AnalysisOptions, Tolerances};
 use crate::classification::Classification;
 use crate::error::{check_finite, Error, Result};
 use crate::model::Robot;
 use crate::partition::PartitionChoice;
 use chain::FixedChain;
-use kernel::{Kernel, Outcome};
+use kernel::{Classify, Kernel, Outcome};
 
 /// The result for one configuration.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -121,23 +121,56 @@ pub struct BatchSummary {
     pub fallbacks: usize,
 }
 
-/// One robot, task and set of options, ready to classify configurations.
-enum Classifier {
-    Fixed1(Kernel<1>),
-    Fixed2(Kernel<2>),
-    Fixed3(Kernel<3>),
-    Fixed4(Kernel<4>),
-    Fixed5(Kernel<5>),
-    Fixed6(Kernel<6>),
-    Fixed7(Kernel<7>),
-    General,
+/// Builds the fixed-size kernel for a task of `m` rows on a chain of `n` joints, if there is
+/// one (`1 ≤ m ≤ 6`, `m ≤ n ≤ 7`).
+fn fixed_kernel(robot: &Robot, rows: &[usize], tol: Tolerances) -> Option<Box<dyn Classify>> {
+    macro_rules! dispatch {
+        ($(($m:literal, $n:literal)),*) => {
+            match (rows.len(), robot.dof()) {
+                $(($m, $n) => {
+                    let kernel: Box<dyn Classify> = Box::new(Kernel::<$m, $n>::new(FixedChain::new(robot), rows, tol));
+                    Some(kernel)
+                })*
+                _ => None,
+            }
+        };
+    }
+    dispatch!(
+        (1, 1),
+        (1, 2),
+        (1, 3),
+        (1, 4),
+        (1, 5),
+        (1, 6),
+        (1, 7),
+        (2, 2),
+        (2, 3),
+        (2, 4),
+        (2, 5),
+        (2, 6),
+        (2, 7),
+        (3, 3),
+        (3, 4),
+        (3, 5),
+        (3, 6),
+        (3, 7),
+        (4, 4),
+        (4, 5),
+        (4, 6),
+        (4, 7),
+        (5, 5),
+        (5, 6),
+        (5, 7),
+        (6, 6),
+        (6, 7)
+    )
 }
 
 struct Prepared<'a> {
     robot: &'a Robot,
     options: &'a AnalysisOptions,
     m: usize,
-    classifier: Classifier,
+    kernel: Option<Box<dyn Classify>>,
 }
 
 impl<'a> Prepared<'a> {
@@ -154,38 +187,25 @@ impl<'a> Prepared<'a> {
                 ),
             });
         }
-        let tol = options.tolerances;
-        let general = !matches!(options.partition, PartitionChoice::Auto);
-        let classifier = match (n, general) {
-            (_, true) => Classifier::General,
-            (1, _) => Classifier::Fixed1(Kernel::new(FixedChain::new(robot), &rows, tol)),
-            (2, _) => Classifier::Fixed2(Kernel::new(FixedChain::new(robot), &rows, tol)),
-            (3, _) => Classifier::Fixed3(Kernel::new(FixedChain::new(robot), &rows, tol)),
-            (4, _) => Classifier::Fixed4(Kernel::new(FixedChain::new(robot), &rows, tol)),
-            (5, _) => Classifier::Fixed5(Kernel::new(FixedChain::new(robot), &rows, tol)),
-            (6, _) => Classifier::Fixed6(Kernel::new(FixedChain::new(robot), &rows, tol)),
-            (7, _) => Classifier::Fixed7(Kernel::new(FixedChain::new(robot), &rows, tol)),
-            _ => Classifier::General,
+        // A forced partition goes to the general analysis, which checks it.
+        let kernel = if matches!(options.partition, PartitionChoice::Auto) {
+            fixed_kernel(robot, &rows, options.tolerances)
+        } else {
+            None
         };
         Ok(Self {
             robot,
             options,
             m,
-            classifier,
+            kernel,
         })
     }
 
     /// Classifies one finite configuration; the flag says whether the general analysis ran.
     fn classify(&self, q: &[f64]) -> Result<(ConfigResult, bool)> {
-        let outcome = match &self.classifier {
-            Classifier::Fixed1(k) => k.classify(q),
-            Classifier::Fixed2(k) => k.classify(q),
-            Classifier::Fixed3(k) => k.classify(q),
-            Classifier::Fixed4(k) => k.classify(q),
-            Classifier::Fixed5(k) => k.classify(q),
-            Classifier::Fixed6(k) => k.classify(q),
-            Classifier::Fixed7(k) => k.classify(q),
-            Classifier::General => Outcome::Fallback,
+        let outcome = match &self.kernel {
+            Some(kernel) => kernel.classify(q),
+            None => Outcome::Fallback,
         };
         match outcome {
             Outcome::Done(result) => Ok((result, false)),

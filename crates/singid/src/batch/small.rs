@@ -2,6 +2,8 @@
 //! eigenvalue extremes, Jacobi eigen-decomposition, LU solves. No heap allocation.
 // Index loops mirror the matrix formulas they implement.
 #![allow(clippy::needless_range_loop)]
+// Always inlined into the kernel, whose compile-time sizes then unroll every loop.
+#![allow(clippy::inline_always)]
 
 /// Largest dimension handled here.
 pub const MAX: usize = 7;
@@ -14,6 +16,7 @@ pub const ZERO: Mat = [[0.0; MAX]; MAX];
 
 /// Householder reduction of the symmetric `a` (size k) to tridiagonal form: returns the
 /// diagonal `d` and the sub-diagonal `e` (`e[i]` couples `i` and `i + 1`). `a` is overwritten.
+#[inline(always)]
 fn tridiagonalize(a: &mut Mat, k: usize) -> ([f64; MAX], [f64; MAX]) {
     let mut d = [0.0; MAX];
     let mut e = [0.0; MAX];
@@ -71,6 +74,7 @@ fn tridiagonalize(a: &mut Mat, k: usize) -> ([f64; MAX], [f64; MAX]) {
 }
 
 /// `p(x) = det(T − xI)` of the tridiagonal `(d, e)` of size k, with `p'` and `p''`.
+#[inline(always)]
 fn char_poly(d: &[f64; MAX], e: &[f64; MAX], k: usize, x: f64) -> (f64, f64, f64) {
     let (mut p0, mut p1) = (1.0, d[0] - x);
     let (mut d0, mut d1) = (0.0, -1.0);
@@ -91,10 +95,14 @@ fn char_poly(d: &[f64; MAX], e: &[f64; MAX], k: usize, x: f64) -> (f64, f64, f64
 /// Laguerre's iteration from `x0`, which lies left (right) of every eigenvalue of the
 /// tridiagonal matrix: it converges to the smallest (largest) one, cubically once close. The
 /// denominator takes the sign of `p'/p`, which is the direction toward the nearest root and stays
-/// stable when rounding flips the sign of `p` at convergence.
-fn laguerre(d: &[f64; MAX], e: &[f64; MAX], k: usize, x0: f64) -> f64 {
+/// stable when rounding flips the sign of `p` at convergence. It stops once a step is under
+/// `4ε·scale` (`scale` bounds the eigenvalues' magnitude: below that, rounding in `p` decides
+/// the step) or stops shrinking.
+#[inline(always)]
+fn laguerre(d: &[f64; MAX], e: &[f64; MAX], k: usize, x0: f64, scale: f64) -> f64 {
     let kf = k as f64;
     let mut x = x0;
+    let mut last = f64::INFINITY;
     for _ in 0..60 {
         let (p, dp, ddp) = char_poly(d, e, k, x);
         if p == 0.0 {
@@ -108,15 +116,20 @@ fn laguerre(d: &[f64; MAX], e: &[f64; MAX], k: usize, x0: f64) -> f64 {
             return x;
         }
         let step = kf / denom;
-        x -= step;
-        if step.abs() <= 4.0 * f64::EPSILON * x.abs().max(1e-300) {
+        if step.abs() >= last {
             return x;
         }
+        x -= step;
+        if step.abs() <= 4.0 * f64::EPSILON * scale {
+            return x;
+        }
+        last = step.abs();
     }
     x
 }
 
 /// Smallest and largest eigenvalue of the symmetric `a` (size k ≥ 1). `a` is overwritten.
+#[inline(always)]
 pub fn eigen_extremes(a: &mut Mat, k: usize) -> (f64, f64) {
     if k == 1 {
         return (a[0][0], a[0][0]);
@@ -129,14 +142,16 @@ pub fn eigen_extremes(a: &mut Mat, k: usize) -> (f64, f64) {
         lo = lo.min(d[i] - radius);
         hi = hi.max(d[i] + radius);
     }
-    let pad = 1e-12 * (hi - lo).abs().max(hi.abs()).max(f64::MIN_POSITIVE);
-    let min = laguerre(&d, &e, k, lo - pad);
-    let max = laguerre(&d, &e, k, hi + pad);
+    let scale = lo.abs().max(hi.abs()).max(f64::MIN_POSITIVE);
+    let pad = 1e-12 * scale;
+    let min = laguerre(&d, &e, k, lo - pad, scale);
+    let max = laguerre(&d, &e, k, hi + pad, scale);
     (min, max)
 }
 
 /// LU with partial pivoting of the leading k × k block, in place; returns the permutation.
 /// Pivots of magnitude under `floor` are replaced by `floor` (used for inverse iteration).
+#[inline(always)]
 pub fn lu_in_place(a: &mut Mat, k: usize, floor: f64) -> [usize; MAX] {
     let mut perm = [0; MAX];
     for (i, p) in perm.iter_mut().enumerate() {
@@ -167,6 +182,7 @@ pub fn lu_in_place(a: &mut Mat, k: usize, floor: f64) -> [usize; MAX] {
 }
 
 /// Solves `A x = b` with the factors of [`lu_in_place`].
+#[inline(always)]
 pub fn lu_solve(lu: &Mat, perm: &[usize; MAX], k: usize, b: &[f64; MAX]) -> [f64; MAX] {
     let mut x = [0.0; MAX];
     for i in 0..k {
@@ -186,6 +202,7 @@ pub fn lu_solve(lu: &Mat, perm: &[usize; MAX], k: usize, b: &[f64; MAX]) -> [f64
 
 /// Eigen-decomposition of the symmetric `a` (size k) by cyclic Jacobi: eigenvalues ascending
 /// and the matching unit eigenvectors as columns of the returned matrix.
+#[inline(always)]
 pub fn jacobi_eigen(a: &Mat, k: usize) -> ([f64; MAX], Mat) {
     let mut a = *a;
     let mut v = ZERO;
