@@ -1,5 +1,8 @@
 //! Shared helpers of singid's criterion benches.
 
+pub mod baseline;
+pub mod configs;
+
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use singid::Robot;

@@ -1,0 +1,124 @@
+//! Classification throughput: singid's batch loop against what a Rust user writes today, on
+//! uniformly random configurations, on singular sets and in a near-singular band.
+//!
+//! `cargo bench -p singid-bench --bench classify`; read the ratios within one group.
+
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use singid::batch::{self, BatchOutput};
+use singid::{catalog, AnalysisOptions, Robot};
+use singid_bench::{baseline, configs, random_configurations};
+
+const COUNT: usize = 2048;
+
+fn classify_all(robot: &Robot, flat: &[f64], threads: Option<usize>) -> u64 {
+    let count = flat.len() / robot.dof();
+    let mut class = vec![0u8; count];
+    let mut sigma = vec![0.0; count];
+    let mut corank = vec![0u8; count];
+    let mut dir = vec![0.0; count * 6];
+    let mut a = vec![0.0; count];
+    let out = BatchOutput {
+        class: &mut class,
+        sigma_min: &mut sigma,
+        corank: &mut corank,
+        feasible_direction: &mut dir,
+        a_unit: &mut a,
+    };
+    let options = AnalysisOptions::default();
+    match threads {
+        None => batch::classify(robot, flat, &options, out),
+        Some(t) => batch::classify_parallel(robot, flat, &options, out, Some(t)),
+    }
+    .expect("valid batch");
+    class.iter().map(|&c| u64::from(c)).sum()
+}
+
+fn group(c: &mut Criterion, name: &str, robot: &Robot, set: &[Vec<f64>], singular: bool) {
+    let flat = configs::flatten(set);
+    let mut g = c.benchmark_group(name);
+    g.throughput(Throughput::Elements(set.len() as u64));
+    g.bench_function("singid_classify", |b| {
+        b.iter(|| classify_all(robot, black_box(&flat), None))
+    });
+    g.bench_function("jacobian+nalgebra_svd", |b| {
+        b.iter(|| {
+            set.iter()
+                .map(|q| baseline::sigma_min_nalgebra(robot, black_box(q)))
+                .sum::<f64>()
+        });
+    });
+    g.bench_function("jacobian+faer_svd", |b| {
+        b.iter(|| {
+            set.iter()
+                .map(|q| baseline::sigma_min_faer(robot, black_box(q)))
+                .sum::<f64>()
+        });
+    });
+    if singular {
+        let options = AnalysisOptions::default();
+        g.bench_function("singid_analyze", |b| {
+            b.iter(|| {
+                set.iter()
+                    .map(|q| {
+                        u64::from(
+                            robot
+                                .analyze(black_box(q), &options)
+                                .expect("valid")
+                                .classification
+                                .code(),
+                        )
+                    })
+                    .sum::<u64>()
+            });
+        });
+        if robot.dof() == 6 {
+            g.bench_function("analysis_nalgebra_svd_lu", |b| {
+                b.iter(|| {
+                    set.iter()
+                        .map(|q| baseline::analysis_nalgebra(robot, black_box(q)).1)
+                        .sum::<f64>()
+                });
+            });
+        }
+    }
+    g.finish();
+}
+
+fn ur5(c: &mut Criterion) {
+    let robot = catalog::ur5();
+    let random = random_configurations(&robot, COUNT, 1);
+    let singular = configs::ur5_singular(COUNT, 2);
+    let near = configs::near_band(&singular, 3);
+    group(c, "ur5_random", &robot, &random, false);
+    group(c, "ur5_singular", &robot, &singular, true);
+    group(c, "ur5_near_singular", &robot, &near, true);
+}
+
+fn panda(c: &mut Criterion) {
+    let robot = catalog::panda();
+    let random = random_configurations(&robot, COUNT, 4);
+    let singular = configs::projected_singular(&robot, 256, 5);
+    let near = configs::near_band(&singular, 6);
+    group(c, "panda_random", &robot, &random, false);
+    group(c, "panda_singular", &robot, &singular, true);
+    group(c, "panda_near_singular", &robot, &near, true);
+}
+
+fn threads(c: &mut Criterion) {
+    let robot = catalog::ur5();
+    let random = random_configurations(&robot, 32 * COUNT, 7);
+    let flat = configs::flatten(&random);
+    let mut g = c.benchmark_group("ur5_threads");
+    g.throughput(Throughput::Elements(random.len() as u64));
+    for t in [1, 2] {
+        g.bench_with_input(BenchmarkId::new("classify_parallel", t), &t, |b, &t| {
+            b.iter(|| classify_all(&robot, black_box(&flat), Some(t)));
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, ur5, panda, threads);
+criterion_main!(benches);
