@@ -34,8 +34,13 @@ pub struct Escape {
     pub order: u8,
     /// Joint rate `q̇ = N q̇_s` (length n); zero when infeasible or undecided.
     pub qdot: DVector<f64>,
-    /// Joint acceleration `q̈` (length n): cancels the second-order drift of the regular task
-    /// rows and adds the requested regular component.
+    /// Joint acceleration `q̈` (length n). Orders 1 and 2: cancels the second-order drift of the
+    /// regular task rows and adds the requested regular component. Order 3: `ρ² w` of the path
+    /// `q₀ + sN + ½s²w`, `s = ρt` (§6), which keeps the regular rows still at second order only
+    /// when the cubic term allows it; otherwise (a fibre that stays on the singular set, as at
+    /// the UR5 wrist) they move at second order, the path leaving tangent to the singular
+    /// surface, and `reason` says so. A regular component of the request is not followed at
+    /// order 3.
     pub qddot: DVector<f64>,
     /// Predicted `d̈` (order 1, 2) or `d⃛` (order 3) along the singular direction `u`.
     pub predicted: f64,
@@ -293,13 +298,14 @@ pub fn escape_from(analysis: &Analysis, direction: &[f64], magnitude: f64) -> Re
             // second order, then add a component along c if the cubic needs it.
             let w0 = -(m_mat * regular_drift(analysis, &ndir));
             let kappa0 = t0 + 3.0 * c.dot(&w0);
-            let (w, kappa) = if kappa0.abs() > terms.zero_tolerance {
-                (w0, kappa0)
-            } else {
+            let drifts = kappa0.abs() <= terms.zero_tolerance;
+            let (w, kappa) = if drifts {
                 let chat = &c / c.norm();
                 let w = &w0 + &chat * (1.0 / 3.0);
                 let kappa = t0 + 3.0 * c.dot(&w);
                 (w, kappa)
+            } else {
+                (w0, kappa0)
             };
             // Orient s so that d''' has the sign of δ.
             let sign = if kappa * delta > 0.0 { 1.0 } else { -1.0 };
@@ -312,7 +318,12 @@ pub fn escape_from(analysis: &Analysis, direction: &[f64], magnitude: f64) -> Re
                 predicted: kappa * sign * rho.powi(3),
                 direction: u,
                 reason: format!(
-                    "third order (A = 0): d''' = T0 + 3 c.w = {kappa:.6e} per unit null rate; both sides reachable"
+                    "third order (A = 0): d''' = T0 + 3 c.w = {kappa:.6e} per unit null rate; both sides reachable{}",
+                    if drifts {
+                        "; the regular rows move at second order (the path leaves tangent to the singular surface)"
+                    } else {
+                        ""
+                    }
                 ),
             })
         }
