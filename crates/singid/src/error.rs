@@ -107,7 +107,7 @@ pub enum Error {
     },
 }
 
-/// `Result` with singid's [`Error`].
+/// `Result` with singid's [`Error`](enum@Error).
 pub type Result<T> = std::result::Result<T, Error>;
 
 /// Checks that every entry of `values` is finite.

@@ -1,6 +1,6 @@
 //! The per-configuration classification loop for chains of `N ≤ 7` joints.
 //!
-//! It follows [`Robot::analyze`] step by step on stack arrays, with two shortcuts that keep it
+//! It follows [`Robot::analyze`](crate::Robot::analyze) step by step on stack arrays, with two shortcuts that keep it
 //! exact where it answers and hand the configuration to `analyze` where it could not be:
 //!
 //! - Screening: the extreme eigenvalues of `G = J Jᵀ` give `σ_1` and `σ_min`. Where
