@@ -12,7 +12,11 @@ Examples
 """
 
 from ._singid import (
+    CLASS_NAMES,
+    AccelerationRoots,
     AmbiguousTipError,
+    Analysis,
+    Escape,
     InvalidParameterError,
     MimicJointError,
     NonFiniteError,
@@ -34,7 +38,11 @@ from ._singid import (
 )
 
 __all__ = [
+    "CLASS_NAMES",
+    "AccelerationRoots",
     "AmbiguousTipError",
+    "Analysis",
+    "Escape",
     "InvalidParameterError",
     "MimicJointError",
     "NoPathError",

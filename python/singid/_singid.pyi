@@ -1,6 +1,7 @@
 """Typed interface of the extension module ``singid._singid`` (re-exported by ``singid``)."""
 
 import os
+from collections.abc import Sequence
 from typing import Literal, final
 
 import numpy as np
@@ -8,7 +9,11 @@ import numpy.typing as npt
 from typing_extensions import TypeAlias
 
 __all__ = [
+    "CLASS_NAMES",
+    "AccelerationRoots",
     "AmbiguousTipError",
+    "Analysis",
+    "Escape",
     "InvalidParameterError",
     "MimicJointError",
     "NoPathError",
@@ -33,6 +38,183 @@ __version__: str
 
 _FrameName: TypeAlias = Literal["base", "tool", "spatial", "local_world_aligned", "local", "world"]
 _ConventionName: TypeAlias = Literal["standard", "modified", "distal", "proximal", "craig"]
+
+CLASS_NAMES: tuple[str, ...]
+"""Class names by integer code, as :meth:`Robot.classify` returns them."""
+
+_Task: TypeAlias = str | Sequence[int] | None
+_Partition: TypeAlias = Sequence[int | str] | str | None
+
+@final
+class Analysis:
+    """The analysis of one configuration (:meth:`Robot.analyze`).
+
+    Directions are task-space vectors over the task rows, in the base frame; matrices follow
+    THEORY.md's symbols. Attributes that exist only at a singularity are ``None`` elsewhere.
+    """
+
+    @property
+    def classification(self) -> str:
+        """``"regular"``, ``"near_singular"``, ``"fold"``, ``"two_sided"``, ``"degenerate"``
+        or ``"higher_corank"``."""
+    @property
+    def class_code(self) -> int:
+        """Index of :attr:`classification` in :data:`CLASS_NAMES`."""
+    @property
+    def is_singular(self) -> bool:
+        """Whether the rank is below the task's row count."""
+    @property
+    def q(self) -> npt.NDArray[np.float64]:
+        """The configuration."""
+    @property
+    def task_rows(self) -> list[int]:
+        """Rows of ``[v; w]`` in the task."""
+    @property
+    def jacobian(self) -> npt.NDArray[np.float64]:
+        """Task Jacobian (m, n), base frame, tool point."""
+    @property
+    def singular_values(self) -> npt.NDArray[np.float64]:
+        """``sigma_1 >= ... >= sigma_m``."""
+    @property
+    def sigma_min(self) -> float:
+        """Smallest singular value."""
+    @property
+    def U(self) -> npt.NDArray[np.float64]:
+        """Left singular vectors (m, m)."""
+    @property
+    def V(self) -> npt.NDArray[np.float64]:
+        """Right singular vectors (n, n)."""
+    @property
+    def rank(self) -> int:
+        """Rank under :attr:`rank_tolerance`."""
+    @property
+    def corank(self) -> int:
+        """``m - rank``."""
+    @property
+    def rank_tolerance(self) -> float:
+        """Absolute rank tolerance ``rank_rtol * sigma_1``."""
+    @property
+    def near_singular_threshold(self) -> float:
+        """Absolute near-singular threshold ``threshold * sigma_1``."""
+    @property
+    def singular_directions(self) -> npt.NDArray[np.float64]:
+        """Lost directions ``u`` (m, corank), canonical signs; the one being lost when near
+        singular."""
+    @property
+    def direction(self) -> npt.NDArray[np.float64]:
+        """The first singular direction ``u`` (m,)."""
+    @property
+    def null_space(self) -> npt.NDArray[np.float64]:
+        """Null-space basis of J: the last ``n - rank`` columns of V."""
+    @property
+    def feasible_direction(self) -> npt.NDArray[np.float64] | None:
+        """``sign(A) u`` for a fold: the only side the tool can leave toward."""
+    @property
+    def K(self) -> npt.NDArray[np.float64] | None:
+        """Regular rows of ``U^T J`` (r, n)."""
+    @property
+    def L(self) -> npt.NDArray[np.float64] | None:
+        """Lost rows ``u^T J`` (corank, n)."""
+    @property
+    def K_p(self) -> npt.NDArray[np.float64] | None:
+        """Primary columns of K (r, r)."""
+    @property
+    def K_s(self) -> npt.NDArray[np.float64] | None:
+        """Secondary columns of K (r, n - r)."""
+    @property
+    def M(self) -> npt.NDArray[np.float64] | None:
+        """``P [K_p^-1; 0]`` (n, r)."""
+    @property
+    def N(self) -> npt.NDArray[np.float64] | None:
+        """``P [-K_p^-1 K_s; I]`` (n, n - r)."""
+    @property
+    def primary_joints(self) -> list[int] | None:
+        """Indices of ``q_p``."""
+    @property
+    def secondary_joints(self) -> list[int] | None:
+        """Indices of ``q_s``."""
+    @property
+    def partition(self) -> list[str] | None:
+        """Names of the secondary joints ``q_s``."""
+    @property
+    def Theta(self) -> npt.NDArray[np.float64] | None:
+        """``Theta[k, j] = u^T dJ_j/dq_k`` per singular direction (corank, n, n)."""
+    @property
+    def A(self) -> float | npt.NDArray[np.float64] | None:
+        """``A = N^T Theta N`` for the chosen partition: a float when corank 1 and n = m, else
+        (n - r, n - r), or (corank, n - r, n - r) for corank >= 2."""
+    @property
+    def A_unit(self) -> float | npt.NDArray[np.float64] | None:
+        """``A`` for an orthonormal null basis (``A / |N|^2`` when n = m); shapes as :attr:`A`."""
+    @property
+    def A_eigenvalues(self) -> npt.NDArray[np.float64] | None:
+        """Eigenvalues of each ``A_unit``, ascending (corank, n - r)."""
+    @property
+    def zero_tolerance(self) -> float | None:
+        """Absolute tolerance under which ``A``, ``c`` and ``T0`` count as zero."""
+    @property
+    def third_order(self) -> dict[str, npt.NDArray[np.float64] | float] | None:
+        """Where ``A`` vanishes: ``{"direction", "c", "T0"}`` of THEORY.md §6."""
+    @property
+    def two_sided_cause(self) -> str | None:
+        """``"indefinite_A"`` or ``"third_order"`` for a two-sided singularity."""
+    @property
+    def degenerate_terms(self) -> str | None:
+        """Which terms vanish, for a degenerate singularity."""
+    @property
+    def verdicts(self) -> list[tuple[str, npt.NDArray[np.float64] | None]] | None:
+        """Corank >= 2: per direction ``("one_sided", f)``, ``("both_sides", None)`` or
+        ``("undecided", None)``."""
+    def coefficients(self, ydot: Sequence[float]) -> list[tuple[npt.NDArray[np.float64], float]]:
+        """``(B, C)`` per singular direction for regular task rates ``ydot`` (length r)."""
+
+@final
+class Escape:
+    """Joint motion out of a singularity (:meth:`Robot.escape`)."""
+
+    @property
+    def feasibility(self) -> str:
+        """``"feasible"``, ``"infeasible"`` or ``"undecided"``."""
+    @property
+    def feasible(self) -> bool:
+        """Whether the direction can be taken."""
+    @property
+    def order(self) -> int:
+        """1 (ordinary motion), 2 (second order) or 3 (the cubic of THEORY.md §6); 0 when
+        undecided."""
+    @property
+    def qdot(self) -> npt.NDArray[np.float64]:
+        """Joint rate (n,)."""
+    @property
+    def qddot(self) -> npt.NDArray[np.float64]:
+        """Joint acceleration (n,)."""
+    @property
+    def predicted(self) -> float:
+        """Predicted second (order 2) or third (order 3) derivative of ``d`` along
+        :attr:`direction`."""
+    @property
+    def direction(self) -> npt.NDArray[np.float64]:
+        """The singular direction ``u`` the prediction refers to."""
+    @property
+    def reason(self) -> str:
+        """What was decided, in words."""
+
+@final
+class AccelerationRoots:
+    """Real roots of the quadratic of THEORY.md §4 (:meth:`Robot.feasible_acceleration`)."""
+
+    @property
+    def roots(self) -> npt.NDArray[np.float64]:
+        """Real roots ``qs_dot`` (0, 1 or 2), ascending."""
+    @property
+    def joint_rates(self) -> npt.NDArray[np.float64]:
+        """``qdot = M Y_dot + N qs_dot`` per root (k, n)."""
+    @property
+    def coefficients(self) -> tuple[float, float, float]:
+        """``(A, B, C)``."""
+    @property
+    def feasible(self) -> bool:
+        """Whether a real root exists."""
 
 class SingidError(ValueError):
     """Base class of every error singid raises (a ``ValueError``)."""
@@ -356,6 +538,151 @@ class Robot:
         ------
         ShapeError, NonFiniteError, InvalidParameterError
             As :meth:`jacobian`.
+        """
+
+    def analyze(
+        self,
+        q: npt.ArrayLike,
+        task: _Task = None,
+        threshold: float | None = None,
+        partition: _Partition = None,
+        rank_rtol: float | None = None,
+    ) -> Analysis:
+        """Identify the configuration ``q``: rank, singular directions and, at a singularity,
+        the partition, ``A`` and the class with its feasible direction (THEORY.md §2–§7).
+
+        Parameters
+        ----------
+        q : array_like, shape (n,)
+            One configuration (radians, metres).
+        task : {"full", "position", "orientation"} or sequence of int, optional
+            Rows of the twist ``[vx, vy, vz, wx, wy, wz]`` (base frame, tool point); default the
+            robot's task (all six rows; the planar rows for planar arms).
+        threshold : float, optional
+            Near-singular threshold relative to ``sigma_1`` (default ``1e-2``).
+        partition : sequence of int or str, optional
+            The secondary joints ``q_s`` (indices or names); default column pivoting.
+        rank_rtol : float, optional
+            Relative rank tolerance (default ``1e-4``): ``sigma_i <= rank_rtol * sigma_1``
+            counts as zero.
+
+        Returns
+        -------
+        Analysis
+
+        Raises
+        ------
+        ShapeError, NonFiniteError
+            For a bad ``q``.
+        InvalidParameterError
+            For tolerances out of range, a bad task or a forced partition of the wrong size.
+        SingularPartitionError
+            When the forced partition makes ``K_p`` singular.
+        """
+
+    def escape(
+        self,
+        q: npt.ArrayLike,
+        direction: npt.ArrayLike,
+        magnitude: float = 1.0,
+        task: _Task = None,
+        threshold: float | None = None,
+        partition: _Partition = None,
+        rank_rtol: float | None = None,
+    ) -> Escape:
+        """Joint motion that starts the tool along ``direction`` from the singular ``q``.
+
+        Parameters
+        ----------
+        q : array_like, shape (n,)
+        direction : array_like, shape (m,)
+            Task-space direction (base frame), normalised here.
+        magnitude : float
+            Requested tool acceleration (order 2) or jerk (order 3) along it, > 0.
+        task, threshold, partition, rank_rtol
+            As :meth:`analyze`.
+
+        Returns
+        -------
+        Escape
+            Follow ``q(t) = q + qdot t + qddot t**2 / 2`` for small ``t``.
+
+        Raises
+        ------
+        NotSingularError
+            When ``q`` is not singular.
+        ShapeError, NonFiniteError, InvalidParameterError
+            For a bad ``q``, ``direction`` or ``magnitude``.
+        """
+
+    def feasible_acceleration(
+        self,
+        q: npt.ArrayLike,
+        ydot: npt.ArrayLike,
+        dddot: float,
+        task: _Task = None,
+        threshold: float | None = None,
+        partition: _Partition = None,
+        rank_rtol: float | None = None,
+    ) -> AccelerationRoots:
+        """Solve ``A qs_dot**2 + B qs_dot + (C - dddot) = 0`` at the singular ``q``
+        (THEORY.md §4).
+
+        Parameters
+        ----------
+        q : array_like, shape (n,)
+        ydot : array_like, shape (m - 1,)
+            Regular task rates ``Y_dot``.
+        dddot : float
+            Requested acceleration along the singular direction ``u``.
+        task, threshold, partition, rank_rtol
+            As :meth:`analyze`.
+
+        Returns
+        -------
+        AccelerationRoots
+
+        Raises
+        ------
+        NotSingularError
+            When ``q`` is not singular.
+        InvalidParameterError
+            For a redundant or corank >= 2 configuration.
+        ShapeError, NonFiniteError
+            For bad input.
+        """
+
+    def classify(
+        self,
+        q: npt.ArrayLike,
+        threshold: float | None = None,
+        threads: int | None = None,
+        task: _Task = None,
+        rank_rtol: float | None = None,
+    ) -> dict[str, npt.NDArray[np.generic]]:
+        """Classify every row of ``q`` in parallel, with the GIL released.
+
+        Parameters
+        ----------
+        q : array_like, shape (N, n)
+            Configurations, C or Fortran order.
+        threshold, task, rank_rtol
+            As :meth:`analyze`.
+        threads : int, optional
+            Worker threads (default: all cores).
+
+        Returns
+        -------
+        dict
+            ``"class"`` (uint8, index into :data:`CLASS_NAMES`), ``"sigma_min"`` (float64),
+            ``"corank"`` (uint8), ``"feasible_direction"`` ((N, m) float64, zeros unless fold),
+            ``"a_unit"`` (float64: for corank 1 the eigenvalue of ``A_unit`` of smallest
+            magnitude, NaN otherwise).
+
+        Raises
+        ------
+        ShapeError, NonFiniteError, InvalidParameterError
+            For bad input; the message names the first bad row.
         """
 
 def catalog_names() -> list[str]:

@@ -3,6 +3,7 @@
 //! Glue only: each entry point extracts its arguments, releases the GIL for the real work,
 //! calls the core crate and converts the result. All mathematics lives in `singid`.
 
+mod analysis;
 mod arrays;
 mod errors;
 mod robot;
@@ -14,6 +15,13 @@ use pyo3::prelude::*;
 fn _singid(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_class::<robot::PyRobot>()?;
+    m.add_class::<analysis::PyAnalysis>()?;
+    m.add_class::<analysis::PyEscape>()?;
+    m.add_class::<analysis::PyAccelerationRoots>()?;
+    m.add(
+        "CLASS_NAMES",
+        pyo3::types::PyTuple::new(m.py(), singid::Classification::NAMES)?,
+    )?;
     m.add_function(wrap_pyfunction!(robot::catalog_names, m)?)?;
     errors::register(m)?;
     Ok(())

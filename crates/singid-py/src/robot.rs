@@ -8,6 +8,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 use singid::{DhConvention, DhRow, Frame, JointKind};
 
+use crate::analysis::{self, PyAccelerationRoots, PyAnalysis, PyEscape};
 use crate::arrays::{
     extract_limits, extract_transform, extract_vector, homogeneous, map_rows, shape_error, write_homogeneous,
     write_matrix, Configurations,
@@ -308,6 +309,82 @@ impl PyRobot {
             }
             Ok(())
         })
+    }
+
+    /// The identification algorithm at one configuration (THEORY.md §2–§7).
+    #[pyo3(signature = (q, task=None, threshold=None, partition=None, rank_rtol=None))]
+    fn analyze(
+        &self,
+        py: Python<'_>,
+        q: &Bound<'_, PyAny>,
+        task: Option<&Bound<'_, PyAny>>,
+        threshold: Option<f64>,
+        partition: Option<&Bound<'_, PyAny>>,
+        rank_rtol: Option<f64>,
+    ) -> PyResult<PyAnalysis> {
+        let options = analysis::options(&self.inner, task, threshold, rank_rtol, partition)?;
+        let q = extract_vector(q, "q", Some(self.inner.dof()))?;
+        let robot = &self.inner;
+        let result = py.detach(|| guard(|| robot.analyze(&q, &options)))?;
+        Ok(PyAnalysis::new(result, robot))
+    }
+
+    /// Joint rate and acceleration that start the tool along `direction` from a singular `q`.
+    #[pyo3(signature = (q, direction, magnitude=1.0, task=None, threshold=None, partition=None, rank_rtol=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn escape(
+        &self,
+        py: Python<'_>,
+        q: &Bound<'_, PyAny>,
+        direction: &Bound<'_, PyAny>,
+        magnitude: f64,
+        task: Option<&Bound<'_, PyAny>>,
+        threshold: Option<f64>,
+        partition: Option<&Bound<'_, PyAny>>,
+        rank_rtol: Option<f64>,
+    ) -> PyResult<PyEscape> {
+        let options = analysis::options(&self.inner, task, threshold, rank_rtol, partition)?;
+        let q = extract_vector(q, "q", Some(self.inner.dof()))?;
+        let direction = extract_vector(direction, "direction", None)?;
+        let robot = &self.inner;
+        let result = py.detach(|| guard(|| robot.escape(&q, &direction, magnitude, &options)))?;
+        Ok(result.into())
+    }
+
+    /// Real roots of `A q̇_s² + B q̇_s + (C − d̈*) = 0` for regular task rates `ydot`.
+    #[pyo3(signature = (q, ydot, dddot, task=None, threshold=None, partition=None, rank_rtol=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn feasible_acceleration(
+        &self,
+        py: Python<'_>,
+        q: &Bound<'_, PyAny>,
+        ydot: &Bound<'_, PyAny>,
+        dddot: f64,
+        task: Option<&Bound<'_, PyAny>>,
+        threshold: Option<f64>,
+        partition: Option<&Bound<'_, PyAny>>,
+        rank_rtol: Option<f64>,
+    ) -> PyResult<PyAccelerationRoots> {
+        let options = analysis::options(&self.inner, task, threshold, rank_rtol, partition)?;
+        let q = extract_vector(q, "q", Some(self.inner.dof()))?;
+        let ydot = extract_vector(ydot, "ydot", None)?;
+        let robot = &self.inner;
+        let result = py.detach(|| guard(|| robot.feasible_acceleration(&q, &ydot, dddot, &options)))?;
+        Ok(result.into())
+    }
+
+    /// Classifies every row of `Q` (N, n) in parallel with the GIL released.
+    #[pyo3(signature = (q, threshold=None, threads=None, task=None, rank_rtol=None))]
+    fn classify<'py>(
+        &self,
+        q: &Bound<'py, PyAny>,
+        threshold: Option<f64>,
+        threads: Option<usize>,
+        task: Option<&Bound<'py, PyAny>>,
+        rank_rtol: Option<f64>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let options = analysis::options(&self.inner, task, threshold, rank_rtol, None)?;
+        analysis::classify(&self.inner, q, &options, threads)
     }
 
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {

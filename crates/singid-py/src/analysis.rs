@@ -1,0 +1,586 @@
+//! `singid.Analysis`, `singid.Escape`, `singid.AccelerationRoots` and the argument parsing shared
+//! by `Robot.analyze`, `Robot.escape`, `Robot.feasible_acceleration` and `Robot.classify`.
+
+use nalgebra::{DMatrix, DVector};
+use numpy::ndarray::{Array1, Array2, Array3};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyString};
+use singid::{AnalysisOptions, Classification, DirectionVerdict, PartitionChoice, Task, Tolerances};
+
+use crate::errors::{guard, to_py_err};
+
+fn invalid(name: &str, reason: String) -> PyErr {
+    to_py_err(singid::Error::InvalidParameter {
+        name: name.to_owned(),
+        reason,
+    })
+}
+
+/// `task`: `None`, `"full"`, `"position"`, `"orientation"`, or a sequence of row indices.
+fn extract_task(task: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Task>> {
+    let Some(task) = task else { return Ok(None) };
+    if task.is_none() {
+        return Ok(None);
+    }
+    let parsed = if let Ok(text) = task.cast::<PyString>() {
+        guard(|| Task::parse(text.to_str().unwrap_or_default()))?
+    } else {
+        let rows: Vec<i64> = task.extract().map_err(|_| {
+            invalid(
+                "task",
+                "expected 'full', 'position', 'orientation' or a sequence of row indices".into(),
+            )
+        })?;
+        let rows = rows
+            .iter()
+            .map(|&r| usize::try_from(r).map_err(|_| invalid("task", format!("row {r} is negative"))))
+            .collect::<PyResult<Vec<_>>>()?;
+        Task::Rows(rows)
+    };
+    guard(|| parsed.rows())?;
+    Ok(Some(parsed))
+}
+
+/// `partition`: `None` (column pivoting) or the secondary joints `q_s`, by index or name.
+fn extract_partition(
+    robot: &singid::Robot,
+    partition: Option<&Bound<'_, PyAny>>,
+) -> PyResult<PartitionChoice> {
+    let Some(partition) = partition else {
+        return Ok(PartitionChoice::Auto);
+    };
+    if partition.is_none() {
+        return Ok(PartitionChoice::Auto);
+    }
+    let items: Vec<Bound<'_, PyAny>> = if partition.cast::<PyString>().is_ok() {
+        vec![partition.clone()]
+    } else {
+        partition
+            .try_iter()
+            .map_err(|_| invalid("partition", "expected joint indices or names".into()))?
+            .collect::<PyResult<Vec<_>>>()?
+    };
+    let mut joints = Vec::with_capacity(items.len());
+    for item in items {
+        if let Ok(name) = item.cast::<PyString>() {
+            joints.push(guard(|| robot.joint_index(name.to_str().unwrap_or_default()))?);
+        } else if let Ok(index) = item.extract::<i64>() {
+            let index = usize::try_from(index)
+                .ok()
+                .filter(|&i| i < robot.dof())
+                .ok_or_else(|| {
+                    invalid(
+                        "partition",
+                        format!("joint index {index} is outside 0..{}", robot.dof()),
+                    )
+                })?;
+            joints.push(index);
+        } else {
+            return Err(invalid(
+                "partition",
+                "entries must be joint indices or names".into(),
+            ));
+        }
+    }
+    Ok(PartitionChoice::Secondary(joints))
+}
+
+/// The analysis options from the Python keyword arguments.
+pub(crate) fn options(
+    robot: &singid::Robot,
+    task: Option<&Bound<'_, PyAny>>,
+    threshold: Option<f64>,
+    rank_rtol: Option<f64>,
+    partition: Option<&Bound<'_, PyAny>>,
+) -> PyResult<AnalysisOptions> {
+    let defaults = Tolerances::default();
+    let tolerances = Tolerances {
+        rank_rtol: rank_rtol.unwrap_or(defaults.rank_rtol),
+        near_singular_rtol: threshold.unwrap_or(defaults.near_singular_rtol),
+        ..defaults
+    };
+    guard(|| tolerances.validate())?;
+    Ok(AnalysisOptions {
+        task: extract_task(task)?,
+        tolerances,
+        partition: extract_partition(robot, partition)?,
+    })
+}
+
+fn matrix<'py>(py: Python<'py>, m: &DMatrix<f64>) -> Bound<'py, PyArray2<f64>> {
+    Array2::from_shape_fn(m.shape(), |(i, j)| m[(i, j)]).into_pyarray(py)
+}
+
+fn vector<'py>(py: Python<'py>, v: &DVector<f64>) -> Bound<'py, PyArray1<f64>> {
+    Array1::from_iter(v.iter().copied()).into_pyarray(py)
+}
+
+fn stack<'py>(py: Python<'py>, ms: &[DMatrix<f64>]) -> Bound<'py, PyArray3<f64>> {
+    let (r, c) = ms.first().map_or((0, 0), DMatrix::shape);
+    Array3::from_shape_fn((ms.len(), r, c), |(k, i, j)| ms[k][(i, j)]).into_pyarray(py)
+}
+
+/// One per-direction verdict of a corank ≥ 2 configuration: its name and feasible direction.
+type Verdict<'py> = (&'static str, Option<Bound<'py, PyArray1<f64>>>);
+
+/// The analysis of one configuration (see the stub file for the Python documentation).
+#[pyclass(frozen, module = "singid", name = "Analysis")]
+pub struct PyAnalysis {
+    inner: singid::Analysis,
+    joint_names: Vec<String>,
+}
+
+impl PyAnalysis {
+    pub(crate) fn new(inner: singid::Analysis, robot: &singid::Robot) -> Self {
+        Self {
+            inner,
+            joint_names: robot.joints().iter().map(|j| j.name.clone()).collect(),
+        }
+    }
+
+    fn terms(&self) -> Option<&singid::SingularTerms> {
+        self.inner.singular.as_ref()
+    }
+
+    /// `A` (or `A_unit`) as a float when it is a scalar (corank 1, n = m), as an array
+    /// `(n − r, n − r)` for corank 1, and `(corank, n − r, n − r)` beyond.
+    fn scalar_or_array(py: Python<'_>, ms: &[DMatrix<f64>]) -> PyResult<Option<Py<PyAny>>> {
+        Ok(match ms {
+            [] => None,
+            [one] if one.len() == 1 => Some(one[(0, 0)].into_pyobject(py)?.into_any().unbind()),
+            [one] => Some(matrix(py, one).into_any().unbind()),
+            many => Some(stack(py, many).into_any().unbind()),
+        })
+    }
+}
+
+#[pymethods]
+impl PyAnalysis {
+    #[getter]
+    fn classification(&self) -> &'static str {
+        self.inner.classification.name()
+    }
+
+    #[getter]
+    fn class_code(&self) -> u8 {
+        self.inner.classification.code()
+    }
+
+    #[getter]
+    fn is_singular(&self) -> bool {
+        self.inner.classification.is_singular()
+    }
+
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vector(py, &self.inner.q)
+    }
+
+    #[getter]
+    fn task_rows(&self) -> Vec<usize> {
+        self.inner.task_rows.clone()
+    }
+
+    #[getter]
+    fn jacobian<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        matrix(py, &self.inner.jacobian)
+    }
+
+    #[getter]
+    fn singular_values<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vector(py, &self.inner.svd.sigma)
+    }
+
+    #[getter]
+    fn sigma_min(&self) -> f64 {
+        self.inner.sigma_min()
+    }
+
+    #[getter]
+    #[allow(non_snake_case)]
+    fn U<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        matrix(py, &self.inner.svd.u)
+    }
+
+    #[getter]
+    #[allow(non_snake_case)]
+    fn V<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        matrix(py, &self.inner.svd.v)
+    }
+
+    #[getter]
+    fn rank(&self) -> usize {
+        self.inner.rank
+    }
+
+    #[getter]
+    fn corank(&self) -> usize {
+        self.inner.corank
+    }
+
+    #[getter]
+    fn rank_tolerance(&self) -> f64 {
+        self.inner.rank_tolerance
+    }
+
+    #[getter]
+    fn near_singular_threshold(&self) -> f64 {
+        self.inner.near_singular_threshold
+    }
+
+    #[getter]
+    fn singular_directions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        matrix(py, &self.inner.singular_directions)
+    }
+
+    #[getter]
+    fn direction<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vector(py, &self.inner.singular_directions.column(0).into_owned())
+    }
+
+    #[getter]
+    fn null_space<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        matrix(py, &self.inner.null_space)
+    }
+
+    #[getter]
+    fn feasible_direction<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        match &self.inner.classification {
+            Classification::Fold { feasible_direction } => Some(vector(py, feasible_direction)),
+            _ => None,
+        }
+    }
+
+    #[getter]
+    #[allow(non_snake_case)]
+    fn K<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        self.terms().map(|t| matrix(py, &t.k))
+    }
+
+    #[getter]
+    #[allow(non_snake_case)]
+    fn L<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        self.terms().map(|t| matrix(py, &t.l))
+    }
+
+    #[getter]
+    #[allow(non_snake_case)]
+    fn K_p<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        self.terms().map(|t| matrix(py, &t.partition.k_p))
+    }
+
+    #[getter]
+    #[allow(non_snake_case)]
+    fn K_s<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        self.terms().map(|t| matrix(py, &t.partition.k_s))
+    }
+
+    #[getter]
+    #[allow(non_snake_case)]
+    fn M<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        self.terms().map(|t| matrix(py, &t.partition.m))
+    }
+
+    #[getter]
+    #[allow(non_snake_case)]
+    fn N<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        self.terms().map(|t| matrix(py, &t.partition.n))
+    }
+
+    #[getter]
+    fn primary_joints(&self) -> Option<Vec<usize>> {
+        self.terms().map(|t| t.partition.primary.clone())
+    }
+
+    #[getter]
+    fn secondary_joints(&self) -> Option<Vec<usize>> {
+        self.terms().map(|t| t.partition.secondary.clone())
+    }
+
+    #[getter]
+    fn partition(&self) -> Option<Vec<String>> {
+        self.terms().map(|t| {
+            t.partition
+                .secondary
+                .iter()
+                .map(|&j| self.joint_names[j].clone())
+                .collect()
+        })
+    }
+
+    #[getter]
+    #[allow(non_snake_case)]
+    fn Theta<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray3<f64>>> {
+        self.terms().map(|t| stack(py, &t.theta))
+    }
+
+    #[getter]
+    #[allow(non_snake_case)]
+    fn A(&self, py: Python<'_>) -> PyResult<Option<Py<PyAny>>> {
+        match self.terms() {
+            Some(t) => Self::scalar_or_array(py, &t.a),
+            None => Ok(None),
+        }
+    }
+
+    #[getter]
+    #[allow(non_snake_case)]
+    fn A_unit(&self, py: Python<'_>) -> PyResult<Option<Py<PyAny>>> {
+        match self.terms() {
+            Some(t) => Self::scalar_or_array(py, &t.a_unit),
+            None => Ok(None),
+        }
+    }
+
+    #[getter]
+    #[allow(non_snake_case)]
+    fn A_eigenvalues<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        self.terms().map(|t| {
+            let k = t.a_eigenvalues.first().map_or(0, DVector::len);
+            Array2::from_shape_fn((t.a_eigenvalues.len(), k), |(d, i)| t.a_eigenvalues[d][i]).into_pyarray(py)
+        })
+    }
+
+    #[getter]
+    fn zero_tolerance(&self) -> Option<f64> {
+        self.terms().map(|t| t.zero_tolerance)
+    }
+
+    #[getter]
+    fn third_order<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some((dir, c, t0)) = self.terms().and_then(|t| t.third_order.as_ref()) else {
+            return Ok(None);
+        };
+        let out = PyDict::new(py);
+        out.set_item("direction", vector(py, dir))?;
+        out.set_item("c", vector(py, c))?;
+        out.set_item("T0", *t0)?;
+        Ok(Some(out))
+    }
+
+    #[getter]
+    fn two_sided_cause(&self) -> Option<&'static str> {
+        match &self.inner.classification {
+            Classification::TwoSided { cause } => Some(match cause {
+                singid::TwoSidedCause::IndefiniteA => "indefinite_A",
+                singid::TwoSidedCause::ThirdOrder { .. } => "third_order",
+            }),
+            _ => None,
+        }
+    }
+
+    #[getter]
+    fn degenerate_terms(&self) -> Option<String> {
+        match &self.inner.classification {
+            Classification::Degenerate { vanishing } => Some(vanishing.clone()),
+            _ => None,
+        }
+    }
+
+    #[getter]
+    fn verdicts<'py>(&self, py: Python<'py>) -> Option<Vec<Verdict<'py>>> {
+        let Classification::HigherCorank { verdicts } = &self.inner.classification else {
+            return None;
+        };
+        Some(
+            verdicts
+                .iter()
+                .map(|v| match v {
+                    DirectionVerdict::OneSided { feasible_direction } => {
+                        ("one_sided", Some(vector(py, feasible_direction)))
+                    }
+                    DirectionVerdict::BothSides => ("both_sides", None),
+                    DirectionVerdict::Undecided => ("undecided", None),
+                })
+                .collect(),
+        )
+    }
+
+    /// `B` and `C` for the regular task rates `ydot`, one pair per singular direction.
+    fn coefficients<'py>(
+        &self,
+        py: Python<'py>,
+        ydot: &Bound<'py, PyAny>,
+    ) -> PyResult<Vec<(Bound<'py, PyArray1<f64>>, f64)>> {
+        let ydot = crate::arrays::extract_vector(ydot, "ydot", None)?;
+        let pairs = guard(|| self.inner.coefficients(&ydot))?;
+        Ok(pairs.iter().map(|(b, c)| (vector(py, b), *c)).collect())
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Analysis(classification='{}', rank={}, corank={}, sigma_min={:.3e})",
+            self.inner.classification.name(),
+            self.inner.rank,
+            self.inner.corank,
+            self.inner.sigma_min()
+        )
+    }
+}
+
+/// The motion out of a singularity (see the stub file for the Python documentation).
+#[pyclass(frozen, module = "singid", name = "Escape")]
+pub struct PyEscape {
+    inner: singid::Escape,
+}
+
+impl From<singid::Escape> for PyEscape {
+    fn from(inner: singid::Escape) -> Self {
+        Self { inner }
+    }
+}
+
+#[pymethods]
+impl PyEscape {
+    #[getter]
+    fn feasibility(&self) -> &'static str {
+        match self.inner.feasibility {
+            singid::Feasibility::Feasible => "feasible",
+            singid::Feasibility::Infeasible => "infeasible",
+            singid::Feasibility::Undecided => "undecided",
+        }
+    }
+
+    #[getter]
+    fn feasible(&self) -> bool {
+        self.inner.feasibility == singid::Feasibility::Feasible
+    }
+
+    #[getter]
+    fn order(&self) -> u8 {
+        self.inner.order
+    }
+
+    #[getter]
+    fn qdot<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vector(py, &self.inner.qdot)
+    }
+
+    #[getter]
+    fn qddot<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vector(py, &self.inner.qddot)
+    }
+
+    #[getter]
+    fn predicted(&self) -> f64 {
+        self.inner.predicted
+    }
+
+    #[getter]
+    fn direction<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vector(py, &self.inner.direction)
+    }
+
+    #[getter]
+    fn reason(&self) -> String {
+        self.inner.reason.clone()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Escape(feasibility='{}', order={}, predicted={:.6e})",
+            self.feasibility(),
+            self.inner.order,
+            self.inner.predicted
+        )
+    }
+}
+
+/// Real roots of the quadratic of THEORY.md §4 (see the stub file for the Python documentation).
+#[pyclass(frozen, module = "singid", name = "AccelerationRoots")]
+pub struct PyAccelerationRoots {
+    inner: singid::AccelerationRoots,
+}
+
+impl From<singid::AccelerationRoots> for PyAccelerationRoots {
+    fn from(inner: singid::AccelerationRoots) -> Self {
+        Self { inner }
+    }
+}
+
+#[pymethods]
+impl PyAccelerationRoots {
+    #[getter]
+    fn roots<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        Array1::from(self.inner.roots.clone()).into_pyarray(py)
+    }
+
+    #[getter]
+    fn joint_rates<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let rates = &self.inner.joint_rates;
+        let n = rates.first().map_or(0, DVector::len);
+        Array2::from_shape_fn((rates.len(), n), |(k, j)| rates[k][j]).into_pyarray(py)
+    }
+
+    #[getter]
+    fn coefficients(&self) -> (f64, f64, f64) {
+        self.inner.coefficients
+    }
+
+    #[getter]
+    fn feasible(&self) -> bool {
+        !self.inner.roots.is_empty()
+    }
+
+    fn __repr__(&self) -> String {
+        format!("AccelerationRoots(roots={:?})", self.inner.roots)
+    }
+}
+
+/// `Robot.classify`: the batch loop over the rows of `q` ((N, n), any layout), with the GIL
+/// released; returns a dict of arrays.
+pub(crate) fn classify<'py>(
+    robot: &singid::Robot,
+    q: &Bound<'py, PyAny>,
+    options: &AnalysisOptions,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyDict>> {
+    use numpy::{PyArrayLikeDyn, PyUntypedArrayMethods};
+    let py = q.py();
+    let n = robot.dof();
+    let array: PyArrayLikeDyn<'py, f64, numpy::AllowTypeChange> = q.extract()?;
+    let shape = array.shape().to_vec();
+    let count = match shape.as_slice() {
+        [count, cols] if *cols == n => *count,
+        _ => {
+            return Err(crate::arrays::shape_error("Q", format!("(N, {n})"), &shape));
+        }
+    };
+    let m = guard(|| options.task.as_ref().unwrap_or(robot.task()).rows())?.len();
+    let view = array.as_array();
+    // Row-major values: borrowed when the input is C-contiguous, copied otherwise.
+    let owned: Vec<f64>;
+    let values: &[f64] = if let Some(slice) = view.as_slice() {
+        slice
+    } else {
+        owned = view.iter().copied().collect();
+        &owned
+    };
+    let mut class = vec![0u8; count];
+    let mut sigma_min = vec![0.0; count];
+    let mut corank = vec![0u8; count];
+    let mut feasible_direction = vec![0.0; count * m];
+    let mut a_unit = vec![0.0; count];
+    py.detach(|| {
+        guard(|| {
+            let out = singid::BatchOutput {
+                class: &mut class,
+                sigma_min: &mut sigma_min,
+                corank: &mut corank,
+                feasible_direction: &mut feasible_direction,
+                a_unit: &mut a_unit,
+            };
+            singid::batch::classify_parallel(robot, values, options, out, threads)
+        })
+    })?;
+    let out = PyDict::new(py);
+    out.set_item("class", Array1::from(class).into_pyarray(py))?;
+    out.set_item("sigma_min", Array1::from(sigma_min).into_pyarray(py))?;
+    out.set_item("corank", Array1::from(corank).into_pyarray(py))?;
+    let dirs = Array2::from_shape_vec((count, m), feasible_direction)
+        .map_err(|e| invalid("Q", format!("internal shape error: {e}")))?;
+    out.set_item("feasible_direction", dirs.into_pyarray(py))?;
+    out.set_item("a_unit", Array1::from(a_unit).into_pyarray(py))?;
+    Ok(out)
+}
