@@ -40,7 +40,7 @@ fn group(c: &mut Criterion, name: &str, robot: &Robot, set: &[Vec<f64>], singula
     let mut g = c.benchmark_group(name);
     g.throughput(Throughput::Elements(set.len() as u64));
     g.bench_function("singid_classify", |b| {
-        b.iter(|| classify_all(robot, black_box(&flat), None))
+        b.iter(|| classify_all(robot, black_box(&flat), None));
     });
     g.bench_function("jacobian+nalgebra_svd", |b| {
         b.iter(|| {
