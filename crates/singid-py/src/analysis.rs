@@ -491,11 +491,12 @@ impl PyEscape {
 #[pyclass(frozen, module = "singid", name = "AccelerationRoots")]
 pub struct PyAccelerationRoots {
     inner: singid::AccelerationRoots,
+    dof: usize,
 }
 
-impl From<singid::AccelerationRoots> for PyAccelerationRoots {
-    fn from(inner: singid::AccelerationRoots) -> Self {
-        Self { inner }
+impl PyAccelerationRoots {
+    pub(crate) fn new(inner: singid::AccelerationRoots, dof: usize) -> Self {
+        Self { inner, dof }
     }
 }
 
@@ -509,8 +510,7 @@ impl PyAccelerationRoots {
     #[getter]
     fn joint_rates<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         let rates = &self.inner.joint_rates;
-        let n = rates.first().map_or(0, DVector::len);
-        Array2::from_shape_fn((rates.len(), n), |(k, j)| rates[k][j]).into_pyarray(py)
+        Array2::from_shape_fn((rates.len(), self.dof), |(k, j)| rates[k][j]).into_pyarray(py)
     }
 
     #[getter]

@@ -370,7 +370,7 @@ impl PyRobot {
         let ydot = extract_vector(ydot, "ydot", None)?;
         let robot = &self.inner;
         let result = py.detach(|| guard(|| robot.feasible_acceleration(&q, &ydot, dddot, &options)))?;
-        Ok(result.into())
+        Ok(PyAccelerationRoots::new(result, robot.dof()))
     }
 
     /// Classifies every row of `Q` (N, n) in parallel with the GIL released.
