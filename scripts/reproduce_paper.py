@@ -64,7 +64,7 @@ def verdict(analysis: singid.Analysis, orientation: float) -> str:
     if analysis.classification == "two_sided":
         third = analysis.third_order
         assert third is not None
-        return f"both sides (|c| = {np.linalg.norm(third['c']):.3f})"
+        return f"both sides (norm of c {np.linalg.norm(third['c']):.3f})"
     return analysis.classification
 
 
@@ -74,7 +74,17 @@ def main() -> None:
     args = parser.parse_args()
     rng = np.random.default_rng(0)
     rows = [arm_case(a2, d4, eps, rng) for a2, d4, eps in CASES]
-    header = ["a2", "d4", "eps", "h (paper)", "A (paper)", "A (singid)", "class", "paper", "singid"]
+    header = [
+        "a2",
+        "d4",
+        "eps",
+        "h (paper)",
+        "A (paper)",
+        "A (singid)",
+        "class",
+        "paper: way out",
+        "singid: way out",
+    ]
     lines = [
         [
             f"{r['a2']:.2f}",

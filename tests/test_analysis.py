@@ -248,3 +248,19 @@ def test_classify_bad_input(ur5: singid.Robot) -> None:
         ur5.classify(np.zeros((2, 6)), threads=0)
     empty = ur5.classify(np.zeros((0, 6)))
     assert empty["class"].shape == (0,)
+
+
+def test_paper_reproduction_script_agrees_with_the_closed_forms() -> None:
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parent.parent / "scripts" / "reproduce_paper.py"
+    out = subprocess.run(
+        [sys.executable, str(script)], capture_output=True, text=True, check=True
+    ).stdout
+    worst = float(out.split("and the paper's:")[1].split()[0])
+    assert worst < 1e-9
+    assert "no feasible path" in out
+    assert "both sides" in out
+    assert "wrist branch (theta5 = 0, not worked out in the paper): two_sided" in out
