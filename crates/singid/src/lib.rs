@@ -1,5 +1,10 @@
 #![doc = include_str!("../README.md")]
 
+/// The workspace README's Rust examples, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+struct WorkspaceReadme;
+
 pub mod analysis;
 pub mod batch;
 pub mod catalog;
