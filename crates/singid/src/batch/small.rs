@@ -43,18 +43,22 @@ fn tridiagonalize(a: &mut Mat, k: usize) -> ([f64; MAX], [f64; MAX]) {
         }
         // A ← H A H with H = I − 2 v vᵀ / (vᵀv), applied to the trailing block.
         let tau = 2.0 / vnorm2;
+        // Only the trailing block changes beyond row and column `col`, which are set below;
+        // update its lower triangle and mirror it.
         let mut p = [0.0; MAX];
-        for i in col..k {
+        for i in (col + 1)..k {
             p[i] = tau * ((col + 1)..k).map(|j| a[i][j] * v[j]).sum::<f64>();
         }
         let kappa = 0.5 * tau * ((col + 1)..k).map(|i| v[i] * p[i]).sum::<f64>();
         let mut w = [0.0; MAX];
-        for i in col..k {
+        for i in (col + 1)..k {
             w[i] = p[i] - kappa * v[i];
         }
-        for i in col..k {
-            for j in col..k {
-                a[i][j] -= v[i] * w[j] + w[i] * v[j];
+        for i in (col + 1)..k {
+            for j in (col + 1)..=i {
+                let x = a[i][j] - (v[i] * w[j] + w[i] * v[j]);
+                a[i][j] = x;
+                a[j][i] = x;
             }
         }
         a[col + 1][col] = beta;
