@@ -1,0 +1,155 @@
+"""Every public Python entry point answers bad input with a typed error that names the problem.
+
+NaN and infinite values, wrong shapes and dtypes, empty batches, non-contiguous and read-only
+arrays, out-of-range options. Nothing panics across the boundary, and nothing returns NaN
+unflagged.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import singid
+
+Q = np.array([0.3, -1.0, 0.0, 0.4, 1.1, 0.2])
+
+
+@pytest.fixture(scope="module")
+def ur5() -> singid.Robot:
+    return singid.Robot.catalog("ur5")
+
+
+def single_q_calls(robot: singid.Robot):
+    return {
+        "fk": lambda q: robot.fk(q),
+        "joint_frames": lambda q: robot.joint_frames(q),
+        "jacobian": lambda q: robot.jacobian(q),
+        "hessian": lambda q: robot.hessian(q),
+        "analyze": lambda q: robot.analyze(q),
+        "escape": lambda q: robot.escape(q, np.ones(6)),
+        "feasible_acceleration": lambda q: robot.feasible_acceleration(q, np.zeros(5), 1.0),
+    }
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+@pytest.mark.parametrize("index", [0, 5])
+def test_non_finite_q_is_named(ur5, bad, index):
+    q = Q.copy()
+    q[index] = bad
+    for name, call in single_q_calls(ur5).items():
+        with pytest.raises(singid.NonFiniteError, match=f"q.*{index}") as err:
+            call(q)
+        assert "must be finite" in str(err.value), name
+    batch = np.tile(Q, (4, 1))
+    batch[2, index] = bad
+    with pytest.raises(singid.NonFiniteError, match="configuration 2"):
+        ur5.classify(batch)
+
+
+@pytest.mark.parametrize("shape", [(5,), (7,), (0,), (2, 5), (1, 2, 6)])
+def test_wrong_shapes_are_named(ur5, shape):
+    q = np.zeros(shape)
+    for call in single_q_calls(ur5).values():
+        with pytest.raises(singid.ShapeError, match="q"):
+            call(q)
+
+
+@pytest.mark.parametrize("bad", [["a", "b"], "text", {"x": 1}, [[1, 2], [3]], [1 + 2j] * 6])
+def test_wrong_dtypes_raise_a_clear_error(ur5, bad):
+    for call in single_q_calls(ur5).values():
+        with pytest.raises((TypeError, ValueError)):
+            call(bad)
+
+
+def test_empty_batches(ur5):
+    empty = np.zeros((0, 6))
+    assert ur5.fk(empty).shape == (0, 4, 4)
+    assert ur5.jacobian(empty).shape == (0, 6, 6)
+    assert ur5.hessian(empty).shape == (0, 6, 6, 6)
+    out = ur5.classify(empty)
+    assert out["class"].shape == (0,)
+    assert out["feasible_direction"].shape == (0, 6)
+
+
+def test_non_contiguous_and_read_only_arrays(ur5):
+    base = np.tile(Q, (6, 2))  # (6, 12): every other column is a valid configuration layout
+    strided = base[::2, ::2]
+    assert not strided.flags["C_CONTIGUOUS"]
+    frozen = np.tile(Q, (3, 1))
+    frozen.setflags(write=False)
+    expected = ur5.jacobian(np.ascontiguousarray(strided))
+    np.testing.assert_array_equal(ur5.jacobian(strided), expected)
+    np.testing.assert_array_equal(
+        ur5.classify(frozen)["class"], ur5.classify(frozen.copy())["class"]
+    )
+    np.testing.assert_array_equal(ur5.fk(frozen), ur5.fk(frozen.copy()))
+    assert ur5.analyze(frozen[0]).classification == "fold"
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"threshold": 0.0}, "threshold"),
+        ({"threshold": -1e-3}, "threshold"),
+        ({"threshold": 1.0}, "threshold"),
+        ({"threshold": np.nan}, "threshold"),
+        ({"rank_rtol": 0.0}, "rank_rtol"),
+        ({"rank_rtol": np.inf}, "rank_rtol"),
+        ({"rank_rtol": 0.5, "threshold": 0.1}, "threshold"),
+    ],
+)
+def test_out_of_range_tolerances(ur5, kwargs, match):
+    with pytest.raises(singid.InvalidParameterError, match=match):
+        ur5.analyze(Q, **kwargs)
+    with pytest.raises(singid.InvalidParameterError, match=match):
+        ur5.classify(np.tile(Q, (2, 1)), **kwargs)
+
+
+def test_bad_directions_and_rates(ur5):
+    with pytest.raises(singid.NonFiniteError, match="direction"):
+        ur5.escape(Q, [np.nan, 0, 0, 0, 0, 0])
+    with pytest.raises(singid.InvalidParameterError, match="zero vector"):
+        ur5.escape(Q, np.zeros(6))
+    with pytest.raises(singid.ShapeError, match="ydot"):
+        ur5.feasible_acceleration(Q, np.zeros(4), 1.0)
+    with pytest.raises(singid.NonFiniteError, match="dddot"):
+        ur5.feasible_acceleration(Q, np.zeros(5), np.nan)
+    with pytest.raises(singid.NotSingularError):
+        ur5.analyze([0.1, -1.2, 1.3, 0.3, 0.9, -0.4]).coefficients(np.zeros(5))
+
+
+def test_bad_models(tmp_path):
+    with pytest.raises(singid.UrdfParseError):
+        singid.Robot.from_urdf("<robot name='x'><link name='a'></robot>")
+    with pytest.raises(singid.UrdfParseError, match=r"missing\.urdf"):
+        singid.Robot.from_urdf(tmp_path / "missing.urdf")
+    with pytest.raises(singid.UnknownRobotError, match="ur6"):
+        singid.Robot.catalog("ur6")
+    with pytest.raises(singid.InvalidParameterError, match="a2"):
+        singid.Robot.catalog("paper", a2=-1.0)
+    with pytest.raises(singid.NonFiniteError):
+        singid.Robot.from_dh([np.nan], [0.0], [0.0], [0.0])
+    with pytest.raises(singid.ShapeError):
+        singid.Robot.from_dh([1.0, 1.0], [0.0], [0.0, 0.0], [0.0, 0.0])
+    with pytest.raises(singid.InvalidParameterError, match="joint_types"):
+        singid.Robot.from_dh([1.0], [0.0], [0.0], [0.0], joint_types="X")
+    with pytest.raises(singid.InvalidParameterError, match="convention"):
+        singid.Robot.from_dh([1.0], [0.0], [0.0], [0.0], convention="sideways")
+    robot = singid.Robot.catalog("ur5")
+    with pytest.raises(singid.SingidError):
+        robot.with_base(np.full((4, 4), np.nan))
+    with pytest.raises(singid.ShapeError):
+        robot.with_tool(np.eye(3))
+
+
+def test_nan_outputs_are_documented_not_applicable(ur5):
+    rng = np.random.default_rng(0)
+    q = rng.uniform(-3, 3, (2000, 6))
+    q[::3, 2] = 0.0
+    out = ur5.classify(q)
+    assert np.all(np.isfinite(out["sigma_min"]))
+    assert np.all(np.isfinite(out["feasible_direction"]))
+    singular_corank1 = (out["class"] >= 2) & (out["corank"] == 1)
+    assert np.all(np.isfinite(out["a_unit"][singular_corank1]))
+    assert np.all(np.isnan(out["a_unit"][out["class"] <= 1]))
