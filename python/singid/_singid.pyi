@@ -1,7 +1,7 @@
 """Typed interface of the extension module ``singid._singid`` (re-exported by ``singid``)."""
 
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Literal, final
 
 import numpy as np
@@ -14,6 +14,7 @@ __all__ = [
     "AmbiguousTipError",
     "Analysis",
     "Escape",
+    "Family",
     "InvalidParameterError",
     "MimicJointError",
     "NoPathError",
@@ -215,6 +216,46 @@ class AccelerationRoots:
     @property
     def feasible(self) -> bool:
         """Whether a real root exists."""
+
+@final
+class Family:
+    """A family of singular configurations found by :meth:`Robot.find_singularities`.
+
+    One singular set, or several with the same defining joints and class. Its class is the
+    class of :attr:`analysis`, the analysis at :attr:`representative`.
+    """
+
+    @property
+    def joints(self) -> list[int]:
+        """The joints (0-based indices, ascending) whose values define the set near the
+        configurations found: the support of the set's normal. Empty when ``sigma_min`` has
+        no first-order normal there."""
+    @property
+    def joint_names(self) -> list[str]:
+        """Names of :attr:`joints`."""
+    @property
+    def values(self) -> list[float]:
+        """For a one-joint family, the distinct values of that joint on the set, ascending
+        (revolute: modulo 2π in ``(-π, π]``, radians; prismatic: metres); empty otherwise."""
+    @property
+    def condition(self) -> str:
+        """The defining condition in words: ``"joint3 = 0 or π"``,
+        ``"f(joint2, joint3, joint4) = 0"``; ``" (corank 2)"`` is appended for crossings."""
+    @property
+    def representative(self) -> npt.NDArray[np.float64]:
+        """The first configuration, in sample order, that landed in the family (n,)."""
+    @property
+    def count(self) -> int:
+        """How many samples landed in the family."""
+    @property
+    def classification(self) -> str:
+        """``"fold"``, ``"two_sided"``, ``"degenerate"`` or ``"higher_corank"``."""
+    @property
+    def corank(self) -> int:
+        """Corank of the representative."""
+    @property
+    def analysis(self) -> Analysis:
+        """:meth:`Robot.analyze` at :attr:`representative`, with the search's options."""
 
 class SingidError(ValueError):
     """Base class of every error singid raises (a ``ValueError``)."""
@@ -683,6 +724,55 @@ class Robot:
         ------
         ShapeError, NonFiniteError, InvalidParameterError
             For bad input; the message names the first bad row.
+        """
+
+    def find_singularities(
+        self,
+        samples: int = 200,
+        seed: int = 0,
+        max_newton_steps: int = 50,
+        task: _Task = None,
+        threshold: float | None = None,
+        rank_rtol: float | None = None,
+        progress: Callable[[int, int], object] | None = None,
+    ) -> list[Family]:
+        """Find the robot's singular sets: sample the joint space, project every sample onto
+        ``sigma_min = 0`` by Newton steps and group the singular configurations found into
+        families.
+
+        Samples are uniform within the joint limits (an unlimited side is clamped to ±π);
+        each comes from its own stream derived from ``seed`` and its index, so the result
+        depends on the seed only, not on the number of threads. The GIL is released during
+        the search.
+
+        Parameters
+        ----------
+        samples : int
+            Number of sampled configurations, at least 1.
+        seed : int
+            Seed of the sampling (0 to 2**64 - 1).
+        max_newton_steps : int
+            Newton steps allowed per sample, at least 1; a sample that does not converge is
+            discarded.
+        task, threshold, rank_rtol
+            As :meth:`analyze`, for the analysis of each configuration found.
+        progress : callable, optional
+            Called as ``progress(done, total)`` on the calling thread after every batch of
+            samples (at most about 100 calls; the last has ``done == total``). An exception
+            it raises stops the search and propagates; so does ``KeyboardInterrupt``.
+
+        Returns
+        -------
+        list of Family
+            Sorted by defining joints, then by class code.
+
+        Raises
+        ------
+        InvalidParameterError
+            For ``samples`` or ``max_newton_steps`` of 0, tolerances out of range, or a task
+            with more rows than joints.
+        TypeError
+            If ``progress`` is not callable.
         """
 
 def catalog_names() -> list[str]:

@@ -7,6 +7,7 @@ mod analysis;
 mod arrays;
 mod errors;
 mod robot;
+mod search;
 
 use pyo3::prelude::*;
 
@@ -18,6 +19,7 @@ fn _singid(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<analysis::PyAnalysis>()?;
     m.add_class::<analysis::PyEscape>()?;
     m.add_class::<analysis::PyAccelerationRoots>()?;
+    m.add_class::<search::PyFamily>()?;
     m.add(
         "CLASS_NAMES",
         pyo3::types::PyTuple::new(m.py(), singid::Classification::NAMES)?,

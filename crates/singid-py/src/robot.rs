@@ -14,6 +14,7 @@ use crate::arrays::{
     write_matrix, Configurations,
 };
 use crate::errors::{guard, to_py_err};
+use crate::search::{self, PyFamily};
 
 /// A serial robot arm: base transform, revolute and prismatic joints, tool transform.
 ///
@@ -385,6 +386,35 @@ impl PyRobot {
     ) -> PyResult<Bound<'py, PyDict>> {
         let options = analysis::options(&self.inner, task, threshold, rank_rtol, None)?;
         analysis::classify(&self.inner, q, &options, threads)
+    }
+
+    /// Singular sets of the robot: seeded sampling, Newton projection, families (see the stub).
+    #[pyo3(signature = (
+        samples=200, seed=0, max_newton_steps=50, task=None, threshold=None, rank_rtol=None,
+        progress=None
+    ))]
+    #[allow(clippy::too_many_arguments)]
+    fn find_singularities(
+        &self,
+        py: Python<'_>,
+        samples: usize,
+        seed: u64,
+        max_newton_steps: usize,
+        task: Option<&Bound<'_, PyAny>>,
+        threshold: Option<f64>,
+        rank_rtol: Option<f64>,
+        progress: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Vec<PyFamily>> {
+        let analysis = analysis::options(&self.inner, task, threshold, rank_rtol, None)?;
+        let defaults = singid::SearchOptions::default();
+        let options = singid::SearchOptions {
+            samples,
+            seed,
+            max_newton_steps,
+            tolerance: defaults.tolerance.min(analysis.tolerances.rank_rtol),
+            analysis,
+        };
+        search::find(py, &self.inner, &options, progress)
     }
 
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
