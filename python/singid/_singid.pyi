@@ -45,6 +45,7 @@ CLASS_NAMES: tuple[str, ...]
 
 _Task: TypeAlias = str | Sequence[int] | None
 _Partition: TypeAlias = Sequence[int | str] | str | None
+_RobotState: TypeAlias = dict[str, object]
 
 @final
 class Analysis:
@@ -322,6 +323,17 @@ class Robot:
     """
 
     def __eq__(self, value: object, /) -> bool: ...
+    def __reduce__(self) -> tuple[Callable[[_RobotState], Robot], tuple[_RobotState]]:
+        """Pickle support: the robot's description travels, not a pointer.
+
+        Returns
+        -------
+        tuple
+            ``(_robot_from_state, (state,))``; ``state`` is a dict of built-in values (name,
+            joints with kind, origin, axis and limits, flange, base, tool, default task).
+            Transforms are stored as translation and unit quaternion, exactly as held, so the
+            unpickled robot gives bit-identical results.
+        """
     @staticmethod
     def from_dh(
         a: npt.ArrayLike,
@@ -781,4 +793,13 @@ def catalog_names() -> list[str]:
     Returns
     -------
     list of str
+    """
+
+def _robot_from_state(state: _RobotState) -> Robot:
+    """Rebuild a robot from the state written by :meth:`Robot.__reduce__` (used by pickle).
+
+    Raises
+    ------
+    InvalidParameterError
+        For a state of another layout or format version, or with a non-unit axis or rotation.
     """

@@ -6,6 +6,7 @@
 mod analysis;
 mod arrays;
 mod errors;
+mod pickle;
 mod robot;
 mod search;
 
@@ -25,6 +26,11 @@ fn _singid(m: &Bound<'_, PyModule>) -> PyResult<()> {
         pyo3::types::PyTuple::new(m.py(), singid::Classification::NAMES)?,
     )?;
     m.add_function(wrap_pyfunction!(robot::catalog_names, m)?)?;
+    // Private (kept out of `__all__`): the constructor that pickles of `Robot` name.
+    m.setattr(
+        "_robot_from_state",
+        wrap_pyfunction!(pickle::robot_from_state, m)?,
+    )?;
     errors::register(m)?;
     Ok(())
 }

@@ -388,6 +388,14 @@ impl PyRobot {
         analysis::classify(&self.inner, q, &options, threads)
     }
 
+    /// Pickle support: the robot's description as plain values (see `pickle.rs`).
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, (crate::pickle::RobotState,))> {
+        crate::pickle::reduce(py, &self.inner)
+    }
+
     /// Singular sets of the robot: seeded sampling, Newton projection, families (see the stub).
     #[pyo3(signature = (
         samples=200, seed=0, max_newton_steps=50, task=None, threshold=None, rank_rtol=None,
