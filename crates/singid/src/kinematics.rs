@@ -6,7 +6,7 @@
 
 use nalgebra::{DMatrix, Isometry3, Matrix3, Matrix6xX, Vector3};
 
-use crate::error::{Error, Result};
+use crate::error::{check_finite, Error, Result};
 use crate::model::{JointKind, Robot};
 
 /// The frame in which a Jacobian's twist is expressed, and the point it refers to.
@@ -133,11 +133,24 @@ pub struct ChainState {
     pub tool: Isometry3<f64>,
 }
 
+/// [`check_finite`] on values computed from valid input, where a non-finite entry means that
+/// finite lengths or joint values overflowed f64.
+fn check_overflow(what: &str, values: &[f64]) -> Result<()> {
+    if values.iter().all(|v| v.is_finite()) {
+        return Ok(());
+    }
+    check_finite(
+        &format!("{what} at this configuration (lengths or prismatic joint values too large for f64)"),
+        values,
+    )
+}
+
 impl Robot {
     /// Forward kinematics of every joint frame and of the tool.
     ///
     /// # Errors
-    /// [`Error::Shape`] or [`Error::NonFinite`] for a bad `q`.
+    /// [`Error::Shape`] or [`Error::NonFinite`] for a bad `q`; [`Error::NonFinite`] when the
+    /// positions overflow.
     pub fn chain_state(&self, q: &[f64]) -> Result<ChainState> {
         self.check_q(q)?;
         let n = self.dof();
@@ -162,13 +175,16 @@ impl Robot {
             state.joint_frames.push(frame);
         }
         state.tool = frame * self.flange() * self.tool();
+        // A non-finite position stays non-finite down the chain, so the tool's tells for all.
+        check_overflow("tool position", state.tool.translation.vector.as_slice())?;
         Ok(state)
     }
 
     /// Tool pose in the base frame (a rigid transform: `pose * p_tool = p_base`).
     ///
     /// # Errors
-    /// [`Error::Shape`] or [`Error::NonFinite`] for a bad `q`.
+    /// [`Error::Shape`] or [`Error::NonFinite`] for a bad `q`; [`Error::NonFinite`] when the
+    /// positions overflow.
     pub fn fk(&self, q: &[f64]) -> Result<Isometry3<f64>> {
         Ok(self.chain_state(q)?.tool)
     }
@@ -184,30 +200,35 @@ impl Robot {
     /// ```
     ///
     /// # Errors
-    /// [`Error::Shape`] or [`Error::NonFinite`] for a bad `q`.
+    /// [`Error::Shape`] or [`Error::NonFinite`] for a bad `q`; [`Error::NonFinite`] when the
+    /// positions or the Jacobian overflow.
     pub fn jacobian(&self, q: &[f64], frame: Frame) -> Result<Matrix6xX<f64>> {
         let state = self.chain_state(q)?;
         let base = base_jacobian(self, &state);
-        Ok(match frame {
+        let jac = match frame {
             Frame::Base => base,
             Frame::Tool => rotate_twists(
                 &state.tool.rotation.to_rotation_matrix().matrix().transpose(),
                 &base,
             ),
             Frame::Spatial => to_spatial(&base, &state.tool.translation.vector),
-        })
+        };
+        check_overflow("Jacobian", jac.as_slice())?;
+        Ok(jac)
     }
 
     /// Kinematic Hessian `H[k] = ∂J/∂q_k` of the Jacobian in the requested frame: `n` matrices of
     /// shape 6 × n.
     ///
     /// # Errors
-    /// [`Error::Shape`] or [`Error::NonFinite`] for a bad `q`.
+    /// [`Error::Shape`] or [`Error::NonFinite`] for a bad `q`; [`Error::NonFinite`] when the
+    /// positions, the Jacobian or the Hessian overflow.
     pub fn hessian(&self, q: &[f64], frame: Frame) -> Result<Vec<Matrix6xX<f64>>> {
         let state = self.chain_state(q)?;
         let jac = base_jacobian(self, &state);
+        check_overflow("Jacobian", jac.as_slice())?;
         let h_base = base_hessian(&jac);
-        Ok(match frame {
+        let hessian: Vec<Matrix6xX<f64>> = match frame {
             Frame::Base => h_base,
             Frame::Tool => {
                 // J_tool = Rᵀ J, ∂Rᵀ/∂q_k = −Rᵀ [ω_k]×, so ∂J_tool/∂q_k = Rᵀ (H_k − ω_k × J).
@@ -231,7 +252,11 @@ impl Robot {
                     .collect()
             }
             Frame::Spatial => spatial_hessian(&to_spatial(&jac, &state.tool.translation.vector)),
-        })
+        };
+        for hk in &hessian {
+            check_overflow("Hessian", hk.as_slice())?;
+        }
+        Ok(hessian)
     }
 }
 
