@@ -3,7 +3,7 @@
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
 use crate::error::{check_finite, Error, Result};
-use crate::model::{Joint, JointKind, Limits, Robot};
+use crate::model::{check_joint_count, Joint, JointKind, Limits, Robot};
 
 /// Which DH convention a table follows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -114,7 +114,8 @@ impl Robot {
     /// ```
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] for an empty table or inconsistent limits,
+    /// [`Error::InvalidParameter`] for an empty table, more than
+    /// [`MAX_JOINTS`](crate::model::MAX_JOINTS) rows or inconsistent limits,
     /// [`Error::NonFinite`] for a non-finite entry.
     pub fn from_dh(name: impl Into<String>, convention: DhConvention, rows: &[DhRow]) -> Result<Self> {
         if rows.is_empty() {
@@ -123,6 +124,7 @@ impl Robot {
                 reason: "it has no rows".into(),
             });
         }
+        check_joint_count(rows.len())?;
         let mut joints = Vec::with_capacity(rows.len());
         // Fixed transform left over from the previous row, to be placed before the next joint.
         let mut carry = Isometry3::identity();

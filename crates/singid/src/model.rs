@@ -1,9 +1,17 @@
 //! The robot model: a serial chain of revolute and prismatic joints between a base and a tool.
 
+use std::collections::HashSet;
+
 use nalgebra::{Isometry3, Unit, Vector3};
 
 use crate::error::{check_finite, Error, Result};
 use crate::kinematics::Task;
+
+/// Most joints a robot may have. The analysis of one configuration costs O(n³) time and the
+/// Hessian holds 6n² numbers (at this bound, a quarter of a second in a release build for the
+/// worst case, a planar chain with the full task, and 3 MB); longer chains are rejected so that
+/// no input can exhaust time or memory.
+pub const MAX_JOINTS: usize = 256;
 
 /// How a joint moves.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -97,17 +105,13 @@ impl Robot {
     /// the end link, and identity base and tool transforms.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] for an empty chain or duplicate joint names,
-    /// [`Error::NonFinite`] for non-finite transforms or limits.
+    /// [`Error::InvalidParameter`] for an empty chain, more than [`MAX_JOINTS`] joints or
+    /// duplicate joint names, [`Error::NonFinite`] for non-finite transforms or limits.
     pub fn new(name: impl Into<String>, joints: Vec<Joint>, flange: Isometry3<f64>) -> Result<Self> {
-        if joints.is_empty() {
-            return Err(Error::InvalidParameter {
-                name: "joints".into(),
-                reason: "a robot needs at least one joint".into(),
-            });
-        }
-        for (i, joint) in joints.iter().enumerate() {
-            if joints[..i].iter().any(|other| other.name == joint.name) {
+        check_joint_count(joints.len())?;
+        let mut names = HashSet::with_capacity(joints.len());
+        for joint in &joints {
+            if !names.insert(joint.name.as_str()) {
                 return Err(Error::InvalidParameter {
                     name: "joint names".into(),
                     reason: format!("'{}' appears twice", joint.name),
@@ -262,6 +266,26 @@ impl Robot {
         }
         check_finite("q", q)
     }
+}
+
+/// Checks that a chain of `count` joints is neither empty nor longer than [`MAX_JOINTS`].
+pub(crate) fn check_joint_count(count: usize) -> Result<()> {
+    if count == 0 {
+        return Err(Error::InvalidParameter {
+            name: "joints".into(),
+            reason: "a robot needs at least one joint".into(),
+        });
+    }
+    if count > MAX_JOINTS {
+        return Err(Error::InvalidParameter {
+            name: "joints".into(),
+            reason: format!(
+                "{count} joints are more than the {MAX_JOINTS} a robot may have (the analysis costs \
+                 O(n^3) time and the Hessian O(n^2) memory)"
+            ),
+        });
+    }
+    Ok(())
 }
 
 fn check_isometry(what: &str, iso: &Isometry3<f64>) -> Result<()> {
