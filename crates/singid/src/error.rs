@@ -73,7 +73,7 @@ pub enum Error {
     /// The tip link was not given and the tree has more than one leaf.
     #[error("the tip link is ambiguous: the URDF has several leaves ({candidates}); choose one with `tip`")]
     AmbiguousTip {
-        /// The leaf links, comma-separated.
+        /// The leaf links, comma-separated (the first ten, then how many more).
         candidates: String,
     },
     /// A catalog name that singid does not know.

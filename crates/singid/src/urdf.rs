@@ -29,6 +29,10 @@ use crate::model::{Joint, JointKind, Limits, Robot};
 /// URDFs nest fewer than ten levels (robot, link, visual, geometry, mesh).
 pub const MAX_XML_DEPTH: usize = 64;
 
+/// Error messages list at most this many links or joints and count the others, so that a huge
+/// file cannot make a huge message.
+const MAX_LISTED: usize = 10;
+
 /// Axes shorter than this are rejected as zero (URDF axes are directions, usually unit vectors).
 const MIN_AXIS_NORM: f64 = 1e-12;
 
@@ -169,6 +173,16 @@ fn check_nesting(text: &str) -> Result<()> {
     Ok(())
 }
 
+/// The first [`MAX_LISTED`] of `items` joined by `separator`, and how many more there are.
+fn listing(items: impl ExactSizeIterator<Item = String>, separator: &str) -> String {
+    let total = items.len();
+    let mut listed: Vec<String> = items.take(MAX_LISTED).collect();
+    if total > MAX_LISTED {
+        listed.push(format!("and {} more", total - MAX_LISTED));
+    }
+    listed.join(separator)
+}
+
 /// The rotation of a URDF `rpy` triple: `Rz(yaw) · Ry(pitch) · Rx(roll)` (fixed axes x, y, z).
 fn rpy_to_rotation(roll: f64, pitch: f64, yaw: f64) -> UnitQuaternion<f64> {
     UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw)
@@ -264,13 +278,10 @@ impl<'a> Tree<'a> {
             [] => return Err(tree.cycle_error(0)),
             [root] => tree.root = *root,
             _ => {
-                let roots: Vec<String> = roots
-                    .iter()
-                    .map(|&l| format!("'{}'", urdf.links[l].name))
-                    .collect();
+                let roots = roots.iter().map(|&l| format!("'{}'", urdf.links[l].name));
                 return Err(Error::NotATree(format!(
                     "it has several root links ({}); links must hang from a single root",
-                    roots.join(", ")
+                    listing(roots, ", ")
                 )));
             }
         }
@@ -313,17 +324,13 @@ impl<'a> Tree<'a> {
         cycle.reverse();
         Error::NotATree(format!(
             "the joints {} form a cycle through link '{}'",
-            cycle.join(" -> "),
+            listing(cycle.into_iter(), " -> "),
             self.urdf.links[start].name
         ))
     }
 
     fn names(&self, links: &[usize]) -> String {
-        links
-            .iter()
-            .map(|&l| self.urdf.links[l].name.as_str())
-            .collect::<Vec<_>>()
-            .join(", ")
+        listing(links.iter().map(|&l| self.urdf.links[l].name.clone()), ", ")
     }
 
     fn link(&self, name: &str) -> Result<usize> {
