@@ -1,10 +1,10 @@
 //! The identification algorithm for one configuration: SVD and rank, the rotated task, the
 //! partition, `A` and the classification (THEORY.md §2–§7).
 
-use nalgebra::{DMatrix, DVector, SymmetricEigen};
+use nalgebra::{DMatrix, DVector, Dyn, Matrix6xX, SymmetricEigen};
 
 use crate::classification::{Classification, DirectionVerdict, TwoSidedCause};
-use crate::error::{Error, Result};
+use crate::error::{check_finite, Error, Result};
 use crate::kinematics::Task;
 use crate::model::Robot;
 use crate::partition::{Partition, PartitionChoice};
@@ -16,15 +16,23 @@ use crate::svd::{canonical_sign, Svd};
 
 /// Tolerances of the analysis, all relative to the problem's own scale.
 ///
-/// - A singular value counts as zero when `σ_i ≤ rank_rtol · σ_1`. The default `1e-4` counts
-///   as singular a configuration located numerically (`σ_min ≈ 1e-12 σ_1`) and a pose read from
-///   a controller whose angles are rounded to 0.01° (about 1e-4 rad off the singular set).
-/// - A full-rank configuration is `near_singular` when `σ_min ≤ near_singular_rtol · σ_1`
-///   (default `1e-2`: joint rates amplified a hundredfold over the best direction).
+/// - A singular value counts as zero when `σ_i ≤ max(rank_rtol · σ_1, ρ)`. The default `1e-4`
+///   counts as singular a configuration located numerically (`σ_min ≈ 1e-12 σ_1`) and a pose
+///   read from a controller whose angles are rounded to 0.01° (about 1e-4 rad off the singular
+///   set).
+/// - A full-rank configuration is `near_singular` when
+///   `σ_min ≤ max(near_singular_rtol · σ_1, ρ)` (default `1e-2`: joint rates amplified a
+///   hundredfold over the best direction).
 /// - `A`'s eigenvalues, `‖c‖` and `|T₀|` count as zero under
-///   `zero_tolerance = h · max(zero_rtol, 10 · σ_min/σ_1)`, with `h` the task Hessian's scale
-///   ([`Derivatives::hessian_scale`]): the second term absorbs the error of evaluating them a
-///   little off the singular set.
+///   `zero_tolerance = max(h · max(zero_rtol, 10 · σ_min/σ_1), ρ)`, with `h` the task Hessian's
+///   scale ([`Derivatives::hessian_scale`]): the term `10 σ_min/σ_1` absorbs the error of
+///   evaluating them a little off the singular set.
+///
+/// The floor `ρ = ROUNDING_RTOL · ‖J₆‖_F` is the rounding level of the kinematics, from the
+/// Frobenius norm of the full six-row Jacobian ([`rounding_level`]). Where the task rows or the
+/// Hessian vanish identically they are rounding noise, whose own scale (`σ_1`, `h`) says nothing:
+/// an angular-velocity row perpendicular to every joint axis, a tool point on the axis of the
+/// only joint that could move it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Tolerances {
     /// Relative rank tolerance, in `(0, 1)`; default `1e-4`.
@@ -46,7 +54,39 @@ impl Default for Tolerances {
     }
 }
 
+/// Rounding level of the kinematics relative to the Frobenius norm of the full six-row Jacobian
+/// (see [`Tolerances`]).
+pub const ROUNDING_RTOL: f64 = 64.0 * f64::EPSILON;
+
+/// The floor `ρ = ROUNDING_RTOL · ‖J₆‖_F` of every tolerance, from the full six-row Jacobian
+/// `jacobian6` at the tool point (all rows, whatever the task).
+#[must_use]
+pub fn rounding_level(jacobian6: &Matrix6xX<f64>) -> f64 {
+    ROUNDING_RTOL * jacobian6.norm()
+}
+
 impl Tolerances {
+    /// The absolute rank tolerance `max(rank_rtol · σ_1, ρ)` for the largest singular value
+    /// `sigma_max` of the task Jacobian and the rounding level `rounding` ([`rounding_level`]).
+    #[must_use]
+    pub fn rank_tolerance(&self, sigma_max: f64, rounding: f64) -> f64 {
+        (self.rank_rtol * sigma_max).max(rounding)
+    }
+
+    /// The absolute near-singular threshold `max(near_singular_rtol · σ_1, ρ)`.
+    #[must_use]
+    pub fn near_singular_threshold(&self, sigma_max: f64, rounding: f64) -> f64 {
+        (self.near_singular_rtol * sigma_max).max(rounding)
+    }
+
+    /// The absolute tolerance under which `A`'s eigenvalues, `‖c‖` and `|T₀|` count as zero, for
+    /// the Hessian scale `hessian_scale`, the extreme singular values of the task Jacobian and
+    /// the rounding level `rounding`.
+    #[must_use]
+    pub fn zero_tolerance(&self, hessian_scale: f64, sigma_min: f64, sigma_max: f64, rounding: f64) -> f64 {
+        (hessian_scale * self.zero_rtol.max(10.0 * sigma_min / sigma_max)).max(rounding)
+    }
+
     /// Checks the ranges.
     ///
     /// # Errors
@@ -128,9 +168,9 @@ pub struct Analysis {
     pub rank: usize,
     /// `m − rank`.
     pub corank: usize,
-    /// Absolute rank tolerance `rank_rtol · σ_1`.
+    /// Absolute rank tolerance `max(rank_rtol · σ_1, ρ)` ([`Tolerances`]).
     pub rank_tolerance: f64,
-    /// Absolute near-singular threshold `near_singular_rtol · σ_1`.
+    /// Absolute near-singular threshold `max(near_singular_rtol · σ_1, ρ)`.
     pub near_singular_threshold: f64,
     /// Singular directions `u_{r+1} … u_m` (m × corank), canonical signs; at a near-singular
     /// configuration the one direction being lost.
@@ -183,6 +223,14 @@ impl Analysis {
     }
 }
 
+/// The eigen-decomposition of the symmetric `m`, with the entries under `ε·max|m|` (below its
+/// rounding) set to zero first: on matrices whose entries span hundreds of orders of magnitude,
+/// nalgebra's implicit QR met subnormal intermediates and returned NaN eigenvalues.
+pub(crate) fn symmetric_eigen(m: &DMatrix<f64>) -> SymmetricEigen<f64, Dyn> {
+    let floor = f64::EPSILON * m.amax();
+    SymmetricEigen::new(m.map(|x| if x.abs() < floor { 0.0 } else { x }))
+}
+
 /// Orthonormal basis of the column span of `n` (thin QR), sign-fixed so that
 /// `diag(R) > 0`.
 fn orthonormal_basis(n: &DMatrix<f64>) -> DMatrix<f64> {
@@ -211,9 +259,11 @@ impl Robot {
     /// ```
     ///
     /// # Errors
-    /// [`Error::Shape`] / [`Error::NonFinite`] for a bad `q`; [`Error::InvalidParameter`] for
-    /// bad tolerances or a task with more rows than joints; the partition's errors when a forced
-    /// partition does not fit.
+    /// [`Error::Shape`] / [`Error::NonFinite`] for a bad `q` (or positions that overflow);
+    /// [`Error::InvalidParameter`] for bad tolerances, a task with more rows than joints, or
+    /// lengths so large that an entry of J or H exceeds
+    /// [`MAX_MAGNITUDE`](crate::second_order::MAX_MAGNITUDE); the partition's errors when a
+    /// forced partition does not fit.
     pub fn analyze(&self, q: &[f64], options: &AnalysisOptions) -> Result<Analysis> {
         self.check_q(q)?;
         options.tolerances.validate()?;
@@ -233,8 +283,9 @@ impl Robot {
         let svd = Svd::new(&jacobian)?;
         let tol = options.tolerances;
         let sigma1 = svd.sigma_max();
-        let rank_tolerance = tol.rank_rtol * sigma1;
-        let near_singular_threshold = tol.near_singular_rtol * sigma1;
+        let rounding = rounding_level(&derivatives.jacobian6);
+        let rank_tolerance = tol.rank_tolerance(sigma1, rounding);
+        let near_singular_threshold = tol.near_singular_threshold(sigma1, rounding);
         let rank = svd.rank(rank_tolerance);
         let corank = m - rank;
         let null_space = svd.v.columns(rank, n - rank).into_owned();
@@ -291,8 +342,12 @@ fn singular_terms(
     let partition = Partition::new(&k, choice)?;
     let null_basis = orthonormal_basis(&partition.n);
     // Q = N R⁻¹, so with A = Nᵀ Θ_sym N, A_unit = Qᵀ Θ_sym Q.
-    let sigma_ratio = analysis.sigma_min() / analysis.svd.sigma_max();
-    let zero_tolerance = analysis.derivatives.hessian_scale() * tol.zero_rtol.max(10.0 * sigma_ratio);
+    let zero_tolerance = tol.zero_tolerance(
+        analysis.derivatives.hessian_scale(),
+        analysis.sigma_min(),
+        analysis.svd.sigma_max(),
+        rounding_level(&analysis.derivatives.jacobian6),
+    );
     let mut theta = Vec::new();
     let mut a = Vec::new();
     let mut a_unit = Vec::new();
@@ -302,7 +357,11 @@ fn singular_terms(
         let sym = symmetric_part(&th);
         let unit = null_basis.transpose() * &sym * &null_basis;
         a.push(quadratic_coefficient(&partition.n, &th));
-        let mut eig = SymmetricEigen::new(unit.clone()).eigenvalues;
+        let mut eig = symmetric_eigen(&unit).eigenvalues;
+        check_finite(
+            "eigenvalues of A_unit (the eigen-decomposition failed)",
+            eig.as_slice(),
+        )?;
         eig.as_mut_slice().sort_by(f64::total_cmp);
         a_eigenvalues.push(eig);
         a_unit.push(unit);
@@ -362,7 +421,7 @@ fn singular_terms(
             Definiteness::Semidefinite => {
                 // A vanishes along its kernel: decide at third order (§6), along the kernel
                 // direction with the largest cubic evidence.
-                let eig = SymmetricEigen::new(terms.a_unit[0].clone());
+                let eig = symmetric_eigen(&terms.a_unit[0]);
                 let mut best: Option<(DVector<f64>, DVector<f64>, f64, f64)> = None;
                 for (i, &lambda) in eig.eigenvalues.iter().enumerate() {
                     if lambda.abs() > zero_tolerance {

@@ -1,9 +1,9 @@
 //! The motion out of a singularity: joint rate and acceleration that start the tool along a
 //! requested task direction (THEORY.md §4–§6), and the quadratic of §4 for moving through one.
 
-use nalgebra::{DVector, SymmetricEigen};
+use nalgebra::DVector;
 
-use crate::analysis::{Analysis, AnalysisOptions};
+use crate::analysis::{symmetric_eigen, Analysis, AnalysisOptions};
 use crate::classification::Classification;
 use crate::error::{check_finite, Error, Result};
 use crate::model::Robot;
@@ -94,7 +94,8 @@ impl Robot {
     /// # Errors
     /// [`Error::NotSingular`] when `q` is not singular; [`Error::Shape`],
     /// [`Error::NonFinite`] or [`Error::InvalidParameter`] for a bad `direction` or a
-    /// non-positive `magnitude`; the errors of [`Robot::analyze`].
+    /// non-positive `magnitude`, [`Error::InvalidParameter`] for a magnitude so large that the
+    /// joint motion overflows; the errors of [`Robot::analyze`].
     pub fn escape(
         &self,
         q: &[f64],
@@ -112,7 +113,8 @@ impl Robot {
     ///
     /// # Errors
     /// [`Error::NotSingular`], [`Error::InvalidParameter`] for a redundant or corank ≥ 2
-    /// configuration, [`Error::Shape`] / [`Error::NonFinite`] for bad input.
+    /// configuration or for `ydot`, `dddot` so large that the quadratic overflows,
+    /// [`Error::Shape`] / [`Error::NonFinite`] for bad input.
     pub fn feasible_acceleration(
         &self,
         q: &[f64],
@@ -147,10 +149,21 @@ impl Robot {
         );
         let ydot = DVector::from_column_slice(ydot);
         let base = &terms.partition.m * &ydot;
-        let joint_rates = roots
+        let joint_rates: Vec<DVector<f64>> = roots
             .iter()
             .map(|&s| &base + terms.partition.n.column(0) * s)
             .collect();
+        let finite = [a, b, c]
+            .iter()
+            .chain(&roots)
+            .chain(joint_rates.iter().flatten())
+            .all(|v| v.is_finite());
+        if !finite {
+            return Err(Error::InvalidParameter {
+                name: "ydot and dddot".into(),
+                reason: "they are too large: the quadratic's coefficients or roots overflow f64".into(),
+            });
+        }
         Ok(AccelerationRoots {
             roots,
             joint_rates,
@@ -188,6 +201,21 @@ fn real_roots(a: f64, b: f64, c: f64, zero: f64) -> Vec<f64> {
 /// # Errors
 /// As [`Robot::escape`].
 pub fn escape_from(analysis: &Analysis, direction: &[f64], magnitude: f64) -> Result<Escape> {
+    let escape = escape_motion(analysis, direction, magnitude)?;
+    let finite = (escape.qdot.iter().chain(&escape.qddot))
+        .chain([&escape.predicted])
+        .all(|v| v.is_finite());
+    if finite {
+        Ok(escape)
+    } else {
+        Err(Error::InvalidParameter {
+            name: "magnitude".into(),
+            reason: format!("{magnitude:e} is too large: the joint motion it asks for overflows f64"),
+        })
+    }
+}
+
+fn escape_motion(analysis: &Analysis, direction: &[f64], magnitude: f64) -> Result<Escape> {
     require_singular(analysis)?;
     let m = analysis.task_rows.len();
     if direction.len() != m {
@@ -205,14 +233,15 @@ pub fn escape_from(analysis: &Analysis, direction: &[f64], magnitude: f64) -> Re
         });
     }
     let dir = DVector::from_column_slice(direction);
-    let norm = dir.norm();
-    if norm == 0.0 {
+    // Scaled by its largest entry first, so that the norm neither overflows nor underflows.
+    let largest = dir.amax();
+    if largest == 0.0 {
         return Err(Error::InvalidParameter {
             name: "direction".into(),
             reason: "the zero vector has no direction".into(),
         });
     }
-    let dir = dir / norm;
+    let dir = (dir / largest).normalize();
     let terms = analysis
         .singular
         .as_ref()
@@ -254,7 +283,7 @@ pub fn escape_from(analysis: &Analysis, direction: &[f64], magnitude: f64) -> Re
     let delta = along[0];
     let u = u0.clone();
     let basis = &terms.null_basis;
-    let eig = SymmetricEigen::new(terms.a_unit[0].clone());
+    let eig = symmetric_eigen(&terms.a_unit[0]);
     // Second order: the unit null direction whose eigenvalue has the sign of δ and the largest
     // magnitude gives d̈ = λ ρ² along u.
     let best = eig

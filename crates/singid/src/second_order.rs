@@ -7,8 +7,14 @@
 
 use nalgebra::{DMatrix, DVector, Matrix6xX, Vector6};
 
+use crate::error::Error;
 use crate::kinematics::{base_hessian, base_jacobian, hessian_column};
 use crate::model::Robot;
+
+/// Largest magnitude of a Jacobian or Hessian entry that the analysis takes. It squares them
+/// (norms, `J Jᵀ`, the SVD's iterations), and the squares must stay far from overflow; lengths
+/// this large are a model expressed in the wrong units.
+pub const MAX_MAGNITUDE: f64 = 1e150;
 
 /// Jacobian and Hessian of a robot at one configuration, in the base frame at the tool point,
 /// with the task's rows.
@@ -24,10 +30,28 @@ pub struct Derivatives {
 
 impl Derivatives {
     /// Computes J and H at `q` (already validated) for the given task rows.
+    ///
+    /// # Errors
+    /// The errors of [`Robot::chain_state`]; [`Error::InvalidParameter`] when an entry of J or H
+    /// exceeds [`MAX_MAGNITUDE`].
     pub(crate) fn new(robot: &Robot, q: &[f64], rows: Vec<usize>) -> crate::Result<Self> {
         let state = robot.chain_state(q)?;
         let jacobian6 = base_jacobian(robot, &state);
         let hessian6 = base_hessian(&jacobian6);
+        let entries = || jacobian6.iter().chain(hessian6.iter().flatten());
+        if !entries().all(|x| x.abs() <= MAX_MAGNITUDE) {
+            let largest = entries().fold(
+                0.0_f64,
+                |m, x| if x.abs() > m || x.is_nan() { x.abs() } else { m },
+            );
+            return Err(Error::InvalidParameter {
+                name: "scale".into(),
+                reason: format!(
+                    "the Jacobian or its derivative reaches {largest:e} at this configuration, above the \
+                     {MAX_MAGNITUDE:e} the analysis can square (express lengths in larger units)"
+                ),
+            });
+        }
         Ok(Self {
             rows,
             jacobian6,

@@ -4,6 +4,7 @@
 use nalgebra::{Matrix3, Rotation3, SMatrix, Unit, Vector3};
 
 use crate::model::{JointKind, Robot};
+use crate::second_order::MAX_MAGNITUDE;
 
 /// The chain of a robot with `N` joints.
 #[derive(Debug, Clone)]
@@ -57,7 +58,9 @@ impl<const N: usize> FixedChain<N> {
         }
     }
 
-    /// Geometric Jacobian (rows `[v; ω]`, base frame, tool point) at `q`.
+    /// Geometric Jacobian (rows `[v; ω]`, base frame, tool point) at `q`; all NaN where the tool
+    /// position exceeds [`MAX_MAGNITUDE`] (or overflows), which leaves such configurations to
+    /// the general analysis.
     #[inline]
     pub fn jacobian(&self, q: &[f64]) -> SMatrix<f64, 6, N> {
         let mut r = Matrix3::identity();
@@ -81,6 +84,9 @@ impl<const N: usize> FixedChain<N> {
             }
         }
         let tool = p + r * self.tool;
+        if !tool.iter().all(|x| x.abs() <= MAX_MAGNITUDE) {
+            return SMatrix::from_element(f64::NAN);
+        }
         let mut jac = SMatrix::<f64, 6, N>::zeros();
         for j in 0..N {
             let z = axes[j];

@@ -12,8 +12,9 @@
 //!   same `N`, `A` and pivoting as the SVD's `U_r`.
 //!
 //! Whatever lies within a relative `1e-6` of a decision threshold, corank ≥ 2 (or `σ_2` under
-//! `1e-3 σ_1`), and a forced partition go to `analyze` (the *fallback*), so classes agree with it
-//! exactly.
+//! `1e-3 σ_1`), a forced partition, and Jacobians with an entry above a third of
+//! [`MAX_MAGNITUDE`] (where the Hessian, at most three times larger, could exceed what `analyze`
+//! takes) go to `analyze` (the *fallback*), so classes and errors agree with it exactly.
 // Index loops mirror the matrix formulas they implement.
 #![allow(clippy::needless_range_loop)]
 
@@ -22,7 +23,8 @@ use nalgebra::{SMatrix, Vector3};
 use super::chain::FixedChain;
 use super::small::{eigen_extremes, jacobi_eigen, lu_in_place, lu_solve, Mat, MAX, ZERO};
 use super::ConfigResult;
-use crate::analysis::Tolerances;
+use crate::analysis::{Tolerances, ROUNDING_RTOL};
+use crate::second_order::MAX_MAGNITUDE;
 
 /// Margin around thresholds inside which the fallback decides.
 const MARGIN: f64 = 1e-6;
@@ -137,6 +139,9 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
     fn classify_one(&self, q: &[f64]) -> Outcome {
         let m = M;
         let jac = self.chain.jacobian(q);
+        if !jac.iter().all(|x| x.abs() <= MAX_MAGNITUDE / 3.0) {
+            return Outcome::Fallback;
+        }
         // Task rows.
         let mut jt: Mat = ZERO;
         for i in 0..m {
@@ -166,8 +171,10 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         let mut work = gs;
         let (lo, hi) = eigen_extremes(&mut work, m);
         let sigma1 = (hi * trace).sqrt();
-        let near = self.tol.near_singular_rtol * sigma1;
-        let rank_tol = self.tol.rank_rtol * sigma1;
+        // ρ of `Tolerances`, ROUNDING_RTOL · ‖J₆‖_F.
+        let rounding = ROUNDING_RTOL * jac.norm();
+        let near = self.tol.near_singular_threshold(sigma1, rounding);
+        let rank_tol = self.tol.rank_tolerance(sigma1, rounding);
         let sigma_est = (lo.max(0.0) * trace).sqrt();
         if sigma_est > near * (1.0 + MARGIN) && lo >= SEPARATION * SEPARATION * hi {
             return Outcome::Done(ConfigResult::regular(sigma_est));
@@ -240,10 +247,12 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
                 ConfigResult::regular(sigma_min)
             });
         }
-        self.singular(&jac, &k, r, &u, sigma_min, sigma1)
+        let zero_tolerance = |hscale| self.tol.zero_tolerance(hscale, sigma_min, sigma1, rounding);
+        self.singular(&jac, &k, r, &u, sigma_min, zero_tolerance)
     }
 
-    /// Corank-1 analysis: partition, Θ, A, classification (THEORY.md §3–§6).
+    /// Corank-1 analysis: partition, Θ, A, classification (THEORY.md §3–§6); `zero_tolerance`
+    /// maps the Hessian scale to the zero tolerance of `A`, `c` and `T₀`.
     fn singular(
         &self,
         jac: &SMatrix<f64, 6, N>,
@@ -251,7 +260,7 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         r: usize,
         u: &[f64; MAX],
         sigma_min: f64,
-        sigma1: f64,
+        zero_tolerance: impl Fn(f64) -> f64,
     ) -> Outcome {
         let m = M;
         // Column pivoting on K, as `partition::Partition` does.
@@ -395,7 +404,7 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
             }
         }
         let (eig, vecs) = jacobi_eigen(&a_unit, ns);
-        let zero_tol = hscale * self.tol.zero_rtol.max(10.0 * sigma_min / sigma1);
+        let zero_tol = zero_tolerance(hscale);
         let mut weakest = eig[0];
         for &e in &eig[..ns] {
             if e.abs() < weakest.abs() {
