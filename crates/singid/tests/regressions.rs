@@ -1,0 +1,428 @@
+//! Regression tests: each reproduces a bug found by fuzzing (`fuzz/`) or by the bad-input audit
+//! (`tests/bad_input.rs`), with the input that showed it.
+
+use std::f64::consts::{FRAC_PI_2, PI};
+use std::fmt::Write;
+use std::time::{Duration, Instant};
+
+use nalgebra::{Isometry3, Vector3};
+use singid::{
+    catalog, AnalysisOptions, Classification, DhConvention, DhRow, Error, Feasibility, Frame, Joint,
+    JointKind, Robot,
+};
+
+/// The UR5 at its elbow singularity (θ₃ = 0): a fold.
+const UR5_ELBOW: [f64; 6] = [0.3, -1.0, 0.0, 0.4, 1.1, 0.2];
+
+fn ur5_feasible_direction() -> Vec<f64> {
+    match catalog::ur5()
+        .analyze(&UR5_ELBOW, &AnalysisOptions::default())
+        .unwrap()
+        .classification
+    {
+        Classification::Fold { feasible_direction } => feasible_direction.iter().copied().collect(),
+        other => panic!("the UR5 elbow is a fold, not {other}"),
+    }
+}
+
+/// Finite lengths and joint values whose sums overflow: FK returned a tool position of `inf`
+/// (and the Jacobian `inf − inf = NaN`) as if it were a pose.
+#[test]
+fn overflowing_kinematics_is_an_error() {
+    let long = Robot::from_dh(
+        "long",
+        DhConvention::Standard,
+        &[
+            DhRow::revolute(1e308, 0.0, 0.0, 0.0),
+            DhRow::revolute(1e308, 0.0, 0.0, 0.0),
+        ],
+    )
+    .unwrap();
+    let sliding = Robot::from_dh(
+        "sliding",
+        DhConvention::Standard,
+        &[
+            DhRow::prismatic(0.0, 0.0, 0.0, 0.0),
+            DhRow::prismatic(0.0, 0.0, 0.0, 0.0),
+        ],
+    )
+    .unwrap();
+    for (robot, q) in [(&long, [0.0, 0.0]), (&sliding, [1e308, 1e308])] {
+        let e = robot.fk(&q).unwrap_err();
+        assert!(matches!(e, Error::NonFinite { .. }), "{e:?}");
+        assert!(e.to_string().contains("tool position"), "{e}");
+        assert!(e.to_string().contains("too large for f64"), "{e}");
+        for frame in [Frame::Base, Frame::Tool, Frame::Spatial] {
+            assert!(matches!(robot.jacobian(&q, frame), Err(Error::NonFinite { .. })));
+            assert!(matches!(robot.hessian(&q, frame), Err(Error::NonFinite { .. })));
+        }
+    }
+    // Large lengths that stay representable are fine.
+    let big = Robot::from_dh(
+        "big",
+        DhConvention::Standard,
+        &[
+            DhRow::revolute(1e100, 0.0, 0.0, 0.0),
+            DhRow::revolute(1e100, 0.0, 0.0, 0.0),
+        ],
+    )
+    .unwrap();
+    assert!(big
+        .jacobian(&[0.3, 0.4], Frame::Base)
+        .unwrap()
+        .iter()
+        .all(|x| x.is_finite()));
+}
+
+/// The escape direction was normalised by its norm, which overflows for entries near 1e200
+/// (the direction became zero and the request was answered as "ordinary first-order motion")
+/// and underflows for entries near 1e-200 (the request was rejected as the zero vector).
+#[test]
+fn escape_direction_of_any_scale() {
+    let robot = catalog::ur5();
+    let options = AnalysisOptions::default();
+    let f = ur5_feasible_direction();
+    let unit = robot.escape(&UR5_ELBOW, &f, 1.0, &options).unwrap();
+    assert_eq!((unit.feasibility, unit.order), (Feasibility::Feasible, 2));
+    for scale in [1e200, 1e-200, f64::MAX / 2.0, 1e-300] {
+        let scaled: Vec<f64> = f.iter().map(|x| x * scale).collect();
+        let escape = robot.escape(&UR5_ELBOW, &scaled, 1.0, &options).unwrap();
+        assert_eq!(
+            (escape.feasibility, escape.order),
+            (unit.feasibility, unit.order),
+            "scale {scale:e}"
+        );
+        assert!((&escape.qdot - &unit.qdot).amax() < 1e-9, "scale {scale:e}");
+    }
+}
+
+/// A magnitude of 1e308 asked for a joint rate of `sqrt(1e308 / A)`, which overflows: the escape
+/// came back with NaN rates.
+#[test]
+fn escape_magnitude_that_overflows() {
+    let robot = catalog::ur5();
+    let f = ur5_feasible_direction();
+    let e = robot
+        .escape(&UR5_ELBOW, &f, 1e308, &AnalysisOptions::default())
+        .unwrap_err();
+    assert!(matches!(e, Error::InvalidParameter { .. }), "{e:?}");
+    assert!(e.to_string().contains("magnitude"), "{e}");
+    // Small and large magnitudes that stay representable still work.
+    for magnitude in [1e-300, 1e100] {
+        let escape = robot
+            .escape(&UR5_ELBOW, &f, magnitude, &AnalysisOptions::default())
+            .unwrap();
+        assert!(escape.qdot.iter().chain(&escape.qddot).all(|x| x.is_finite()));
+    }
+}
+
+/// Regular task rates of 1e200 made `C = Ẏᵀ Mᵀ Θ M Ẏ` overflow: the roots came back as NaN.
+#[test]
+fn feasible_acceleration_that_overflows() {
+    let robot = catalog::ur5();
+    let e = robot
+        .feasible_acceleration(&UR5_ELBOW, &[1e200; 5], 0.0, &AnalysisOptions::default())
+        .unwrap_err();
+    assert!(matches!(e, Error::InvalidParameter { .. }), "{e:?}");
+    assert!(e.to_string().contains("ydot and dddot"), "{e}");
+}
+
+/// `Robot::new` checked joint names pairwise: 50 000 joints took ten seconds before the analysis
+/// could even start, and nothing bounded the O(n³) analysis after it (a planar chain of 10 000
+/// joints asks for an eigen-decomposition of order 10 000).
+#[test]
+fn long_chains_are_bounded() {
+    let start = Instant::now();
+    let joints: Vec<Joint> = (0..50_000)
+        .map(|i| Joint {
+            name: format!("j{i}"),
+            kind: JointKind::Revolute,
+            origin: Isometry3::translation(0.1, 0.0, 0.0),
+            axis: Vector3::z_axis(),
+            limits: None,
+        })
+        .collect();
+    let e = Robot::new("long", joints, Isometry3::identity()).unwrap_err();
+    assert!(
+        e.to_string().contains("50000 joints are more than the 256"),
+        "{e}"
+    );
+    assert!(start.elapsed() < Duration::from_secs(10), "{:?}", start.elapsed());
+}
+
+/// URDF errors listed every leaf, root or joint of a cycle: a 100 000-link file made a message
+/// of a megabyte.
+#[test]
+fn urdf_messages_list_ten_names() {
+    let mut text = String::from("<robot name='roots'>");
+    for i in 0..500 {
+        write!(text, "<link name='l{i}'/>").unwrap();
+    }
+    text.push_str("</robot>");
+    let e = Robot::from_urdf_str(&text, None, None).unwrap_err();
+    let message = e.to_string();
+    assert!(message.contains("'l0', 'l1'"), "{message}");
+    assert!(message.contains("and 490 more"), "{message}");
+    assert!(message.len() < 300, "{message}");
+}
+
+/// Fuzzing (`analyze`): links of 1e154 m. The Hessian's squared norms overflowed, so the zero
+/// tolerance became infinite and the fold at θ₂ = 0 (A = −4e153) was reported as degenerate;
+/// from 1e155 m faer's SVD did not converge. Entries above `MAX_MAGNITUDE` are now refused by
+/// name.
+#[test]
+fn lengths_whose_squares_overflow() {
+    let planar = AnalysisOptions {
+        task: Some(singid::Task::Rows(vec![0, 1])),
+        ..AnalysisOptions::default()
+    };
+    for length in [1e154, 1e160, 1e300] {
+        let robot = Robot::from_dh(
+            "huge",
+            DhConvention::Standard,
+            &[
+                DhRow::revolute(length, 0.0, 0.0, 0.0),
+                DhRow::revolute(length, 0.0, 0.0, 0.0),
+            ],
+        )
+        .unwrap();
+        let e = robot.analyze(&[0.3, 0.0], &planar).unwrap_err();
+        assert!(matches!(e, Error::InvalidParameter { .. }), "{e:?}");
+        assert!(e.to_string().contains("invalid scale"), "{e}");
+        // The batch refuses it the same way.
+        let (mut class, mut sigma, mut corank, mut f, mut a) = ([0_u8], [0.0], [0_u8], [0.0; 2], [0.0]);
+        let out = singid::BatchOutput {
+            class: &mut class,
+            sigma_min: &mut sigma,
+            corank: &mut corank,
+            feasible_direction: &mut f,
+            a_unit: &mut a,
+        };
+        let e = singid::batch::classify(&robot, &[0.3, 0.0], &planar, out).unwrap_err();
+        assert!(e.to_string().contains("invalid scale"), "{e}");
+    }
+    // Under the bound the fold is found, with A_unit = −0.4 l as for unit links.
+    let robot = Robot::from_dh(
+        "large",
+        DhConvention::Standard,
+        &[
+            DhRow::revolute(1e149, 0.0, 0.0, 0.0),
+            DhRow::revolute(1e149, 0.0, 0.0, 0.0),
+        ],
+    )
+    .unwrap();
+    let analysis = robot.analyze(&[0.3, 0.0], &planar).unwrap();
+    assert_eq!(analysis.classification.name(), "fold");
+    let a = analysis.singular.unwrap().a_unit[0][(0, 0)];
+    assert!((a / 1e149 + 0.4).abs() < 1e-12, "{a}");
+}
+
+/// Fuzzing (`analyze`): four prismatic joints, one of whose origins lies 1.8e308 m away. The tool
+/// position overflows, so `analyze` refuses the configuration, but the batch loop (whose
+/// prismatic Jacobian columns do not depend on positions) classified it as regular.
+#[test]
+fn batch_refuses_what_analyze_refuses() {
+    let joint = |name: &str, z: f64| Joint {
+        name: name.into(),
+        kind: JointKind::Prismatic,
+        origin: Isometry3::translation(0.0, 0.0, z),
+        axis: Vector3::z_axis(),
+        limits: None,
+    };
+    let robot = Robot::new(
+        "far",
+        vec![
+            joint("j1", 0.0),
+            joint("j2", 1.0),
+            joint("j3", f64::MAX),
+            joint("j4", f64::MAX),
+        ],
+        Isometry3::identity(),
+    )
+    .unwrap();
+    let options = AnalysisOptions {
+        task: Some(singid::Task::Position),
+        ..AnalysisOptions::default()
+    };
+    let q = [0.0, -1.8, -6.0, 5.0];
+    let e = robot.analyze(&q, &options).unwrap_err();
+    assert!(e.to_string().contains("tool position"), "{e}");
+    let (mut class, mut sigma, mut corank, mut f, mut a) = ([0_u8], [0.0], [0_u8], [0.0; 3], [0.0]);
+    let out = singid::BatchOutput {
+        class: &mut class,
+        sigma_min: &mut sigma,
+        corank: &mut corank,
+        feasible_direction: &mut f,
+        a_unit: &mut a,
+    };
+    assert_eq!(singid::batch::classify(&robot, &q, &options, out), Err(e));
+}
+
+/// Property tests: a prismatic-prismatic-revolute arm in modified DH with the position task. The
+/// tool point lies on the last joint's axis, so that joint never moves it: J loses a column
+/// everywhere and the Hessian vanishes. Its scale was rounding noise (1e-16), the zero tolerance
+/// 1e-25, and every configuration came out as a fold whose feasible direction flipped from one
+/// configuration to the next (and whose escape asked for joint rates of 1e8). It is degenerate.
+#[test]
+fn a_joint_that_cannot_move_the_tool_is_degenerate() {
+    let rows = [
+        DhRow::prismatic(
+            0.7536197625539661,
+            2.867492437641426,
+            -0.8865030393641812,
+            1.0809349586284682,
+        ),
+        DhRow::prismatic(
+            -0.856320338365159,
+            0.8346682422332218,
+            -0.15503816256776712,
+            1.8373278326445905,
+        ),
+        DhRow::revolute(
+            0.22138364145421274,
+            -2.0357313095074683,
+            0.7626622792282215,
+            2.109447001743278,
+        ),
+    ];
+    let robot = Robot::from_dh("ppr", DhConvention::Modified, &rows).unwrap();
+    let options = AnalysisOptions {
+        task: Some(singid::Task::Position),
+        ..AnalysisOptions::default()
+    };
+    for q in [[2.46, 0.05, 0.42], [0.1, 0.2, 0.3], [-1.0, 0.5, 2.0]] {
+        let analysis = robot.analyze(&q, &options).unwrap();
+        assert_eq!(analysis.classification.name(), "degenerate", "{q:?}");
+        let (mut class, mut sigma, mut corank, mut f, mut a) = ([0_u8], [0.0], [0_u8], [0.0; 3], [0.0]);
+        let out = singid::BatchOutput {
+            class: &mut class,
+            sigma_min: &mut sigma,
+            corank: &mut corank,
+            feasible_direction: &mut f,
+            a_unit: &mut a,
+        };
+        singid::batch::classify(&robot, &q, &options, out).unwrap();
+        assert_eq!(class, [4], "{q:?}");
+        let u = analysis.singular_directions.column(0).into_owned();
+        let escape = robot.escape(&q, u.as_slice(), 1.0, &options).unwrap();
+        assert_eq!(escape.feasibility, Feasibility::Undecided, "{q:?}");
+    }
+}
+
+/// Fuzzing (`analyze`): nine joints, a prismatic one driven to 1.2e132 m, so that one Jacobian
+/// column is 1e127 and the others about 1. `A_unit` then has entries from 1e96 down to 1e-155,
+/// and nalgebra's symmetric eigen-decomposition returned NaN eigenvalues, reported as the
+/// eigenvalues of A. Entries under the rounding of the largest one are now zeroed first.
+#[test]
+fn eigenvalues_of_a_badly_scaled_a_are_finite() {
+    let rotation = |[x, y, z, w]: [f64; 4]| {
+        nalgebra::UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(w, x, y, z))
+    };
+    let pose = |r: [f64; 4], [x, y, z]: [f64; 3]| {
+        Isometry3::from_parts(nalgebra::Translation3::new(x, y, z), rotation(r))
+    };
+    let a = [
+        0.42073549240394825,
+        0.22984884706593015,
+        0.42073549240394825,
+        0.7701511529340699,
+    ];
+    let ta = [0.5403023058681398, 0.8414709848078965, 1.0];
+    let b = [
+        6.123233995736766e-17,
+        1.0,
+        6.123233995736766e-17,
+        3.749399456654644e-33,
+    ];
+    let tb = [-PI, 3.8473413874435795e-16, PI];
+    let origins = [
+        pose(
+            [2.249766136050014e-235, 0.0, 0.0, 1.0],
+            [-3.292236328125, 0.0, 0.0],
+        ),
+        pose(
+            [
+                0.4794255380049211,
+                2.397127692022212e-5,
+                4.387912807623567e-5,
+                0.8775825607933946,
+            ],
+            [-1.4568159828646624e144, -1.4568159877207157e140, 2.25390625],
+        ),
+        pose(a, ta),
+        pose(a, ta),
+        pose(a, ta),
+        pose(
+            [
+                -0.4660131958549549,
+                -0.2545841691956239,
+                -0.40624592042370605,
+                -0.7436281693313678,
+            ],
+            ta,
+        ),
+        pose(b, tb),
+        pose(b, tb),
+        pose(b, tb),
+    ];
+    let joints = origins
+        .iter()
+        .enumerate()
+        .map(|(i, &origin)| Joint {
+            name: format!("j{i}"),
+            kind: if i == 6 {
+                JointKind::Revolute
+            } else {
+                JointKind::Prismatic
+            },
+            origin,
+            axis: Vector3::z_axis(),
+            limits: None,
+        })
+        .collect();
+    let flange = pose([0.0, 0.0, 1.0, 6.123233995736766e-17], [0.0, 0.0, PI]);
+    let robot = Robot::new("mixed", joints, flange).unwrap();
+    let mut q = [1.07109375; 9];
+    q[0] = 3.215811403589793;
+    q[8] = 1.2135781052547603e132;
+    let analysis = robot.analyze(&q, &AnalysisOptions::default()).unwrap();
+    let terms = analysis.singular.unwrap();
+    for eigenvalues in &terms.a_eigenvalues {
+        assert!(eigenvalues.iter().all(|e| e.is_finite()), "{eigenvalues}");
+    }
+}
+
+/// Fuzzing (`analyze`): task rows that vanish identically are rounding noise. A planar arm with
+/// its base turned by 90° about x has horizontal axes, so ωz is zero whatever the joints do; its
+/// computed row was 1e-16 and, the rank tolerance being relative to σ₁ = 4e-16 alone, the
+/// configuration came out regular. The paper's arm at θ₂ = θ₃ = π/2 with the rows (ωx, vy) was
+/// regular too. Tolerances now have a floor at the rounding level of the full Jacobian.
+#[test]
+fn rows_that_vanish_identically_are_singular() {
+    let base = Isometry3::new(
+        Vector3::zeros(),
+        Vector3::new(std::f64::consts::FRAC_PI_2, 0.0, 0.0),
+    );
+    let robot = catalog::by_name("planar2r", &[])
+        .unwrap()
+        .with_base(base)
+        .unwrap();
+    let omega_z = AnalysisOptions {
+        task: Some(singid::Task::Rows(vec![5])),
+        ..AnalysisOptions::default()
+    };
+    for q in [[0.3, 0.7], [-2.0, 1.0]] {
+        let analysis = robot.analyze(&q, &omega_z).unwrap();
+        assert_eq!((analysis.rank, analysis.corank), (0, 1), "{q:?}");
+        assert!(analysis.classification.is_singular());
+    }
+    let paper = catalog::by_name("paper", &[]).unwrap();
+    let rows = AnalysisOptions {
+        task: Some(singid::Task::Rows(vec![3, 1])),
+        ..AnalysisOptions::default()
+    };
+    let q = [FRAC_PI_2, FRAC_PI_2, FRAC_PI_2, 0.0, 0.0, 1.192138671875];
+    let analysis = paper.analyze(&q, &rows).unwrap();
+    assert_eq!(analysis.corank, 2);
+    assert_eq!(analysis.classification.name(), "higher_corank");
+}
