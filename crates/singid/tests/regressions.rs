@@ -426,3 +426,88 @@ fn rows_that_vanish_identically_are_singular() {
     assert_eq!(analysis.corank, 2);
     assert_eq!(analysis.classification.name(), "higher_corank");
 }
+
+/// Fuzzing (`analyze`), after the previous fix: a joint origin 1.8e308 m up and a prismatic
+/// joint at −1.8e308 m. The batch loop sums the positions in another order than
+/// `Robot::chain_state`, where the two terms cancelled instead of overflowing; its tool position
+/// was finite, so it classified a configuration that `analyze` refuses. It now bounds every
+/// position along the chain.
+#[test]
+fn batch_refuses_what_analyze_refuses_when_huge_terms_cancel() {
+    let rotation = |[x, y, z, w]: [f64; 4]| {
+        nalgebra::UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(w, x, y, z))
+    };
+    let pose = |r: [f64; 4], [x, y, z]: [f64; 3]| {
+        Isometry3::from_parts(nalgebra::Translation3::new(x, y, z), rotation(r))
+    };
+    let origins = [
+        pose(
+            [2.2497664023086957e-235, 0.0, 0.0, 1.0],
+            [-3.292236328125, 0.0, 0.0],
+        ),
+        pose(
+            [
+                0.7466800869386142,
+                0.6115240561917129,
+                0.165840967817838,
+                0.20249432056583958,
+            ],
+            [7.46061874842872e-271, 3.711525754308104e-270, 1.0498046875],
+        ),
+        pose(
+            [
+                0.00011277826296591883,
+                4.671428606136298e-5,
+                -0.38268342951387635,
+                -0.9238795256278477,
+            ],
+            [-4.9625223466768755, -4.962522346676883, f64::MAX],
+        ),
+        pose(
+            [
+                1.2246467900230236e-16,
+                -1.4949301710277223e-20,
+                0.0001220703121968351,
+                -0.9999999925494194,
+            ],
+            [-0.0002441406177240424, 5.960464418327168e-8, -0.000244140625],
+        ),
+    ];
+    let joints = origins
+        .iter()
+        .enumerate()
+        .map(|(i, &origin)| Joint {
+            name: format!("j{i}"),
+            kind: JointKind::Prismatic,
+            origin,
+            axis: Vector3::z_axis(),
+            limits: None,
+        })
+        .collect();
+    let flange = pose(
+        [0.0, 0.0, -0.0001220703121968351, 0.9999999925494194],
+        [0.0, 0.0, -0.000244140625],
+    );
+    let robot = Robot::new("far", joints, flange).unwrap();
+    let options = AnalysisOptions {
+        task: Some(singid::Task::Position),
+        tolerances: singid::Tolerances {
+            rank_rtol: 0.1,
+            near_singular_rtol: 0.1,
+            zero_rtol: 0.1,
+        },
+        ..AnalysisOptions::default()
+    };
+    let q = [std::f64::consts::TAU, -f64::MAX, -7.01806640625, -0.000244140625];
+    let e = robot.analyze(&q, &options).unwrap_err();
+    assert!(e.to_string().contains("tool position"), "{e}");
+    let (mut class, mut sigma, mut corank, mut f, mut a) = ([0_u8], [0.0], [0_u8], [0.0; 3], [0.0]);
+    let out = singid::BatchOutput {
+        class: &mut class,
+        sigma_min: &mut sigma,
+        corank: &mut corank,
+        feasible_direction: &mut f,
+        a_unit: &mut a,
+    };
+    assert_eq!(singid::batch::classify(&robot, &q, &options, out), Err(e));
+}

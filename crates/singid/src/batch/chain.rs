@@ -58,23 +58,29 @@ impl<const N: usize> FixedChain<N> {
         }
     }
 
-    /// Geometric Jacobian (rows `[v; ω]`, base frame, tool point) at `q`; all NaN where the tool
-    /// position exceeds [`MAX_MAGNITUDE`] (or overflows), which leaves such configurations to
-    /// the general analysis.
+    /// Geometric Jacobian (rows `[v; ω]`, base frame, tool point) at `q`; all NaN where a joint
+    /// origin or the tool position exceeds [`MAX_MAGNITUDE`] (or overflows), which leaves such
+    /// configurations to the general analysis. Every position along the chain is bounded, not
+    /// only the tool's: huge terms that cancel in this sum can overflow in `Robot::chain_state`,
+    /// which sums them in another order.
     #[inline]
     pub fn jacobian(&self, q: &[f64]) -> SMatrix<f64, 6, N> {
         let mut r = Matrix3::identity();
         let mut p = Vector3::zeros();
         let mut axes = [Vector3::zeros(); N];
         let mut origins = [Vector3::zeros(); N];
+        let within = |v: &Vector3<f64>| v.iter().all(|x| x.abs() <= MAX_MAGNITUDE);
+        let mut bounded = true;
         for j in 0..N {
             p += r * self.trans[j];
+            bounded &= within(&p);
             r *= self.rot[j];
             let z = r.column(2).into_owned();
             axes[j] = z;
             origins[j] = p;
             if self.prismatic[j] {
                 p += z * q[j];
+                bounded &= within(&p);
             } else {
                 let (s, c) = q[j].sin_cos();
                 let x = r.column(0).into_owned();
@@ -84,7 +90,7 @@ impl<const N: usize> FixedChain<N> {
             }
         }
         let tool = p + r * self.tool;
-        if !tool.iter().all(|x| x.abs() <= MAX_MAGNITUDE) {
+        if !(bounded && within(&tool)) {
             return SMatrix::from_element(f64::NAN);
         }
         let mut jac = SMatrix::<f64, 6, N>::zeros();
