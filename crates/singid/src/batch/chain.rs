@@ -71,6 +71,7 @@ impl<const N: usize> FixedChain<N> {
         let mut origins = [Vector3::zeros(); N];
         let within = |v: &Vector3<f64>| v.iter().all(|x| x.abs() <= MAX_MAGNITUDE);
         let mut bounded = true;
+        let (sin, cos) = super::trig::sin_cos::<N>(q);
         for j in 0..N {
             p += r * self.trans[j];
             bounded &= within(&p);
@@ -82,7 +83,7 @@ impl<const N: usize> FixedChain<N> {
                 p += z * q[j];
                 bounded &= within(&p);
             } else {
-                let (s, c) = q[j].sin_cos();
+                let (s, c) = (sin[j], cos[j]);
                 let x = r.column(0).into_owned();
                 let y = r.column(1).into_owned();
                 r.set_column(0, &(x * c + y * s));

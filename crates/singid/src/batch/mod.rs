@@ -12,6 +12,7 @@
 mod chain;
 pub mod kernel;
 mod small;
+mod trig;
 
 use rayon::prelude::*;
 
