@@ -21,7 +21,7 @@
 use nalgebra::{SMatrix, Vector3};
 
 use super::chain::FixedChain;
-use super::small::{eigen_extremes, jacobi_eigen, lu_in_place, lu_solve, Mat, MAX, ZERO};
+use super::small::{jacobi_eigen, lu_in_place, lu_solve, Extremes, Mat, MAX, ZERO};
 use super::ConfigResult;
 use crate::analysis::{Tolerances, ROUNDING_RTOL};
 use crate::second_order::MAX_MAGNITUDE;
@@ -117,6 +117,8 @@ pub trait Classify: Send + Sync {
 pub struct Kernel<const M: usize, const N: usize> {
     chain: FixedChain<N>,
     rows: [usize; M],
+    /// 1 for the rows of the task, 0 for the others.
+    in_task: [f64; 6],
     tol: Tolerances,
 }
 
@@ -132,53 +134,107 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
     pub fn new(chain: FixedChain<N>, rows: &[usize], tol: Tolerances) -> Self {
         let mut r = [0; M];
         r.copy_from_slice(rows);
-        Self { chain, rows: r, tol }
+        let mut in_task = [0.0; 6];
+        for &row in rows {
+            in_task[row] = 1.0;
+        }
+        Self {
+            chain,
+            rows: r,
+            in_task,
+            tol,
+        }
+    }
+
+    /// `J_t J_tᵀ / trace` of the task rows `J_t` of `jac`, and the trace.
+    #[inline(always)]
+    #[allow(clippy::inline_always)]
+    fn task_gram(&self, jac: &SMatrix<f64, 6, N>) -> (Mat, f64) {
+        let mut g: Mat = ZERO;
+        let mut trace = 0.0;
+        for i in 0..M {
+            for k in 0..=i {
+                let s: f64 = (0..N)
+                    .map(|j| jac[(self.rows[i], j)] * jac[(self.rows[k], j)])
+                    .sum();
+                g[i][k] = s;
+                g[k][i] = s;
+            }
+            trace += g[i][i];
+        }
+        let scale = 1.0 / trace;
+        for row in g.iter_mut().take(M) {
+            for x in row.iter_mut().take(M) {
+                *x *= scale;
+            }
+        }
+        (g, trace)
     }
 
     /// Classifies one configuration (finite, length N).
     fn classify_one(&self, q: &[f64]) -> Outcome {
         let m = M;
         let jac = self.chain.jacobian(q);
-        if !jac.iter().all(|x| x.abs() <= MAX_MAGNITUDE / 3.0) {
+        // `fold` rather than `all`: no early exit, so the comparison vectorises.
+        if !jac
+            .iter()
+            .fold(true, |ok, x| ok & (x.abs() <= MAX_MAGNITUDE / 3.0))
+        {
             return Outcome::Fallback;
         }
-        // Task rows.
+        // G = J_t J_tᵀ / trace of the task rows J_t.
+        let (mut g, trace) = self.task_gram(&jac);
+        if trace.is_nan() || trace <= 0.0 {
+            return Outcome::Fallback;
+        }
+        let extremes = Extremes::new(&mut g, m);
+        let lo = extremes.smallest_of_gram();
+        // ρ of `Tolerances`, ROUNDING_RTOL · ‖J₆‖_F.
+        let rounding = ROUNDING_RTOL * jac.norm();
+        let sigma_est = (lo.max(0.0) * trace).sqrt();
+        // Screening with an upper bound on σ_1 (the eigenvalues of G/trace are at most 1): the
+        // thresholds grow with σ_1, so a σ_min above them at the bound is above them at σ_1.
+        let hi_bound = extremes.upper_bound().min(1.0);
+        let near_bound = self
+            .tol
+            .near_singular_threshold((hi_bound * trace).sqrt(), rounding);
+        if sigma_est > near_bound * (1.0 + MARGIN) && lo >= SEPARATION * SEPARATION * hi_bound {
+            return Outcome::Done(ConfigResult::regular(sigma_est));
+        }
+        let hi = extremes.largest();
+        let sigma1 = (hi * trace).sqrt();
+        let near = self.tol.near_singular_threshold(sigma1, rounding);
+        let rank_tol = self.tol.rank_tolerance(sigma1, rounding);
+        let near_border = |x: f64, t: f64| (x - t).abs() <= MARGIN * t;
+        let separated = lo >= SEPARATION * SEPARATION * hi;
+        if separated
+            && sigma_est > rank_tol
+            && !near_border(sigma_est, rank_tol)
+            && !near_border(sigma_est, near)
+        {
+            return Outcome::Done(if sigma_est <= near {
+                ConfigResult::near_singular(sigma_est)
+            } else {
+                ConfigResult::regular(sigma_est)
+            });
+        }
+        // σ_2 (the second eigenvalue of G): under SEPARATION · σ_1, or near the rank tolerance,
+        // the fallback decides (corank ≥ 2, or too small a gap for the inverse iteration).
+        if m > 1 {
+            let sigma2_floor =
+                (SEPARATION * SEPARATION * hi).max((rank_tol * (1.0 + MARGIN)).powi(2) / trace);
+            if extremes.count_below(sigma2_floor * (1.0 + MARGIN)) >= 2 {
+                return Outcome::Fallback;
+            }
+        }
+        // Task rows, and G/trace again (the reduction overwrote it).
         let mut jt: Mat = ZERO;
         for i in 0..m {
             for j in 0..N {
                 jt[i][j] = jac[(self.rows[i], j)];
             }
         }
-        let mut g: Mat = ZERO;
-        let mut trace = 0.0;
-        for i in 0..m {
-            for k in 0..=i {
-                let s: f64 = (0..N).map(|j| jt[i][j] * jt[k][j]).sum();
-                g[i][k] = s;
-                g[k][i] = s;
-            }
-            trace += g[i][i];
-        }
-        if trace.is_nan() || trace <= 0.0 {
-            return Outcome::Fallback;
-        }
-        let mut gs = g;
-        for row in gs.iter_mut().take(m) {
-            for x in row.iter_mut().take(m) {
-                *x /= trace;
-            }
-        }
-        let mut work = gs;
-        let (lo, hi) = eigen_extremes(&mut work, m);
-        let sigma1 = (hi * trace).sqrt();
-        // ρ of `Tolerances`, ROUNDING_RTOL · ‖J₆‖_F.
-        let rounding = ROUNDING_RTOL * jac.norm();
-        let near = self.tol.near_singular_threshold(sigma1, rounding);
-        let rank_tol = self.tol.rank_tolerance(sigma1, rounding);
-        let sigma_est = (lo.max(0.0) * trace).sqrt();
-        if sigma_est > near * (1.0 + MARGIN) && lo >= SEPARATION * SEPARATION * hi {
-            return Outcome::Done(ConfigResult::regular(sigma_est));
-        }
+        let (gs, _) = self.task_gram(&jac);
         // Inverse iteration for u on G/trace − lo·I.
         let mut shifted = gs;
         for (i, row) in shifted.iter_mut().enumerate().take(m) {
@@ -205,38 +261,6 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
             *lj = (0..m).map(|i| u[i] * jt[i][j]).sum();
         }
         let sigma_min = l[..N].iter().map(|x| x * x).sum::<f64>().sqrt();
-        // Householder basis W of u⊥: H = I − 2 v vᵀ/(vᵀv), v = u + sign(u_last) e_last.
-        let last = m - 1;
-        let mut v = u;
-        v[last] += if u[last] >= 0.0 { 1.0 } else { -1.0 };
-        let vv: f64 = v[..m].iter().map(|x| x * x).sum();
-        let r = m - 1;
-        // K = Wᵀ J_t, W = columns 0..r of H.
-        let mut k: Mat = ZERO;
-        for c in 0..r {
-            for j in 0..N {
-                let mut s = jt[c][j];
-                let vj: f64 = (0..m).map(|i| v[i] * jt[i][j]).sum();
-                s -= 2.0 * v[c] * vj / vv;
-                k[c][j] = s;
-            }
-        }
-        if r > 0 {
-            let mut b: Mat = ZERO;
-            for i in 0..r {
-                for c in 0..=i {
-                    let s: f64 = (0..N).map(|j| k[i][j] * k[c][j]).sum::<f64>() / trace;
-                    b[i][c] = s;
-                    b[c][i] = s;
-                }
-            }
-            let (lo2, _) = eigen_extremes(&mut b, r);
-            let sigma2 = (lo2.max(0.0) * trace).sqrt();
-            if sigma2 < SEPARATION * sigma1 || sigma2 <= rank_tol * (1.0 + MARGIN) {
-                return Outcome::Fallback;
-            }
-        }
-        let near_border = |x: f64, t: f64| (x - t).abs() <= MARGIN * t;
         if near_border(sigma_min, rank_tol) || near_border(sigma_min, near) {
             return Outcome::Fallback;
         }
@@ -246,6 +270,23 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
             } else {
                 ConfigResult::regular(sigma_min)
             });
+        }
+        // Householder basis W of u⊥: H = I − 2 v vᵀ/(vᵀv), v = u + sign(u_last) e_last.
+        let last = m - 1;
+        let mut v = u;
+        v[last] += if u[last] >= 0.0 { 1.0 } else { -1.0 };
+        let vv: f64 = v[..m].iter().map(|x| x * x).sum();
+        let r = m - 1;
+        // K = Wᵀ J_t, W = columns 0..r of H: K = J_t[..r] − 2 v[..r] (vᵀ J_t) / vᵀv.
+        let mut vj = [0.0; MAX];
+        for j in 0..N {
+            vj[j] = 2.0 * (0..m).map(|i| v[i] * jt[i][j]).sum::<f64>() / vv;
+        }
+        let mut k: Mat = ZERO;
+        for c in 0..r {
+            for j in 0..N {
+                k[c][j] = jt[c][j] - v[c] * vj[j];
+            }
         }
         let zero_tolerance = |hscale| self.tol.zero_tolerance(hscale, sigma_min, sigma1, rounding);
         self.singular(&jac, &k, r, &u, sigma_min, zero_tolerance)
@@ -291,7 +332,8 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
                 qv[i] = residual[i][best] / norm;
             }
             for _ in 0..2 {
-                for c in 0..N {
+                // Chosen columns are never chosen again: only the others need projecting.
+                for c in (0..N).filter(|&c| !used[c]) {
                     let proj: f64 = (0..r).map(|i| qv[i] * residual[i][c]).sum();
                     for i in 0..r {
                         residual[i][c] -= proj * qv[i];
@@ -345,10 +387,6 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         let tw = Twists::from_jacobian(jac);
         // Θ[k][j] = u₆ · ∂J_j/∂q_k, and the Hessian scale (largest task-row Frobenius norm).
         let mut theta: Mat = ZERO;
-        let mut in_task = [false; 6];
-        for i in 0..m {
-            in_task[self.rows[i]] = true;
-        }
         let mut hscale2 = 0.0_f64;
         for kk in 0..N {
             let mut frob = 0.0;
@@ -360,12 +398,7 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
                 };
                 theta[kk][j] = dot3(&hv, &uv) + dot3(&hw, &uw);
                 for rr in 0..3 {
-                    if in_task[rr] {
-                        frob += hv[rr] * hv[rr];
-                    }
-                    if in_task[rr + 3] {
-                        frob += hw[rr] * hw[rr];
-                    }
+                    frob += self.in_task[rr] * hv[rr] * hv[rr] + self.in_task[rr + 3] * hw[rr] * hw[rr];
                 }
             }
             hscale2 = hscale2.max(frob);

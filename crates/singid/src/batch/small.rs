@@ -132,25 +132,122 @@ fn laguerre(d: &[f64; MAX], e: &[f64; MAX], k: usize, x0: f64, scale: f64) -> f6
     x
 }
 
+/// The extreme eigenvalues of a symmetric matrix, from its tridiagonal form: the smallest or
+/// the largest on request, each by [`laguerre`] from its Gershgorin bound.
+pub struct Extremes {
+    d: [f64; MAX],
+    e: [f64; MAX],
+    k: usize,
+    /// Gershgorin bounds: every eigenvalue lies in `[lower, upper]`.
+    lower: f64,
+    upper: f64,
+    /// Bound on the eigenvalues' magnitude.
+    scale: f64,
+}
+
+impl Extremes {
+    /// Reduces the symmetric `a` (size k ≥ 1), which is overwritten.
+    #[inline(always)]
+    pub fn new(a: &mut Mat, k: usize) -> Self {
+        let (d, e) = if k == 1 {
+            let mut d = [0.0; MAX];
+            d[0] = a[0][0];
+            (d, [0.0; MAX])
+        } else {
+            tridiagonalize(a, k)
+        };
+        let mut lower = f64::INFINITY;
+        let mut upper = f64::NEG_INFINITY;
+        for i in 0..k {
+            let radius = if i > 0 { e[i - 1].abs() } else { 0.0 } + if i + 1 < k { e[i].abs() } else { 0.0 };
+            lower = lower.min(d[i] - radius);
+            upper = upper.max(d[i] + radius);
+        }
+        let scale = lower.abs().max(upper.abs()).max(f64::MIN_POSITIVE);
+        Self {
+            d,
+            e,
+            k,
+            lower,
+            upper,
+            scale,
+        }
+    }
+
+    /// An upper bound on the largest eigenvalue (Gershgorin's, of the tridiagonal form).
+    #[inline(always)]
+    pub fn upper_bound(&self) -> f64 {
+        self.upper
+    }
+
+    /// The smallest eigenvalue.
+    #[cfg(test)]
+    fn smallest(&self) -> f64 {
+        if self.k == 1 {
+            return self.d[0];
+        }
+        laguerre(
+            &self.d,
+            &self.e,
+            self.k,
+            self.lower - 1e-12 * self.scale,
+            self.scale,
+        )
+    }
+
+    /// The smallest eigenvalue of a positive semi-definite matrix (a Gram matrix): Laguerre's
+    /// iteration starts at `−1e-12·scale` where Gershgorin's bound lies below, which is still
+    /// left of every eigenvalue (rounding moves them by a few `ε·scale`) and much closer.
+    #[inline(always)]
+    pub fn smallest_of_gram(&self) -> f64 {
+        if self.k == 1 {
+            return self.d[0];
+        }
+        let start = (self.lower - 1e-12 * self.scale).max(-1e-12 * self.scale);
+        laguerre(&self.d, &self.e, self.k, start, self.scale)
+    }
+
+    /// The number of eigenvalues under `x` (Sturm count of the tridiagonal form's `LDLᵀ`).
+    #[inline(always)]
+    pub fn count_below(&self, x: f64) -> usize {
+        let mut count = 0;
+        let mut q = 1.0;
+        for i in 0..self.k {
+            let coupling = if i > 0 {
+                self.e[i - 1] * self.e[i - 1] / q
+            } else {
+                0.0
+            };
+            q = self.d[i] - x - coupling;
+            if q == 0.0 {
+                q = -f64::EPSILON * self.scale;
+            }
+            count += usize::from(q < 0.0);
+        }
+        count
+    }
+
+    /// The largest eigenvalue.
+    #[inline(always)]
+    pub fn largest(&self) -> f64 {
+        if self.k == 1 {
+            return self.d[0];
+        }
+        laguerre(
+            &self.d,
+            &self.e,
+            self.k,
+            self.upper + 1e-12 * self.scale,
+            self.scale,
+        )
+    }
+}
+
 /// Smallest and largest eigenvalue of the symmetric `a` (size k ≥ 1). `a` is overwritten.
-#[inline(always)]
-pub fn eigen_extremes(a: &mut Mat, k: usize) -> (f64, f64) {
-    if k == 1 {
-        return (a[0][0], a[0][0]);
-    }
-    let (d, e) = tridiagonalize(a, k);
-    let mut lo = f64::INFINITY;
-    let mut hi = f64::NEG_INFINITY;
-    for i in 0..k {
-        let radius = if i > 0 { e[i - 1].abs() } else { 0.0 } + if i + 1 < k { e[i].abs() } else { 0.0 };
-        lo = lo.min(d[i] - radius);
-        hi = hi.max(d[i] + radius);
-    }
-    let scale = lo.abs().max(hi.abs()).max(f64::MIN_POSITIVE);
-    let pad = 1e-12 * scale;
-    let min = laguerre(&d, &e, k, lo - pad, scale);
-    let max = laguerre(&d, &e, k, hi + pad, scale);
-    (min, max)
+#[cfg(test)]
+fn eigen_extremes(a: &mut Mat, k: usize) -> (f64, f64) {
+    let extremes = Extremes::new(a, k);
+    (extremes.smallest(), extremes.largest())
 }
 
 /// LU with partial pivoting of the leading k × k block, in place; returns the permutation.
