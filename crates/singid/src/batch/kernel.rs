@@ -3,10 +3,12 @@
 //! It follows [`Robot::analyze`](crate::Robot::analyze) step by step on stack arrays, with two shortcuts that keep it
 //! exact where it answers and hand the configuration to `analyze` where it could not be:
 //!
-//! - Screening: the extreme eigenvalues of `G = J Jᵀ` give `σ_1` and `σ_min`. Where
+//! - Screening: the smallest eigenvalue of `G = J Jᵀ` gives `σ_min`. Where
 //!   `σ_min ≥ 1e-3 σ_1` the Gram matrix's rounding error (`ε σ_1² / σ_min`) is below
-//!   `1e-13 σ_1`, so a configuration above the near-singular threshold is regular with this
-//!   `σ_min`, and nothing else is computed.
+//!   `1e-13 σ_1`, so this `σ_min` decides regular and near-singular configurations and nothing
+//!   else is computed. A configuration above the near-singular threshold taken at an upper
+//!   bound of `σ_1` (Gershgorin's, of the tridiagonal form) is regular before `σ_1` itself is
+//!   computed; the thresholds grow with `σ_1`, so the bound can only be more cautious.
 //! - Singular side: `u` comes from inverse iteration on `G`; `σ_min = ‖uᵀJ‖`, which is accurate
 //!   to `ε σ_1²/σ_2` whatever σ_min is; `K` is J in a Householder basis of `u⊥`, which gives the
 //!   same `N`, `A` and pivoting as the SVD's `U_r`.
