@@ -511,3 +511,55 @@ fn batch_refuses_what_analyze_refuses_when_huge_terms_cancel() {
     };
     assert_eq!(singid::batch::classify(&robot, &q, &options, out), Err(e));
 }
+
+/// Fuzzing (`analyze`): a planar 3R arm with a tilted base, stretched out (θ₃ ≈ 0) with
+/// `σ_2/σ_1 ≈ 4e-3` and `zero_rtol = ε`. The batch loop finds `u` by inverse iteration on
+/// `J Jᵀ`, good to an angle of `ε (σ_1/σ_2)² ≈ 2e-11`, so its `A` (−1.7e-13) was rounding of
+/// that size and exceeded the zero tolerance (5.9e-14): the batch said fold where `analyze`
+/// (A = 1.6e-14) said degenerate. Decisions inside the error band of `u` now go to `analyze`.
+#[test]
+fn batch_does_not_decide_inside_the_error_of_its_singular_direction() {
+    let base = Isometry3::from_parts(
+        nalgebra::Translation3::new(1.4129682316998051e-180, -0.0, 1e-9),
+        nalgebra::UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(
+            0.955990608409838,
+            -0.16147112670524744,
+            -0.18291683795637237,
+            -0.16294312585920298,
+        )),
+    );
+    let robot = catalog::by_name("planar3r", &[])
+        .unwrap()
+        .with_base(base)
+        .unwrap();
+    let options = AnalysisOptions {
+        task: Some(singid::Task::Position),
+        tolerances: singid::Tolerances {
+            zero_rtol: f64::EPSILON,
+            ..singid::Tolerances::default()
+        },
+        ..AnalysisOptions::default()
+    };
+    for q in [
+        [0.40185546875, -6.617371601432697e95, 2.220446049250313e-16],
+        [0.401855476875, -6.617371601432697e95, 3.281250222044605e-9],
+    ] {
+        let analysis = robot.analyze(&q, &options).unwrap();
+        assert_eq!(analysis.classification.name(), "degenerate", "{q:?}");
+        let (mut class, mut sigma, mut corank, mut f, mut a) = ([0_u8], [0.0], [0_u8], [0.0; 3], [0.0]);
+        let out = singid::BatchOutput {
+            class: &mut class,
+            sigma_min: &mut sigma,
+            corank: &mut corank,
+            feasible_direction: &mut f,
+            a_unit: &mut a,
+        };
+        singid::batch::classify(&robot, &q, &options, out).unwrap();
+        assert_eq!(class, [analysis.classification.code()], "{q:?}");
+        assert_eq!(corank, [1], "{q:?}");
+        assert!(
+            (sigma[0] - analysis.sigma_min()).abs() <= 1e-12 * analysis.svd.sigma[0],
+            "{q:?}"
+        );
+    }
+}

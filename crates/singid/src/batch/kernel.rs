@@ -31,6 +31,9 @@ use crate::second_order::MAX_MAGNITUDE;
 /// Margin around thresholds inside which the fallback decides.
 const MARGIN: f64 = 1e-6;
 
+/// Factor on the first-order rounding bounds of the inverse iteration (see `classify_one`).
+const UNCERTAINTY: f64 = 10.0;
+
 /// Under `σ_2 < SEPARATION · σ_1` (or `σ_min` there, for the screening) the fast path hands over.
 const SEPARATION: f64 = 1e-3;
 
@@ -222,9 +225,10 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         }
         // σ_2 (the second eigenvalue of G): under SEPARATION · σ_1, or near the rank tolerance,
         // the fallback decides (corank ≥ 2, or too small a gap for the inverse iteration).
+        // Past this, σ_2² ≥ sigma2_floor · trace: the inverse iteration's error bound uses it.
+        let mut sigma2_floor = hi;
         if m > 1 {
-            let sigma2_floor =
-                (SEPARATION * SEPARATION * hi).max((rank_tol * (1.0 + MARGIN)).powi(2) / trace);
+            sigma2_floor = (SEPARATION * SEPARATION * hi).max((rank_tol * (1.0 + MARGIN)).powi(2) / trace);
             if extremes.count_below(sigma2_floor * (1.0 + MARGIN)) >= 2 {
                 return Outcome::Fallback;
             }
@@ -263,6 +267,10 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
             *lj = (0..m).map(|i| u[i] * jt[i][j]).sum();
         }
         let sigma_min = l[..N].iter().map(|x| x * x).sum::<f64>().sqrt();
+        // Inverse iteration on G finds u to an angle of ε (σ_1/σ_2)², so σ_min = ‖uᵀJ‖ to
+        // ε σ_1²/σ_2: the decision band around each threshold is at least that wide.
+        let sigma_band = UNCERTAINTY * f64::EPSILON * sigma1 * sigma1 / (sigma2_floor * trace).sqrt();
+        let near_border = |x: f64, t: f64| (x - t).abs() <= (MARGIN * t).max(sigma_band);
         if near_border(sigma_min, rank_tol) || near_border(sigma_min, near) {
             return Outcome::Fallback;
         }
@@ -290,12 +298,39 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
                 k[c][j] = jt[c][j] - v[c] * vj[j];
             }
         }
-        let zero_tolerance = |hscale| self.tol.zero_tolerance(hscale, sigma_min, sigma1, rounding);
+        // σ_2 = σ_min(K), for the error bound of u.
+        let ratio = if r > 0 {
+            let mut b: Mat = ZERO;
+            for i in 0..r {
+                for c in 0..=i {
+                    let s: f64 = (0..N).map(|j| k[i][j] * k[c][j]).sum::<f64>() / trace;
+                    b[i][c] = s;
+                    b[c][i] = s;
+                }
+            }
+            let sigma2 = (Extremes::new(&mut b, r).smallest_of_gram().max(0.0) * trace).sqrt();
+            if sigma2 <= 0.0 {
+                return Outcome::Fallback;
+            }
+            sigma1 / sigma2
+        } else {
+            1.0
+        };
+        // Θ = uᵀH moves with u, by ε (σ_1/σ_2)² times the Hessian scale, and the zero tolerance
+        // with σ_min (its `10 σ_min/σ_1` term), by ten times ε σ_1/σ_2: `A`, `c` and `T₀` are
+        // compared with the zero tolerance outside that band (in units of the Hessian scale),
+        // which also covers the error of `analyze` (ε σ_1/σ_2 in u).
+        let zero_band = UNCERTAINTY * f64::EPSILON * (ratio * ratio + 11.0 * ratio);
+        let zero_tolerance = |hscale| {
+            let tol = self.tol.zero_tolerance(hscale, sigma_min, sigma1, rounding);
+            (tol, (MARGIN * tol).max(zero_band * hscale))
+        };
         self.singular(&jac, &k, r, &u, sigma_min, zero_tolerance)
     }
 
     /// Corank-1 analysis: partition, Θ, A, classification (THEORY.md §3–§6); `zero_tolerance`
-    /// maps the Hessian scale to the zero tolerance of `A`, `c` and `T₀`.
+    /// maps the Hessian scale to the zero tolerance of `A`, `c` and `T₀` and the half-width of
+    /// the band around it inside which the fallback decides.
     fn singular(
         &self,
         jac: &SMatrix<f64, 6, N>,
@@ -303,7 +338,7 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         r: usize,
         u: &[f64; MAX],
         sigma_min: f64,
-        zero_tolerance: impl Fn(f64) -> f64,
+        zero_tolerance: impl Fn(f64) -> (f64, f64),
     ) -> Outcome {
         let m = M;
         // Column pivoting on K, as `partition::Partition` does.
@@ -439,17 +474,14 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
             }
         }
         let (eig, vecs) = jacobi_eigen(&a_unit, ns);
-        let zero_tol = zero_tolerance(hscale);
+        let (zero_tol, band) = zero_tolerance(hscale);
         let mut weakest = eig[0];
         for &e in &eig[..ns] {
             if e.abs() < weakest.abs() {
                 weakest = e;
             }
         }
-        if eig[..ns]
-            .iter()
-            .any(|e| (e.abs() - zero_tol).abs() <= MARGIN * zero_tol)
-        {
+        if eig[..ns].iter().any(|e| (e.abs() - zero_tol).abs() <= band) {
             return Outcome::Fallback;
         }
         let pos = eig[..ns].iter().filter(|&&e| e > zero_tol).count();
@@ -487,7 +519,7 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
             let t0 = third_order(&tw, &uv, &uw, &n[..N]);
             evidence = evidence.max(c2.sqrt()).max(t0.abs());
         }
-        if (evidence - zero_tol).abs() <= MARGIN * zero_tol {
+        if (evidence - zero_tol).abs() <= band {
             return Outcome::Fallback;
         }
         let class = if evidence > zero_tol { 3 } else { 4 };
