@@ -13,7 +13,9 @@
 //!   to `ε σ_1²/σ_2` whatever σ_min is; `K` is J in a Householder basis of `u⊥`, which gives the
 //!   same `N`, `A` and pivoting as the SVD's `U_r`.
 //!
-//! Whatever lies within a relative `1e-6` of a decision threshold, corank ≥ 2 (or `σ_2` under
+//! Whatever lies within a relative `1e-6` of a decision threshold, or within the rounding error
+//! of the inverse iteration (`ε σ_1²/σ_2` for `σ_min`, `ε (σ_1/σ_2)²` times the Hessian scale
+//! for `A`, `c` and `T₀`, each with a factor of ten), corank ≥ 2 (or `σ_2` under
 //! `1e-3 σ_1`), a forced partition, and Jacobians with an entry above a third of
 //! [`MAX_MAGNITUDE`] (where the Hessian, at most three times larger, could exceed what `analyze`
 //! takes) go to `analyze` (the *fallback*), so classes and errors agree with it exactly.
