@@ -4,8 +4,8 @@
 //! exact where it answers and hand the configuration to `analyze` where it could not be:
 //!
 //! - Screening: the smallest eigenvalue of `G = J Jᵀ` gives `σ_min`. Where
-//!   `σ_min ≥ 1e-3 σ_1` the Gram matrix's rounding error (`ε σ_1² / σ_min`) is below
-//!   `1e-13 σ_1`, so this `σ_min` decides regular and near-singular configurations and nothing
+//!   `σ_min ≥ 1e-3 σ_1` the Gram matrix's rounding error (`ε σ_1² / σ_min`) is at most
+//!   `2.2e-13 σ_1`, so this `σ_min` decides regular and near-singular configurations and nothing
 //!   else is computed. A configuration above the near-singular threshold taken at an upper
 //!   bound of `σ_1` (Gershgorin's, of the tridiagonal form) is regular before `σ_1` itself is
 //!   computed; the thresholds grow with `σ_1`, so the bound can only be more cautious.
