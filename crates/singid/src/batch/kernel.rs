@@ -25,6 +25,8 @@
 use nalgebra::{SMatrix, Vector3};
 
 use super::chain::FixedChain;
+pub use super::lanes::LANES;
+use super::lanes::{self, LaneMat};
 use super::small::{jacobi_eigen, lu_in_place, lu_solve, Extremes, Mat, MAX, ZERO};
 use super::ConfigResult;
 use crate::analysis::{Tolerances, ROUNDING_RTOL};
@@ -40,6 +42,7 @@ const UNCERTAINTY: f64 = 10.0;
 const SEPARATION: f64 = 1e-3;
 
 /// What the fast path found.
+#[derive(Debug, Clone, Copy)]
 pub enum Outcome {
     /// Decided here.
     Done(ConfigResult),
@@ -113,10 +116,22 @@ fn canonical_sign(u: &mut [f64]) {
     }
 }
 
+/// Whether every entry of `jac` is at most a third of [`MAX_MAGNITUDE`] (NaN is not).
+#[inline]
+fn bounded<const N: usize>(jac: &SMatrix<f64, 6, N>) -> bool {
+    // `fold` rather than `all`: no early exit, so the comparison vectorises.
+    jac.iter()
+        .fold(true, |ok, x| ok & (x.abs() <= MAX_MAGNITUDE / 3.0))
+}
+
 /// Classifies one configuration; implemented by [`Kernel`] for every supported `(M, N)`.
 pub trait Classify: Send + Sync {
     /// Classifies one finite configuration of the robot's length.
     fn classify(&self, q: &[f64]) -> Outcome;
+
+    /// Classifies [`LANES`] finite configurations stored one after the other; each outcome
+    /// equals that of [`Classify::classify`] bit for bit.
+    fn classify_lanes(&self, qs: &[f64]) -> [Outcome; LANES];
 }
 
 /// The per-configuration classifier for one robot (`N` joints), task (`M` rows) and
@@ -132,6 +147,10 @@ pub struct Kernel<const M: usize, const N: usize> {
 impl<const M: usize, const N: usize> Classify for Kernel<M, N> {
     fn classify(&self, q: &[f64]) -> Outcome {
         self.classify_one(q)
+    }
+
+    fn classify_lanes(&self, qs: &[f64]) -> [Outcome; LANES] {
+        Kernel::classify_lanes(self, qs)
     }
 }
 
@@ -158,44 +177,100 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
     #[allow(clippy::inline_always)]
     fn task_gram(&self, jac: &SMatrix<f64, 6, N>) -> (Mat, f64) {
         let mut g: Mat = ZERO;
+        let trace = self.gram_into(jac, |i, k, x| g[i][k] = x);
+        (g, trace)
+    }
+
+    /// Writes `J_t J_tᵀ / trace` entry by entry through `put(i, k, value)` (every `i, k < M`)
+    /// and returns the trace: one arithmetic for [`Self::task_gram`] and the lanes.
+    #[inline(always)]
+    #[allow(clippy::inline_always)]
+    fn gram_into(&self, jac: &SMatrix<f64, 6, N>, mut put: impl FnMut(usize, usize, f64)) -> f64 {
+        let mut raw = [[0.0; M]; M];
         let mut trace = 0.0;
         for i in 0..M {
             for k in 0..=i {
                 let s: f64 = (0..N)
                     .map(|j| jac[(self.rows[i], j)] * jac[(self.rows[k], j)])
                     .sum();
-                g[i][k] = s;
-                g[k][i] = s;
+                raw[i][k] = s;
+                raw[k][i] = s;
             }
-            trace += g[i][i];
+            trace += raw[i][i];
         }
         let scale = 1.0 / trace;
-        for row in g.iter_mut().take(M) {
-            for x in row.iter_mut().take(M) {
-                *x *= scale;
+        for i in 0..M {
+            for k in 0..M {
+                put(i, k, raw[i][k] * scale);
             }
         }
-        (g, trace)
+        trace
     }
 
     /// Classifies one configuration (finite, length N).
     fn classify_one(&self, q: &[f64]) -> Outcome {
-        let m = M;
-        let jac = self.chain.jacobian(q);
-        // `fold` rather than `all`: no early exit, so the comparison vectorises.
-        if !jac
-            .iter()
-            .fold(true, |ok, x| ok & (x.abs() <= MAX_MAGNITUDE / 3.0))
-        {
+        let Some((jac, mut g, trace)) = self.prepare(q) else {
             return Outcome::Fallback;
-        }
-        // G = J_t J_tᵀ / trace of the task rows J_t.
-        let (mut g, trace) = self.task_gram(&jac);
-        if trace.is_nan() || trace <= 0.0 {
-            return Outcome::Fallback;
-        }
-        let extremes = Extremes::new(&mut g, m);
+        };
+        let extremes = Extremes::new(&mut g, M);
         let lo = extremes.smallest_of_gram();
+        self.decide(&jac, trace, &extremes, lo)
+    }
+
+    /// Classifies `LANES` configurations (`qs` holds them one after the other), running the
+    /// tridiagonalisation and Laguerre's iteration of all of them side by side; the outcome
+    /// of each equals `classify_one`'s bit for bit.
+    fn classify_lanes(&self, qs: &[f64]) -> [Outcome; LANES] {
+        let one_by_one = || std::array::from_fn(|l| self.classify_one(&qs[l * N..(l + 1) * N]));
+        if M < 2 {
+            return one_by_one();
+        }
+        let mut jacs = [SMatrix::<f64, 6, N>::zeros(); LANES];
+        let mut traces = [0.0; LANES];
+        let mut soa: LaneMat = [[[0.0; LANES]; MAX]; MAX];
+        for l in 0..LANES {
+            jacs[l] = self.chain.jacobian(&qs[l * N..(l + 1) * N]);
+            if !bounded(&jacs[l]) {
+                return one_by_one();
+            }
+            traces[l] = self.gram_into(&jacs[l], |i, k, x| soa[i][k][l] = x);
+            if traces[l].is_nan() || traces[l] <= 0.0 {
+                return one_by_one();
+            }
+        }
+        let Some((d, e)) = lanes::tridiagonalize(&mut soa, M) else {
+            return one_by_one();
+        };
+        let extremes: [Extremes; LANES] = std::array::from_fn(|l| Extremes::from_tridiagonal(d[l], e[l], M));
+        let start = std::array::from_fn(|l| extremes[l].gram_start());
+        let scale = std::array::from_fn(|l| extremes[l].parts().2);
+        let lo = lanes::laguerre(&d, &e, M, start, scale);
+        std::array::from_fn(|l| self.decide(&jacs[l], traces[l], &extremes[l], lo[l]))
+    }
+
+    /// The Jacobian at `q`, `G = J_t J_tᵀ / trace` of its task rows `J_t` and the trace;
+    /// `None` where the fallback decides (entries past a third of [`MAX_MAGNITUDE`], a zero
+    /// or NaN trace).
+    #[inline(always)]
+    #[allow(clippy::inline_always)]
+    fn prepare(&self, q: &[f64]) -> Option<(SMatrix<f64, 6, N>, Mat, f64)> {
+        let jac = self.chain.jacobian(q);
+        if !bounded(&jac) {
+            return None;
+        }
+        let (g, trace) = self.task_gram(&jac);
+        if trace.is_nan() || trace <= 0.0 {
+            return None;
+        }
+        Some((jac, g, trace))
+    }
+
+    /// Everything after the smallest eigenvalue `lo` of `G/trace` (whose reduction is
+    /// `extremes`): the screen's decisions, then the singular side.
+    #[inline(always)]
+    #[allow(clippy::inline_always)]
+    fn decide(&self, jac: &SMatrix<f64, 6, N>, trace: f64, extremes: &Extremes, lo: f64) -> Outcome {
+        let m = M;
         // ρ of `Tolerances`, ROUNDING_RTOL · ‖J₆‖_F.
         let rounding = ROUNDING_RTOL * jac.norm();
         let sigma_est = (lo.max(0.0) * trace).sqrt();
@@ -242,7 +317,7 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
                 jt[i][j] = jac[(self.rows[i], j)];
             }
         }
-        let (gs, _) = self.task_gram(&jac);
+        let (gs, _) = self.task_gram(jac);
         // Inverse iteration for u on G/trace − lo·I.
         let mut shifted = gs;
         for (i, row) in shifted.iter_mut().enumerate().take(m) {
@@ -327,7 +402,7 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
             let tol = self.tol.zero_tolerance(hscale, sigma_min, sigma1, rounding);
             (tol, (MARGIN * tol).max(zero_band * hscale))
         };
-        self.singular(&jac, &k, r, &u, sigma_min, zero_tolerance)
+        self.singular(jac, &k, r, &u, sigma_min, zero_tolerance)
     }
 
     /// Corank-1 analysis: partition, Θ, A, classification (THEORY.md §3–§6); `zero_tolerance`

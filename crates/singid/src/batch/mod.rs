@@ -12,6 +12,7 @@
 
 mod chain;
 pub mod kernel;
+mod lanes;
 mod small;
 mod trig;
 
@@ -23,7 +24,7 @@ use crate::error::{check_finite, Error, Result};
 use crate::model::Robot;
 use crate::partition::PartitionChoice;
 use chain::FixedChain;
-use kernel::{Classify, Kernel, Outcome};
+use kernel::{Classify, Kernel, Outcome, LANES};
 
 /// The result for one configuration.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -209,6 +210,12 @@ impl<'a> Prepared<'a> {
             Some(kernel) => kernel.classify(q),
             None => Outcome::Fallback,
         };
+        self.finish(outcome, q)
+    }
+
+    /// The result of `outcome` for the finite configuration `q`, running the general analysis
+    /// where the kernel left it; the flag says whether it ran.
+    fn finish(&self, outcome: Outcome, q: &[f64]) -> Result<(ConfigResult, bool)> {
         match outcome {
             Outcome::Done(result) => Ok((result, false)),
             Outcome::Fallback => {
@@ -223,15 +230,7 @@ impl<'a> Prepared<'a> {
         let n = self.robot.dof();
         let m = self.m;
         let mut summary = BatchSummary::default();
-        for (i, q) in qs.chunks_exact(n).enumerate() {
-            if let Err(Error::NonFinite { index, value, .. }) = check_finite("q", q) {
-                return Err(Error::NonFinite {
-                    what: format!("configuration {} (row of Q)", first + i),
-                    index,
-                    value,
-                });
-            }
-            let (result, fell_back) = self.classify(q)?;
+        let mut write = |i: usize, (result, fell_back): (ConfigResult, bool)| {
             summary.configurations += 1;
             summary.fallbacks += usize::from(fell_back);
             out.class[i] = result.class;
@@ -239,6 +238,34 @@ impl<'a> Prepared<'a> {
             out.corank[i] = result.corank;
             out.feasible_direction[i * m..(i + 1) * m].copy_from_slice(&result.feasible_direction[..m]);
             out.a_unit[i] = result.a_unit;
+        };
+        let count = qs.len() / n;
+        let mut i = 0;
+        while i < count {
+            // Groups of LANES finite configurations go through the kernel side by side; a group
+            // with a non-finite entry goes one by one, so that errors come in row order.
+            if let Some(kernel) = &self.kernel {
+                let group = &qs[i * n..(i + LANES).min(count) * n];
+                if group.len() == LANES * n && group.iter().all(|x| x.is_finite()) {
+                    let outcomes = kernel.classify_lanes(group);
+                    for (l, outcome) in outcomes.into_iter().enumerate() {
+                        let result = self.finish(outcome, &group[l * n..(l + 1) * n])?;
+                        write(i + l, result);
+                    }
+                    i += LANES;
+                    continue;
+                }
+            }
+            let q = &qs[i * n..(i + 1) * n];
+            if let Err(Error::NonFinite { index, value, .. }) = check_finite("q", q) {
+                return Err(Error::NonFinite {
+                    what: format!("configuration {} (row of Q)", first + i),
+                    index,
+                    value,
+                });
+            }
+            write(i, self.classify(q)?);
+            i += 1;
         }
         Ok(summary)
     }
@@ -373,5 +400,69 @@ pub fn classify_parallel(
                 reason: format!("cannot build a pool of {t} threads: {e}"),
             })?
             .install(work),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::catalog;
+
+    fn bits(r: &ConfigResult) -> (u8, u64, u8, [u64; 6], u64) {
+        (
+            r.class,
+            r.sigma_min.to_bits(),
+            r.corank,
+            r.feasible_direction.map(f64::to_bits),
+            r.a_unit.to_bits(),
+        )
+    }
+
+    /// Random configurations, a quarter of them with one joint zeroed (on or near the singular
+    /// sets of most catalog arms), and the same with tiny offsets.
+    fn configurations(n: usize, count: usize, seed: u64) -> Vec<f64> {
+        let mut state = seed;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            ((state >> 11) as f64 / (1u64 << 53) as f64) * 6.0 - 3.0
+        };
+        let mut qs: Vec<f64> = (0..count * n).map(|_| next()).collect();
+        for c in 0..count {
+            match c % 8 {
+                0 | 1 => qs[c * n + (c / 8) % n] = 0.0,
+                2 => qs[c * n + (c / 8) % n] = 1e-4 * next(),
+                _ => {}
+            }
+        }
+        qs
+    }
+
+    #[test]
+    fn groups_of_lanes_equal_one_configuration_at_a_time_bit_for_bit() {
+        let mut compared = 0;
+        for name in catalog::NAMES {
+            let robot = catalog::by_name(name, &[]).unwrap();
+            let rows = robot.task().rows().unwrap();
+            let Some(kernel) = fixed_kernel(&robot, &rows, Tolerances::default()) else {
+                continue;
+            };
+            let n = robot.dof();
+            let qs = configurations(n, 4000, 7 + n as u64);
+            for group in qs.chunks_exact(LANES * n) {
+                let together = kernel.classify_lanes(group);
+                for (l, outcome) in together.iter().enumerate() {
+                    let alone = kernel.classify(&group[l * n..(l + 1) * n]);
+                    match (outcome, &alone) {
+                        (Outcome::Done(a), Outcome::Done(b)) => assert_eq!(bits(a), bits(b), "{name}"),
+                        (Outcome::Fallback, Outcome::Fallback) => {}
+                        _ => panic!("{name}: the lanes and the single path disagree on the fallback"),
+                    }
+                    compared += 1;
+                }
+            }
+        }
+        assert!(compared >= 8 * 4000, "{compared}");
     }
 }

@@ -37,7 +37,10 @@ fn tridiagonalize(a: &mut Mat, k: usize) -> ([f64; MAX], [f64; MAX]) {
         for i in (col + 2)..k {
             v[i] = a[i][col];
         }
-        let vnorm2: f64 = ((col + 1)..k).map(|i| v[i] * v[i]).sum();
+        let mut vnorm2 = 0.0;
+        for i in (col + 1)..k {
+            vnorm2 += v[i] * v[i];
+        }
         if vnorm2 == 0.0 {
             continue;
         }
@@ -47,9 +50,17 @@ fn tridiagonalize(a: &mut Mat, k: usize) -> ([f64; MAX], [f64; MAX]) {
         // update its lower triangle and mirror it.
         let mut p = [0.0; MAX];
         for i in (col + 1)..k {
-            p[i] = tau * ((col + 1)..k).map(|j| a[i][j] * v[j]).sum::<f64>();
+            let mut av = 0.0;
+            for j in (col + 1)..k {
+                av += a[i][j] * v[j];
+            }
+            p[i] = tau * av;
         }
-        let kappa = 0.5 * tau * ((col + 1)..k).map(|i| v[i] * p[i]).sum::<f64>();
+        let mut vp = 0.0;
+        for i in (col + 1)..k {
+            vp += v[i] * p[i];
+        }
+        let kappa = 0.5 * tau * vp;
         let mut w = [0.0; MAX];
         for i in (col + 1)..k {
             w[i] = p[i] - kappa * v[i];
@@ -156,6 +167,12 @@ impl Extremes {
         } else {
             tridiagonalize(a, k)
         };
+        Self::from_tridiagonal(d, e, k)
+    }
+
+    /// The tridiagonal matrix with diagonal `d` and sub-diagonal `e` (size k ≥ 1).
+    #[inline(always)]
+    pub fn from_tridiagonal(d: [f64; MAX], e: [f64; MAX], k: usize) -> Self {
         let mut lower = f64::INFINITY;
         let mut upper = f64::NEG_INFINITY;
         for i in 0..k {
@@ -203,8 +220,19 @@ impl Extremes {
         if self.k == 1 {
             return self.d[0];
         }
-        let start = (self.lower - 1e-12 * self.scale).max(-1e-12 * self.scale);
-        laguerre(&self.d, &self.e, self.k, start, self.scale)
+        laguerre(&self.d, &self.e, self.k, self.gram_start(), self.scale)
+    }
+
+    /// Where [`Self::smallest_of_gram`] starts Laguerre's iteration.
+    #[inline(always)]
+    pub fn gram_start(&self) -> f64 {
+        (self.lower - 1e-12 * self.scale).max(-1e-12 * self.scale)
+    }
+
+    /// The diagonal, sub-diagonal and magnitude bound, for [`super::lanes::laguerre`].
+    #[inline(always)]
+    pub fn parts(&self) -> (&[f64; MAX], &[f64; MAX], f64) {
+        (&self.d, &self.e, self.scale)
     }
 
     /// The number of eigenvalues under `x` (Sturm count of the tridiagonal form's `LDLᵀ`).
