@@ -26,7 +26,7 @@ use nalgebra::{SMatrix, Vector3};
 
 use super::chain::FixedChain;
 pub use super::lanes::LANES;
-use super::lanes::{self, LaneMat};
+use super::lanes::{self, LaneDiag, LaneMat};
 use super::small::{jacobi_eigen, lu_in_place, lu_solve, Extremes, Mat, MAX, ZERO};
 use super::ConfigResult;
 use crate::analysis::{Tolerances, ROUNDING_RTOL};
@@ -131,7 +131,7 @@ pub trait Classify: Send + Sync {
 
     /// Classifies [`LANES`] finite configurations stored one after the other; each outcome
     /// equals that of [`Classify::classify`] bit for bit.
-    fn classify_lanes(&self, qs: &[f64]) -> [Outcome; LANES];
+    fn classify_lanes(&self, qs: &[f64], out: &mut [Outcome; LANES]);
 }
 
 /// The per-configuration classifier for one robot (`N` joints), task (`M` rows) and
@@ -149,8 +149,8 @@ impl<const M: usize, const N: usize> Classify for Kernel<M, N> {
         self.classify_one(q)
     }
 
-    fn classify_lanes(&self, qs: &[f64]) -> [Outcome; LANES] {
-        Kernel::classify_lanes(self, qs)
+    fn classify_lanes(&self, qs: &[f64], out: &mut [Outcome; LANES]) {
+        Kernel::classify_lanes(self, qs, out);
     }
 }
 
@@ -220,10 +220,14 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
     /// Classifies `LANES` configurations (`qs` holds them one after the other), running the
     /// tridiagonalisation and Laguerre's iteration of all of them side by side; the outcome
     /// of each equals `classify_one`'s bit for bit.
-    fn classify_lanes(&self, qs: &[f64]) -> [Outcome; LANES] {
-        let one_by_one = || std::array::from_fn(|l| self.classify_one(&qs[l * N..(l + 1) * N]));
+    fn classify_lanes(&self, qs: &[f64], out: &mut [Outcome; LANES]) {
+        let one_by_one = |out: &mut [Outcome; LANES]| {
+            for (l, o) in out.iter_mut().enumerate() {
+                *o = self.classify_one(&qs[l * N..(l + 1) * N]);
+            }
+        };
         if M < 2 {
-            return one_by_one();
+            return one_by_one(out);
         }
         let mut jacs = [SMatrix::<f64, 6, N>::zeros(); LANES];
         let mut traces = [0.0; LANES];
@@ -231,21 +235,25 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         for l in 0..LANES {
             jacs[l] = self.chain.jacobian(&qs[l * N..(l + 1) * N]);
             if !bounded(&jacs[l]) {
-                return one_by_one();
+                return one_by_one(out);
             }
             traces[l] = self.gram_into(&jacs[l], |i, k, x| soa[i][k][l] = x);
             if traces[l].is_nan() || traces[l] <= 0.0 {
-                return one_by_one();
+                return one_by_one(out);
             }
         }
-        let Some((d, e)) = lanes::tridiagonalize(&mut soa, M) else {
-            return one_by_one();
-        };
+        let mut d: LaneDiag = [[0.0; MAX]; LANES];
+        let mut e: LaneDiag = [[0.0; MAX]; LANES];
+        if !lanes::tridiagonalize(&mut soa, M, &mut d, &mut e) {
+            return one_by_one(out);
+        }
         let extremes: [Extremes; LANES] = std::array::from_fn(|l| Extremes::from_tridiagonal(d[l], e[l], M));
         let start = std::array::from_fn(|l| extremes[l].gram_start());
         let scale = std::array::from_fn(|l| extremes[l].parts().2);
         let lo = lanes::laguerre(&d, &e, M, start, scale);
-        std::array::from_fn(|l| self.decide(&jacs[l], traces[l], &extremes[l], lo[l]))
+        for l in 0..LANES {
+            out[l] = self.decide(&jacs[l], traces[l], &extremes[l], lo[l]);
+        }
     }
 
     /// The Jacobian at `q`, `G = J_t J_tᵀ / trace` of its task rows `J_t` and the trace;

@@ -27,10 +27,11 @@ pub type LaneMat = [[Lanes; MAX]; MAX];
 pub type LaneDiag = [[f64; MAX]; LANES];
 
 /// Householder reduction of each lane's symmetric matrix (size k ≥ 2) to tridiagonal form, as
-/// `small::tridiagonalize` does; `a` is overwritten. `None` where a lane's column is already
-/// zero (the one-configuration code skips that reflection; the caller then runs it).
+/// `small::tridiagonalize` does; `a` is overwritten. Writes the diagonals to `d` and the
+/// sub-diagonals to `e`; `false` where a lane's column is already zero (the one-configuration
+/// code skips that reflection; the caller then runs it).
 #[inline(always)]
-pub fn tridiagonalize(a: &mut LaneMat, k: usize) -> Option<(LaneDiag, LaneDiag)> {
+pub fn tridiagonalize(a: &mut LaneMat, k: usize, d: &mut LaneDiag, e: &mut LaneDiag) -> bool {
     for col in 0..k.saturating_sub(2) {
         let mut alpha = [0.0; LANES];
         for i in (col + 1)..k {
@@ -49,7 +50,7 @@ pub fn tridiagonalize(a: &mut LaneMat, k: usize) -> Option<(LaneDiag, LaneDiag)>
             v[col + 1][l] = x0 - beta[l];
         }
         if skip {
-            return None;
+            return false;
         }
         for i in (col + 2)..k {
             v[i] = a[i][col];
@@ -66,7 +67,7 @@ pub fn tridiagonalize(a: &mut LaneMat, k: usize) -> Option<(LaneDiag, LaneDiag)>
             tau[l] = 2.0 / vnorm2[l];
         }
         if skip {
-            return None;
+            return false;
         }
         let mut p = [[0.0; LANES]; MAX];
         for i in (col + 1)..k {
@@ -112,8 +113,6 @@ pub fn tridiagonalize(a: &mut LaneMat, k: usize) -> Option<(LaneDiag, LaneDiag)>
             a[col][i] = [0.0; LANES];
         }
     }
-    let mut d = [[0.0; MAX]; LANES];
-    let mut e = [[0.0; MAX]; LANES];
     for l in 0..LANES {
         for i in 0..k {
             d[l][i] = a[i][i][l];
@@ -122,7 +121,7 @@ pub fn tridiagonalize(a: &mut LaneMat, k: usize) -> Option<(LaneDiag, LaneDiag)>
             }
         }
     }
-    Some((d, e))
+    true
 }
 
 /// `p(x)`, `p'(x)` and `p''(x)` of each lane's tridiagonal matrix, as `small::char_poly`.
@@ -241,9 +240,11 @@ mod tests {
                         }
                     }
                 }
-                let Some((d, e)) = tridiagonalize(&mut soa, k) else {
+                let mut d = [[0.0; MAX]; LANES];
+                let mut e = [[0.0; MAX]; LANES];
+                if !tridiagonalize(&mut soa, k, &mut d, &mut e) {
                     continue;
-                };
+                }
                 let scalar: [Extremes; LANES] = std::array::from_fn(|l| {
                     let mut m = mats[l];
                     Extremes::new(&mut m, k)

@@ -240,6 +240,7 @@ impl<'a> Prepared<'a> {
             out.a_unit[i] = result.a_unit;
         };
         let count = qs.len() / n;
+        let mut outcomes = [Outcome::Fallback; LANES];
         let mut i = 0;
         while i < count {
             // Groups of LANES finite configurations go through the kernel side by side; a group
@@ -247,8 +248,8 @@ impl<'a> Prepared<'a> {
             if let Some(kernel) = &self.kernel {
                 let group = &qs[i * n..(i + LANES).min(count) * n];
                 if group.len() == LANES * n && group.iter().all(|x| x.is_finite()) {
-                    let outcomes = kernel.classify_lanes(group);
-                    for (l, outcome) in outcomes.into_iter().enumerate() {
+                    kernel.classify_lanes(group, &mut outcomes);
+                    for (l, &outcome) in outcomes.iter().enumerate() {
                         let result = self.finish(outcome, &group[l * n..(l + 1) * n])?;
                         write(i + l, result);
                     }
@@ -451,7 +452,8 @@ mod tests {
             let n = robot.dof();
             let qs = configurations(n, 4000, 7 + n as u64);
             for group in qs.chunks_exact(LANES * n) {
-                let together = kernel.classify_lanes(group);
+                let mut together = [Outcome::Fallback; LANES];
+                kernel.classify_lanes(group, &mut together);
                 for (l, outcome) in together.iter().enumerate() {
                     let alone = kernel.classify(&group[l * n..(l + 1) * n]);
                     match (outcome, &alone) {
