@@ -11,6 +11,27 @@ use singid::{
     JointKind, Robot,
 };
 
+/// One configuration through `batch::classify`: its class, `σ_min`, corank, feasible
+/// direction (one entry per task row) and `A_unit`, or the batch's error.
+fn batch_one(
+    robot: &Robot,
+    q: &[f64],
+    options: &AnalysisOptions,
+) -> Result<(u8, f64, u8, Vec<f64>, f64), Error> {
+    let m = options.task.as_ref().unwrap_or(robot.task()).rows()?.len();
+    let (mut class, mut sigma, mut corank, mut a) = ([0_u8], [0.0], [0_u8], [0.0]);
+    let mut f = vec![0.0; m];
+    let out = singid::BatchOutput {
+        class: &mut class,
+        sigma_min: &mut sigma,
+        corank: &mut corank,
+        feasible_direction: &mut f,
+        a_unit: &mut a,
+    };
+    singid::batch::classify(robot, q, options, out)?;
+    Ok((class[0], sigma[0], corank[0], f, a[0]))
+}
+
 /// The UR5 at its elbow singularity (θ₃ = 0): a fold.
 const UR5_ELBOW: [f64; 6] = [0.3, -1.0, 0.0, 0.4, 1.1, 0.2];
 
@@ -190,15 +211,7 @@ fn lengths_whose_squares_overflow() {
         assert!(matches!(e, Error::InvalidParameter { .. }), "{e:?}");
         assert!(e.to_string().contains("invalid scale"), "{e}");
         // The batch refuses it the same way.
-        let (mut class, mut sigma, mut corank, mut f, mut a) = ([0_u8], [0.0], [0_u8], [0.0; 2], [0.0]);
-        let out = singid::BatchOutput {
-            class: &mut class,
-            sigma_min: &mut sigma,
-            corank: &mut corank,
-            feasible_direction: &mut f,
-            a_unit: &mut a,
-        };
-        let e = singid::batch::classify(&robot, &[0.3, 0.0], &planar, out).unwrap_err();
+        let e = batch_one(&robot, &[0.3, 0.0], &planar).unwrap_err();
         assert!(e.to_string().contains("invalid scale"), "{e}");
     }
     // Under the bound the fold is found, with A_unit = −0.4 l as for unit links.
@@ -247,15 +260,7 @@ fn batch_refuses_what_analyze_refuses() {
     let q = [0.0, -1.8, -6.0, 5.0];
     let e = robot.analyze(&q, &options).unwrap_err();
     assert!(e.to_string().contains("tool position"), "{e}");
-    let (mut class, mut sigma, mut corank, mut f, mut a) = ([0_u8], [0.0], [0_u8], [0.0; 3], [0.0]);
-    let out = singid::BatchOutput {
-        class: &mut class,
-        sigma_min: &mut sigma,
-        corank: &mut corank,
-        feasible_direction: &mut f,
-        a_unit: &mut a,
-    };
-    assert_eq!(singid::batch::classify(&robot, &q, &options, out), Err(e));
+    assert_eq!(batch_one(&robot, &q, &options).err(), Some(e));
 }
 
 /// Property tests: a prismatic-prismatic-revolute arm in modified DH with the position task. The
@@ -293,16 +298,8 @@ fn a_joint_that_cannot_move_the_tool_is_degenerate() {
     for q in [[2.46, 0.05, 0.42], [0.1, 0.2, 0.3], [-1.0, 0.5, 2.0]] {
         let analysis = robot.analyze(&q, &options).unwrap();
         assert_eq!(analysis.classification.name(), "degenerate", "{q:?}");
-        let (mut class, mut sigma, mut corank, mut f, mut a) = ([0_u8], [0.0], [0_u8], [0.0; 3], [0.0]);
-        let out = singid::BatchOutput {
-            class: &mut class,
-            sigma_min: &mut sigma,
-            corank: &mut corank,
-            feasible_direction: &mut f,
-            a_unit: &mut a,
-        };
-        singid::batch::classify(&robot, &q, &options, out).unwrap();
-        assert_eq!(class, [4], "{q:?}");
+        let (class, ..) = batch_one(&robot, &q, &options).unwrap();
+        assert_eq!(class, 4, "{q:?}");
         let u = analysis.singular_directions.column(0).into_owned();
         let escape = robot.escape(&q, u.as_slice(), 1.0, &options).unwrap();
         assert_eq!(escape.feasibility, Feasibility::Undecided, "{q:?}");
@@ -501,15 +498,7 @@ fn batch_refuses_what_analyze_refuses_when_huge_terms_cancel() {
     let q = [std::f64::consts::TAU, -f64::MAX, -7.01806640625, -0.000244140625];
     let e = robot.analyze(&q, &options).unwrap_err();
     assert!(e.to_string().contains("tool position"), "{e}");
-    let (mut class, mut sigma, mut corank, mut f, mut a) = ([0_u8], [0.0], [0_u8], [0.0; 3], [0.0]);
-    let out = singid::BatchOutput {
-        class: &mut class,
-        sigma_min: &mut sigma,
-        corank: &mut corank,
-        feasible_direction: &mut f,
-        a_unit: &mut a,
-    };
-    assert_eq!(singid::batch::classify(&robot, &q, &options, out), Err(e));
+    assert_eq!(batch_one(&robot, &q, &options).err(), Some(e));
 }
 
 /// Fuzzing (`analyze`): a planar 3R arm with a tilted base, stretched out (θ₃ ≈ 0) with
@@ -546,19 +535,11 @@ fn batch_does_not_decide_inside_the_error_of_its_singular_direction() {
     ] {
         let analysis = robot.analyze(&q, &options).unwrap();
         assert_eq!(analysis.classification.name(), "degenerate", "{q:?}");
-        let (mut class, mut sigma, mut corank, mut f, mut a) = ([0_u8], [0.0], [0_u8], [0.0; 3], [0.0]);
-        let out = singid::BatchOutput {
-            class: &mut class,
-            sigma_min: &mut sigma,
-            corank: &mut corank,
-            feasible_direction: &mut f,
-            a_unit: &mut a,
-        };
-        singid::batch::classify(&robot, &q, &options, out).unwrap();
-        assert_eq!(class, [analysis.classification.code()], "{q:?}");
-        assert_eq!(corank, [1], "{q:?}");
+        let (class, sigma, corank, ..) = batch_one(&robot, &q, &options).unwrap();
+        assert_eq!(class, analysis.classification.code(), "{q:?}");
+        assert_eq!(corank, 1, "{q:?}");
         assert!(
-            (sigma[0] - analysis.sigma_min()).abs() <= 1e-12 * analysis.svd.sigma[0],
+            (sigma - analysis.sigma_min()).abs() <= 1e-12 * analysis.svd.sigma[0],
             "{q:?}"
         );
     }
