@@ -26,6 +26,12 @@ use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed, TestCaseError, TestRunner};
 use singid::{Analysis, AnalysisOptions, Classification, DhConvention, DhRow, Frame, Robot, Task};
 
+// The numerical tools the analysis tests share (the fibre integrator, the task Jacobian);
+// this file uses two of them.
+#[allow(dead_code)]
+mod common;
+use common::{fibre_displacement, task_jacobian};
+
 /// Seed of the runs unless `PROPTEST_RNG_SEED` is set.
 const SEED: u64 = 0x5eed_5151;
 
@@ -241,12 +247,6 @@ fn jacobian_and_hessian_match_finite_differences() {
         }
         Ok(())
     });
-}
-
-/// The task rows of the base-frame Jacobian at `q`.
-fn task_jacobian(robot: &Robot, q: &[f64], rows: &[usize]) -> DMatrix<f64> {
-    let j = robot.jacobian(q, Frame::Base).unwrap();
-    DMatrix::from_fn(rows.len(), j.ncols(), |i, c| j[(rows[i], c)])
 }
 
 /// nalgebra's SVD with the singular values in descending order: `(σ, U, V)`.
@@ -492,54 +492,6 @@ fn class_and_feasible_direction_follow_base_and_tool_transforms() {
     );
 }
 
-/// The unit null vector `x` of the `(n−1) × n` matrix `m` with `rᵀx > 0` (from the square system
-/// `[m; rᵀ] x = e_n`, smooth in `m` while `rᵀx ≠ 0`).
-fn null_direction(m: &DMatrix<f64>, r: &DVector<f64>) -> DVector<f64> {
-    let n = m.ncols();
-    let mut square = DMatrix::zeros(n, n);
-    square.rows_mut(0, n - 1).copy_from(m);
-    square.row_mut(n - 1).copy_from(&r.transpose());
-    let mut rhs = DVector::zeros(n);
-    rhs[n - 1] = 1.0;
-    square.lu().solve(&rhs).expect("rank n - 1").normalize()
-}
-
-/// The fibre of the regular task rows through a singular configuration `q0`: with `U_r` frozen
-/// at `q0`, `q' = unit null vector of U_rᵀ J(q)`, sign continuous with `start`.
-struct Fibre<'a> {
-    robot: &'a Robot,
-    rows: &'a [usize],
-    u_r: DMatrix<f64>,
-    /// The singular direction `u` the displacement is measured along.
-    u: DVector<f64>,
-    q0: &'a [f64],
-    start: DVector<f64>,
-}
-
-impl Fibre<'_> {
-    /// `d(s) = ∫₀ˢ uᵀ J(q) q' dσ` along the fibre, by RK4 in `steps` steps.
-    fn displacement(&self, s: f64, steps: usize) -> f64 {
-        let rhs = |q: &DVector<f64>| -> (DVector<f64>, f64) {
-            let j = task_jacobian(self.robot, q.as_slice(), self.rows);
-            let dq = null_direction(&(self.u_r.transpose() * &j), &self.start);
-            let dd = self.u.dot(&(&j * &dq));
-            (dq, dd)
-        };
-        let h = s / steps as f64;
-        let mut q = DVector::from_column_slice(self.q0);
-        let mut d = 0.0;
-        for _ in 0..steps {
-            let (k1q, k1d) = rhs(&q);
-            let (k2q, k2d) = rhs(&(&q + &k1q * (0.5 * h)));
-            let (k3q, k3d) = rhs(&(&q + &k2q * (0.5 * h)));
-            let (k4q, k4d) = rhs(&(&q + &k3q * h));
-            q += (k1q + &k2q * 2.0 + &k3q * 2.0 + k4q) * (h / 6.0);
-            d += (k1d + 2.0 * k2d + 2.0 * k3d + k4d) * (h / 6.0);
-        }
-        d
-    }
-}
-
 #[test]
 fn a_unit_is_the_curvature_of_the_fibre() {
     check(
@@ -555,15 +507,12 @@ fn a_unit_is_the_curvature_of_the_fibre() {
             let (a, _) = a_unit(&analysis);
             // U_r and the null direction from nalgebra's SVD at q0, independent of the analysis.
             let (_, u_full, v) = sorted_svd(&task_jacobian(&robot, &q0, &task_rows));
-            let fibre = Fibre {
-                robot: &robot,
-                rows: &task_rows,
-                u_r: u_full.columns(0, m - 1).into_owned(),
-                u: analysis.singular_directions.column(0).into_owned(),
-                q0: &q0,
-                start: v.column(m - 1).into_owned(),
-            };
-            let curvature = |s: f64| (fibre.displacement(s, 8) + fibre.displacement(-s, 8)) / (s * s);
+            let u_r = u_full.columns(0, m - 1).into_owned();
+            let u = analysis.singular_directions.column(0).into_owned();
+            let start = v.column(m - 1).into_owned();
+            // d(s) = uᵀ X(s) along the fibre of the regular rows (RK4, 8 steps).
+            let d = |s: f64| u.dot(&fibre_displacement(&robot, &task_rows, &u_r, &q0, &start, s, 8));
+            let curvature = |s: f64| (d(s) + d(-s)) / (s * s);
             // (d(s) + d(−s))/s² = A_unit + c₂s² + c₄s⁴ + …: two Richardson steps remove the s²
             // and s⁴ terms. What is left: truncation O(s⁶) against the second derivatives'
             // scale, and rounding of the integrals O(ε σ₁ / s) against the first derivatives'
