@@ -200,16 +200,17 @@ impl Extremes {
     /// The smallest eigenvalue.
     #[cfg(test)]
     fn smallest(&self) -> f64 {
+        self.laguerre_from(self.lower - 1e-12 * self.scale)
+    }
+
+    /// Laguerre's iteration from `start` (left or right of every eigenvalue); the eigenvalue
+    /// itself for k = 1.
+    #[inline(always)]
+    fn laguerre_from(&self, start: f64) -> f64 {
         if self.k == 1 {
             return self.d[0];
         }
-        laguerre(
-            &self.d,
-            &self.e,
-            self.k,
-            self.lower - 1e-12 * self.scale,
-            self.scale,
-        )
+        laguerre(&self.d, &self.e, self.k, start, self.scale)
     }
 
     /// The smallest eigenvalue of a positive semi-definite matrix (a Gram matrix): Laguerre's
@@ -217,10 +218,7 @@ impl Extremes {
     /// left of every eigenvalue (rounding moves them by a few `ε·scale`) and much closer.
     #[inline(always)]
     pub fn smallest_of_gram(&self) -> f64 {
-        if self.k == 1 {
-            return self.d[0];
-        }
-        laguerre(&self.d, &self.e, self.k, self.gram_start(), self.scale)
+        self.laguerre_from(self.gram_start())
     }
 
     /// Where [`Self::smallest_of_gram`] starts Laguerre's iteration.
@@ -258,16 +256,7 @@ impl Extremes {
     /// The largest eigenvalue.
     #[inline(always)]
     pub fn largest(&self) -> f64 {
-        if self.k == 1 {
-            return self.d[0];
-        }
-        laguerre(
-            &self.d,
-            &self.e,
-            self.k,
-            self.upper + 1e-12 * self.scale,
-            self.scale,
-        )
+        self.laguerre_from(self.upper + 1e-12 * self.scale)
     }
 }
 
