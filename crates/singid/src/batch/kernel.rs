@@ -186,13 +186,18 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
     #[inline(always)]
     #[allow(clippy::inline_always)]
     fn gram_into(&self, jac: &SMatrix<f64, 6, N>, mut put: impl FnMut(usize, usize, f64)) -> f64 {
+        // The task rows first, so that the products below index with constants only.
+        let mut rows = [[0.0; N]; M];
+        for (row, &r) in rows.iter_mut().zip(&self.rows) {
+            for j in 0..N {
+                row[j] = jac[(r, j)];
+            }
+        }
         let mut raw = [[0.0; M]; M];
         let mut trace = 0.0;
         for i in 0..M {
             for k in 0..=i {
-                let s: f64 = (0..N)
-                    .map(|j| jac[(self.rows[i], j)] * jac[(self.rows[k], j)])
-                    .sum();
+                let s: f64 = (0..N).map(|j| rows[i][j] * rows[k][j]).sum();
                 raw[i][k] = s;
                 raw[k][i] = s;
             }
