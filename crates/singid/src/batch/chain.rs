@@ -1,10 +1,44 @@
 //! A robot's chain in the form the per-configuration loop wants: every joint moving about or
 //! along its local z axis, fixed-size arrays, base and tool folded into the ends.
+// Index loops mirror the matrix formulas they implement.
+#![allow(clippy::needless_range_loop)]
+// Always inlined into the kernel, whose compile-time sizes then unroll every loop.
+#![allow(clippy::inline_always)]
 
-use nalgebra::{Matrix3, Rotation3, SMatrix, Unit, Vector3};
+use nalgebra::{ArrayStorage, Matrix3, Rotation3, SMatrix, Unit, Vector3};
 
 use crate::model::{JointKind, Robot};
 use crate::second_order::MAX_MAGNITUDE;
+
+/// How the fixed rotation between two joint frames acts. Denavit–Hartenberg chains, and most
+/// URDFs, twist only about the local x axis, often by 0 or ±π/2: their products then skip the
+/// entries that are exactly 0 or 1 (which changes no bit of a product but the sign of a zero).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Twist {
+    /// No rotation.
+    Identity,
+    /// `[1 0 0; 0 c −s; 0 s c]`.
+    AboutX { c: f64, s: f64 },
+    /// Any other rotation, in `FixedChain::rot`.
+    General,
+}
+
+impl Twist {
+    /// The form of `rot`; exact comparisons, since only exact zeros and ones may be skipped.
+    #[allow(clippy::float_cmp)]
+    fn of(rot: &Matrix3<f64>) -> Self {
+        let (c, s) = (rot[(1, 1)], rot[(2, 1)]);
+        let about_x = rot[(0, 0)] == 1.0
+            && [rot[(1, 0)], rot[(2, 0)], rot[(0, 1)], rot[(0, 2)]] == [0.0; 4]
+            && rot[(1, 2)] == -s
+            && rot[(2, 2)] == c;
+        match (about_x, c == 1.0 && s == 0.0) {
+            (true, true) => Self::Identity,
+            (true, false) => Self::AboutX { c, s },
+            (false, _) => Self::General,
+        }
+    }
+}
 
 /// The chain of a robot with `N` joints.
 #[derive(Debug, Clone)]
@@ -12,6 +46,8 @@ pub struct FixedChain<const N: usize> {
     /// Rotation of joint j's frame in its parent (after the previous joint's motion), with the
     /// joint axis turned onto local z.
     rot: [Matrix3<f64>; N],
+    /// The form of `rot[j]`.
+    twist: [Twist; N],
     /// Translation of joint j's frame in its parent.
     trans: [Vector3<f64>; N],
     /// Whether joint j is prismatic.
@@ -51,6 +87,7 @@ impl<const N: usize> FixedChain<N> {
         let end = robot.flange() * robot.tool();
         let tool = carry * end.translation.vector;
         Self {
+            twist: rot.map(|r| Twist::of(&r)),
             rot,
             trans,
             prismatic,
@@ -63,49 +100,108 @@ impl<const N: usize> FixedChain<N> {
     /// configurations to the general analysis. Every position along the chain is bounded, not
     /// only the tool's: huge terms that cancel in this sum can overflow in `Robot::chain_state`,
     /// which sums them in another order.
-    #[inline]
+    #[inline(always)]
     pub fn jacobian(&self, q: &[f64]) -> SMatrix<f64, 6, N> {
-        let mut r = Matrix3::identity();
-        let mut p = Vector3::zeros();
-        let mut axes = [Vector3::zeros(); N];
-        let mut origins = [Vector3::zeros(); N];
-        let within = |v: &Vector3<f64>| v.iter().all(|x| x.abs() <= MAX_MAGNITUDE);
-        let mut bounded = true;
+        let mut angles = [0.0; N];
+        angles.copy_from_slice(q);
         let (sin, cos) = super::trig::sin_cos::<N>(q);
+        let (columns, bounded) = self.columns(&angles, &sin, &cos);
+        if bounded {
+            SMatrix::from_array_storage(ArrayStorage(columns))
+        } else {
+            SMatrix::from_element(f64::NAN)
+        }
+    }
+
+    /// Jacobian columns at `q`, whose sines and cosines are `sin` and `cos`, and whether every
+    /// position along the chain is within [`MAX_MAGNITUDE`].
+    #[inline(always)]
+    fn columns(&self, q: &[f64; N], sin: &[f64; N], cos: &[f64; N]) -> ([[f64; 6]; N], bool) {
+        // `fold` rather than `all`: no early exit, no branch.
+        let within = |v: &[f64; 3]| v.iter().fold(true, |ok, x| ok & (x.abs() <= MAX_MAGNITUDE));
+        // Plain arrays and explicit products, which skip the exact zeros and ones of the
+        // chain's constants. `r[c]` is column `c` of the current frame's rotation, `p` its
+        // origin.
+        let mut r = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let mut p = [0.0; 3];
+        let mut axes = [[0.0; 3]; N];
+        let mut origins = [[0.0; 3]; N];
+        let mut bounded = true;
         for j in 0..N {
-            p += r * self.trans[j];
+            // p += R t.
+            let t = &self.trans[j];
+            for k in 0..3 {
+                if t[k] != 0.0 {
+                    for i in 0..3 {
+                        p[i] += r[k][i] * t[k];
+                    }
+                }
+            }
             bounded &= within(&p);
-            r *= self.rot[j];
-            let z = r.column(2).into_owned();
+            // R ← R · rot.
+            match self.twist[j] {
+                Twist::Identity => {}
+                Twist::AboutX { c, s } => {
+                    let (y, z) = (r[1], r[2]);
+                    for i in 0..3 {
+                        r[1][i] = y[i] * c + z[i] * s;
+                        r[2][i] = z[i] * c - y[i] * s;
+                    }
+                }
+                Twist::General => {
+                    let (old, rot) = (r, &self.rot[j]);
+                    for c in 0..3 {
+                        for i in 0..3 {
+                            r[c][i] =
+                                old[0][i] * rot[(0, c)] + old[1][i] * rot[(1, c)] + old[2][i] * rot[(2, c)];
+                        }
+                    }
+                }
+            }
+            // The joint's own motion along or about z.
+            let z = r[2];
             axes[j] = z;
             origins[j] = p;
             if self.prismatic[j] {
-                p += z * q[j];
+                for i in 0..3 {
+                    p[i] += z[i] * q[j];
+                }
                 bounded &= within(&p);
             } else {
                 let (s, c) = (sin[j], cos[j]);
-                let x = r.column(0).into_owned();
-                let y = r.column(1).into_owned();
-                r.set_column(0, &(x * c + y * s));
-                r.set_column(1, &(y * c - x * s));
+                let (x, y) = (r[0], r[1]);
+                for i in 0..3 {
+                    r[0][i] = x[i] * c + y[i] * s;
+                    r[1][i] = y[i] * c - x[i] * s;
+                }
             }
         }
-        let tool = p + r * self.tool;
-        if !(bounded && within(&tool)) {
-            return SMatrix::from_element(f64::NAN);
+        let mut tool = p;
+        for k in 0..3 {
+            for i in 0..3 {
+                tool[i] += r[k][i] * self.tool[k];
+            }
         }
-        let mut jac = SMatrix::<f64, 6, N>::zeros();
+        bounded &= within(&tool);
+        let mut columns = [[0.0; 6]; N];
         for j in 0..N {
             let z = axes[j];
             if self.prismatic[j] {
-                jac.fixed_view_mut::<3, 1>(0, j).copy_from(&z);
+                columns[j][..3].copy_from_slice(&z);
             } else {
-                jac.fixed_view_mut::<3, 1>(0, j)
-                    .copy_from(&z.cross(&(tool - origins[j])));
-                jac.fixed_view_mut::<3, 1>(3, j).copy_from(&z);
+                let o = origins[j];
+                let d = [tool[0] - o[0], tool[1] - o[1], tool[2] - o[2]];
+                columns[j] = [
+                    z[1] * d[2] - z[2] * d[1],
+                    z[2] * d[0] - z[0] * d[2],
+                    z[0] * d[1] - z[1] * d[0],
+                    z[0],
+                    z[1],
+                    z[2],
+                ];
             }
         }
-        jac
+        (columns, bounded)
     }
 }
 
