@@ -315,13 +315,24 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         }
         // σ_2 (the second eigenvalue of G): under SEPARATION · σ_1, or near the rank tolerance,
         // the fallback decides (corank ≥ 2, or too small a gap for the inverse iteration).
-        // Past this, σ_2² ≥ sigma2_floor · trace: the inverse iteration's error bound uses it.
-        let mut sigma2_floor = hi;
+        // Past this, `lambda2 ≤ σ_2²/trace < 2 lambda2`, by bisecting the Sturm count between
+        // that floor and λ_1: the error bounds of the inverse iteration use it.
+        let mut lambda2 = hi;
         if m > 1 {
-            sigma2_floor = (SEPARATION * SEPARATION * hi).max((rank_tol * (1.0 + MARGIN)).powi(2) / trace);
-            if extremes.count_below(sigma2_floor * (1.0 + MARGIN)) >= 2 {
+            let floor = (SEPARATION * SEPARATION * hi).max((rank_tol * (1.0 + MARGIN)).powi(2) / trace);
+            let (mut lower, mut upper) = (floor * (1.0 + MARGIN), hi);
+            if extremes.count_below(lower) >= 2 {
                 return Outcome::Fallback;
             }
+            while upper > 2.0 * lower {
+                let mid = (lower * upper).sqrt();
+                if extremes.count_below(mid) >= 2 {
+                    upper = mid;
+                } else {
+                    lower = mid;
+                }
+            }
+            lambda2 = lower;
         }
         // Task rows, and G/trace again (the reduction overwrote it).
         let mut jt: Mat = ZERO;
@@ -359,7 +370,7 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         let sigma_min = l[..N].iter().map(|x| x * x).sum::<f64>().sqrt();
         // Inverse iteration on G finds u to an angle of ε (σ_1/σ_2)², so σ_min = ‖uᵀJ‖ to
         // ε σ_1²/σ_2: the decision band around each threshold is at least that wide.
-        let sigma_band = UNCERTAINTY * f64::EPSILON * sigma1 * sigma1 / (sigma2_floor * trace).sqrt();
+        let sigma_band = UNCERTAINTY * f64::EPSILON * sigma1 * sigma1 / (lambda2 * trace).sqrt();
         let near_border = |x: f64, t: f64| (x - t).abs() <= (MARGIN * t).max(sigma_band);
         if near_border(sigma_min, rank_tol) || near_border(sigma_min, near) {
             return Outcome::Fallback;
@@ -388,24 +399,8 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
                 k[c][j] = jt[c][j] - v[c] * vj[j];
             }
         }
-        // σ_2 = σ_min(K), for the error bound of u.
-        let ratio = if r > 0 {
-            let mut b: Mat = ZERO;
-            for i in 0..r {
-                for c in 0..=i {
-                    let s: f64 = (0..N).map(|j| k[i][j] * k[c][j]).sum::<f64>() / trace;
-                    b[i][c] = s;
-                    b[c][i] = s;
-                }
-            }
-            let sigma2 = (Extremes::new(&mut b, r).smallest_of_gram().max(0.0) * trace).sqrt();
-            if sigma2 <= 0.0 {
-                return Outcome::Fallback;
-            }
-            sigma1 / sigma2
-        } else {
-            1.0
-        };
+        // An upper bound on σ_1/σ_2, within a factor of √2 of it.
+        let ratio = (hi / lambda2).sqrt();
         // Θ = uᵀH moves with u, by ε (σ_1/σ_2)² times the Hessian scale, and the zero tolerance
         // with σ_min (its `10 σ_min/σ_1` term), by ten times ε σ_1/σ_2: `A`, `c` and `T₀` are
         // compared with the zero tolerance outside that band (in units of the Hessian scale),
@@ -415,22 +410,22 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
             let tol = self.tol.zero_tolerance(hscale, sigma_min, sigma1, rounding);
             (tol, (MARGIN * tol).max(zero_band * hscale))
         };
-        self.singular(jac, &k, r, &u, sigma_min, zero_tolerance)
+        self.singular(jac, &k, &u, sigma_min, zero_tolerance)
     }
 
-    /// Corank-1 analysis: partition, Θ, A, classification (THEORY.md §3–§6); `zero_tolerance`
+    /// Corank-1 analysis: partition, Θ, A, classification (THEORY.md §3–§6) from `K` (J in a
+    /// basis of `u⊥`, `M − 1` rows) and `u`; `zero_tolerance`
     /// maps the Hessian scale to the zero tolerance of `A`, `c` and `T₀` and the half-width of
     /// the band around it inside which the fallback decides.
     fn singular(
         &self,
         jac: &SMatrix<f64, 6, N>,
         k: &Mat,
-        r: usize,
         u: &[f64; MAX],
         sigma_min: f64,
         zero_tolerance: impl Fn(f64) -> (f64, f64),
     ) -> Outcome {
-        let m = M;
+        let (m, r) = (M, M - 1);
         // Column pivoting on K, as `partition::Partition` does.
         let mut residual = *k;
         let mut primary = [0usize; MAX];
