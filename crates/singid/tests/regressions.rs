@@ -544,3 +544,32 @@ fn batch_does_not_decide_inside_the_error_of_its_singular_direction() {
         );
     }
 }
+
+/// Fuzzing (`analyze`): a planar 2R arm, the task row `vx` only, at `q₁ = 8.9e-159`. The row's
+/// entries are about 1e-158, their squares (the Gram matrix, its trace) underflow to
+/// subnormals and `1/trace` overflowed: the batch returned `σ_min = ∞` where `analyze` has
+/// 1.98e-158. Traces under `2^-970` now go to `analyze`.
+#[test]
+fn batch_leaves_underflowing_gram_matrices_to_analyze() {
+    let robot = catalog::by_name("planar2r", &[]).unwrap();
+    let options = AnalysisOptions {
+        task: Some(singid::Task::Rows(vec![0])),
+        tolerances: singid::Tolerances {
+            rank_rtol: 1e-4,
+            near_singular_rtol: 0.1,
+            zero_rtol: 0.1,
+        },
+        ..AnalysisOptions::default()
+    };
+    for q in [[8.854494587473355e-159, -0.0], [1e-150, 0.0], [0.0, 1e-160]] {
+        let analysis = robot.analyze(&q, &options).unwrap();
+        let (class, sigma, corank, ..) = batch_one(&robot, &q, &options).unwrap();
+        assert_eq!(class, analysis.classification.code(), "{q:?}");
+        assert_eq!(corank, u8::try_from(analysis.corank).unwrap(), "{q:?}");
+        assert!(
+            (sigma - analysis.sigma_min()).abs() <= 1e-12 * analysis.svd.sigma[0],
+            "{q:?}: batch sigma_min {sigma}, analyze {}",
+            analysis.sigma_min()
+        );
+    }
+}

@@ -41,6 +41,10 @@ const UNCERTAINTY: f64 = 10.0;
 /// Under `σ_2 < SEPARATION · σ_1` (or `σ_min` there, for the screening) the fast path hands over.
 const SEPARATION: f64 = 1e-3;
 
+/// Under this trace of `J_t J_tᵀ` (`‖J_t‖_F² < 2^-970`, about `1e-292`) the products in the Gram
+/// matrix underflow past its rounding and `1/trace` may overflow: the fallback decides.
+const TRACE_FLOOR: f64 = f64::MIN_POSITIVE / f64::EPSILON;
+
 /// What the fast path found.
 #[derive(Debug, Clone, Copy)]
 pub enum Outcome {
@@ -243,7 +247,7 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
                 return one_by_one(out);
             }
             traces[l] = self.gram_into(&jacs[l], |i, k, x| soa[i][k][l] = x);
-            if traces[l].is_nan() || traces[l] <= 0.0 {
+            if traces[l].is_nan() || traces[l] < TRACE_FLOOR {
                 return one_by_one(out);
             }
         }
@@ -262,8 +266,8 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
     }
 
     /// The Jacobian at `q`, `G = J_t J_tᵀ / trace` of its task rows `J_t` and the trace;
-    /// `None` where the fallback decides (entries past a third of [`MAX_MAGNITUDE`], a zero
-    /// or NaN trace).
+    /// `None` where the fallback decides (entries past a third of [`MAX_MAGNITUDE`], a trace
+    /// under [`TRACE_FLOOR`] or NaN).
     #[inline(always)]
     #[allow(clippy::inline_always)]
     fn prepare(&self, q: &[f64]) -> Option<(SMatrix<f64, 6, N>, Mat, f64)> {
@@ -272,7 +276,7 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
             return None;
         }
         let (g, trace) = self.task_gram(&jac);
-        if trace.is_nan() || trace <= 0.0 {
+        if trace.is_nan() || trace < TRACE_FLOOR {
             return None;
         }
         Some((jac, g, trace))
