@@ -10,13 +10,16 @@
 //!   bound of `σ_1` (Gershgorin's, of the tridiagonal form) is regular before `σ_1` itself is
 //!   computed; the thresholds grow with `σ_1`, so the bound can only be more cautious.
 //! - Singular side: `u` comes from inverse iteration on `G`; `σ_min = ‖uᵀJ‖`, which is accurate
-//!   to `ε σ_1²/σ_2` whatever σ_min is; `K` is J in a Householder basis of `u⊥`, which gives the
-//!   same `N`, `A` and pivoting as the SVD's `U_r`.
+//!   to `ε σ_1²/σ_2` whatever σ_min is; `K` is J in a Householder basis of `u⊥`, which has the
+//!   same null space as the SVD's `U_rᵀ J`. `A_unit` is `Θ_sym` on an orthonormal basis of that
+//!   null space (a QR of `Kᵀ`): its eigenvalues, the class and the feasible direction do not
+//!   depend on the partition, so none is chosen.
 //!
 //! Whatever lies within a relative `1e-6` of a decision threshold, or within the rounding error
 //! of the inverse iteration (`ε σ_1²/σ_2` for `σ_min`, `ε (σ_1/σ_2)²` times the Hessian scale
 //! for `A`, `c` and `T₀`, each with a factor of ten), corank ≥ 2 (or `σ_2` under
-//! `1e-3 σ_1`), a forced partition, and Jacobians with an entry above a third of
+//! `1e-3 σ_1`), a kernel of `A` of two or more dimensions (where the third-order directions
+//! depend on the basis), a forced partition, and Jacobians with an entry above a third of
 //! [`MAX_MAGNITUDE`] (where the Hessian, at most three times larger, could exceed what `analyze`
 //! takes) go to `analyze` (the *fallback*), so classes and errors agree with it exactly.
 // Index loops mirror the matrix formulas they implement.
@@ -417,7 +420,7 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         self.singular(jac, &k, &u, sigma_min, zero_tolerance)
     }
 
-    /// Corank-1 analysis: partition, Θ, A, classification (THEORY.md §3–§6) from `K` (J in a
+    /// Corank-1 analysis: null space, Θ, A, classification (THEORY.md §3–§6) from `K` (J in a
     /// basis of `u⊥`, `M − 1` rows) and `u`; `zero_tolerance`
     /// maps the Hessian scale to the zero tolerance of `A`, `c` and `T₀` and the half-width of
     /// the band around it inside which the fallback decides.
@@ -430,79 +433,6 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         zero_tolerance: impl Fn(f64) -> (f64, f64),
     ) -> Outcome {
         let (m, r) = (M, M - 1);
-        // Column pivoting on K, as `partition::Partition` does.
-        let mut residual = *k;
-        let mut primary = [0usize; MAX];
-        let mut used = [false; MAX];
-        for step in 0..r {
-            let mut best = usize::MAX;
-            let mut best_norm = -1.0;
-            for c in 0..N {
-                if used[c] {
-                    continue;
-                }
-                let norm: f64 = (0..r).map(|i| residual[i][c] * residual[i][c]).sum();
-                if norm > best_norm {
-                    best_norm = norm;
-                    best = c;
-                }
-            }
-            primary[step] = best;
-            used[best] = true;
-            let norm = best_norm.sqrt();
-            if norm == 0.0 {
-                continue;
-            }
-            let mut qv = [0.0; MAX];
-            for i in 0..r {
-                qv[i] = residual[i][best] / norm;
-            }
-            for _ in 0..2 {
-                // Chosen columns are never chosen again: only the others need projecting.
-                for c in (0..N).filter(|&c| !used[c]) {
-                    let proj: f64 = (0..r).map(|i| qv[i] * residual[i][c]).sum();
-                    for i in 0..r {
-                        residual[i][c] -= proj * qv[i];
-                    }
-                }
-            }
-        }
-        let mut secondary = [0usize; MAX];
-        let mut ns = 0;
-        for c in 0..N {
-            if !used[c] {
-                secondary[ns] = c;
-                ns += 1;
-            }
-        }
-        // N = P [−K_p⁻¹ K_s; I].
-        let mut kp: Mat = ZERO;
-        for i in 0..r {
-            for c in 0..r {
-                kp[i][c] = k[i][primary[c]];
-            }
-        }
-        let mut nmat: Mat = ZERO;
-        if r > 0 {
-            let mut lu = kp;
-            let perm = lu_in_place(&mut lu, r, 0.0);
-            for s in 0..ns {
-                let mut col = [0.0; MAX];
-                for i in 0..r {
-                    col[i] = k[i][secondary[s]];
-                }
-                let x = lu_solve(&lu, &perm, r, &col);
-                if x[..r].iter().any(|v| !v.is_finite()) {
-                    return Outcome::Fallback;
-                }
-                for i in 0..r {
-                    nmat[primary[i]][s] = -x[i];
-                }
-            }
-        }
-        for s in 0..ns {
-            nmat[secondary[s]][s] = 1.0;
-        }
         // u over the 6 rows.
         let mut u6 = [0.0; 6];
         for i in 0..m {
@@ -530,23 +460,50 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
             hscale2 = hscale2.max(frob);
         }
         let hscale = hscale2.sqrt();
-        // Orthonormal basis Q of span N (Gram–Schmidt twice; the positive-diagonal thin QR).
-        let mut qb: Mat = nmat;
-        for c in 0..ns {
-            for _ in 0..2 {
-                for p in 0..c {
-                    let proj: f64 = (0..N).map(|i| qb[i][p] * qb[i][c]).sum();
-                    for i in 0..N {
-                        qb[i][c] -= proj * qb[i][p];
-                    }
-                }
-            }
-            let norm = (0..N).map(|i| qb[i][c] * qb[i][c]).sum::<f64>().sqrt();
-            if norm.is_nan() || norm <= 0.0 {
+        // Orthonormal basis Q of the null space of K (span N for any partition, so A_unit's
+        // eigenvalues do not depend on it): the last N − r columns of the orthogonal factor
+        // of Kᵀ = H_0 ⋯ H_{r−1} [R; 0].
+        let ns = N - r;
+        let mut kt = [[0.0; MAX]; MAX]; // kt[c] = column c of Kᵀ
+        for c in 0..r {
+            kt[c][..N].copy_from_slice(&k[c][..N]);
+        }
+        let mut reflectors = [[0.0; MAX]; MAX];
+        for c in 0..r {
+            // H_c = I − 2 v vᵀ/(vᵀv) maps kt[c][c..] onto a multiple of e_c.
+            let alpha = kt[c][c..N].iter().map(|x| x * x).sum::<f64>().sqrt();
+            let mut v = [0.0; MAX];
+            v[c..N].copy_from_slice(&kt[c][c..N]);
+            v[c] += if v[c] >= 0.0 { alpha } else { -alpha };
+            let vv: f64 = v[c..N].iter().map(|x| x * x).sum();
+            if !(vv.is_finite() && vv > 0.0) {
                 return Outcome::Fallback;
             }
+            for col in &mut kt[c + 1..r] {
+                let f = 2.0 * (c..N).map(|i| v[i] * col[i]).sum::<f64>() / vv;
+                for i in c..N {
+                    col[i] -= f * v[i];
+                }
+            }
+            let scale = (2.0 / vv).sqrt();
+            for i in c..N {
+                reflectors[c][i] = v[i] * scale;
+            }
+        }
+        // Q = H_0 ⋯ H_{r−1} [0; I], applying the unit-scaled reflectors w (H = I − w wᵀ) last
+        // to first.
+        let mut qb: Mat = ZERO;
+        for s in 0..ns {
+            let mut col = [0.0; MAX];
+            col[r + s] = 1.0;
+            for w in reflectors[..r].iter().rev() {
+                let f: f64 = (0..N).map(|i| w[i] * col[i]).sum();
+                for i in 0..N {
+                    col[i] -= f * w[i];
+                }
+            }
             for i in 0..N {
-                qb[i][c] /= norm;
+                qb[i][s] = col[i];
             }
         }
         // A_unit = Qᵀ Θ_sym Q.
@@ -586,7 +543,12 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         if pos > 0 && neg > 0 {
             return Outcome::Done(ConfigResult::singular(3, sigma_min, direction, weakest));
         }
-        // A vanishes along its kernel: third order along each kernel direction.
+        // A vanishes along its kernel: third order along each kernel direction. A kernel of two
+        // or more dimensions has no preferred eigenvectors: their choice depends on the basis
+        // of the null space, which differs from `analyze`'s, so `analyze` decides.
+        if eig[..ns].iter().filter(|e| e.abs() <= zero_tol).count() > 1 {
+            return Outcome::Fallback;
+        }
         let mut evidence = 0.0_f64;
         for e in 0..ns {
             if eig[e].abs() > zero_tol {
