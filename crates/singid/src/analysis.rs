@@ -293,7 +293,7 @@ impl Robot {
         let mut singular_directions = svd.u.columns(m - lost, lost).into_owned();
         for mut col in singular_directions.column_iter_mut() {
             let mut c = col.clone_owned();
-            canonical_sign(&mut c);
+            canonical_sign(c.as_mut_slice());
             col.copy_from(&c);
         }
         let mut analysis = Analysis {
@@ -428,7 +428,7 @@ fn singular_terms(
                         continue;
                     }
                     let mut dir = &terms.null_basis * eig.eigenvectors.column(i);
-                    canonical_sign(&mut dir);
+                    canonical_sign(dir.as_mut_slice());
                     let c = mixed_coefficient(&terms.theta[0], &dir);
                     let t0 = analysis.derivatives.third_order(&u, &dir);
                     let evidence = c.norm().max(t0.abs());

@@ -64,7 +64,7 @@ impl Svd {
 /// Singular vectors are defined up to sign; singid reports them in this canonical orientation,
 /// so that printed directions are reproducible. Results that matter (feasible directions) do not
 /// depend on the choice.
-pub fn canonical_sign(v: &mut DVector<f64>) {
+pub fn canonical_sign(v: &mut [f64]) {
     let mut best = 0.0_f64;
     let mut sign = 1.0;
     for &x in v.iter() {
@@ -74,6 +74,8 @@ pub fn canonical_sign(v: &mut DVector<f64>) {
         }
     }
     if sign < 0.0 {
-        v.neg_mut();
+        for x in v.iter_mut() {
+            *x = -*x;
+        }
     }
 }

@@ -34,6 +34,7 @@ use super::small::{jacobi_eigen, lu_in_place, lu_solve, Extremes, Mat, MAX, ZERO
 use super::ConfigResult;
 use crate::analysis::{Tolerances, ROUNDING_RTOL};
 use crate::second_order::MAX_MAGNITUDE;
+use crate::svd::canonical_sign;
 
 /// Margin around thresholds inside which the fallback decides.
 const MARGIN: f64 = 1e-6;
@@ -103,23 +104,6 @@ fn u_dot_h<const N: usize>(
         dot3(&cross(&a.w[k], &b.v[j]), uv) + dot3(&cross(&a.w[k], &b.w[j]), uw)
     } else {
         dot3(&cross(&b.w[j], &a.v[k]), uv)
-    }
-}
-
-/// Sign convention of [`crate::svd::canonical_sign`]: the entry of largest magnitude positive.
-fn canonical_sign(u: &mut [f64]) {
-    let mut best = 0.0_f64;
-    let mut sign = 1.0;
-    for &x in u.iter() {
-        if x.abs() > best * (1.0 + 1e-12) {
-            best = x.abs();
-            sign = x.signum();
-        }
-    }
-    if sign < 0.0 {
-        for x in u.iter_mut() {
-            *x = -*x;
-        }
     }
 }
 
