@@ -672,7 +672,7 @@ fn exercise_batch(
             assert!(a_unit.is_nan(), "a_unit {a_unit} for class {class}");
         }
         match robot.analyze(row, options) {
-            Ok(a) if !comparable(robot, row, &options.tolerances) || basis_dependent(&a) => {
+            Ok(a) if !comparable(robot, row, &options.tolerances) => {
                 check_analysis(robot, row, m, &a);
             }
             Ok(a) => {
@@ -723,20 +723,6 @@ fn comparable(robot: &Robot, q: &[f64], tolerances: &Tolerances) -> bool {
     }) && [robot.base(), robot.flange(), robot.tool()]
         .iter()
         .all(|iso| small(&iso.translation.vector))
-}
-
-/// Whether the class of `a` was decided at third order along a kernel of `A` of two or more
-/// dimensions. The evidence (`‖c‖`, `|T₀|`) is then measured along eigenvectors that the eigen
-/// solver picks within that kernel, and the batch loop (Jacobi) and `analyze` (nalgebra) pick
-/// different ones: near the zero tolerance they can disagree on two-sided against degenerate.
-fn basis_dependent(a: &Analysis) -> bool {
-    let Some(terms) = &a.singular else { return false };
-    a.corank == 1
-        && terms.a_eigenvalues[0]
-            .iter()
-            .filter(|e| e.abs() <= terms.zero_tolerance)
-            .count()
-            >= 2
 }
 
 /// The names of the `<link>` elements of a URDF text (as written, up to `max`, distinct).
