@@ -9,7 +9,8 @@
 //!   else is computed. A configuration above the near-singular threshold taken at an upper
 //!   bound of `σ_1` (Gershgorin's, of the tridiagonal form) is regular before `σ_1` itself is
 //!   computed; the thresholds grow with `σ_1`, so the bound can only be more cautious.
-//! - Singular side: `u` comes from inverse iteration on `G`; `σ_min = ‖uᵀJ‖`, which is accurate
+//! - Singular side: `u` comes from inverse iteration on the screen's tridiagonal form of `G`,
+//!   turned back by its Householder reflectors; `σ_min = ‖uᵀJ‖`, which is accurate
 //!   to `ε σ_1²/σ_2` whatever σ_min is; `K` is J in a Householder basis of `u⊥`, which has the
 //!   same null space as the SVD's `U_rᵀ J`. `A_unit` is `Θ_sym` on an orthonormal basis of that
 //!   null space (a QR of `Kᵀ`): its eigenvalues, the class and the feasible direction do not
@@ -30,7 +31,7 @@ use nalgebra::{SMatrix, Vector3};
 use super::chain::FixedChain;
 pub use super::lanes::LANES;
 use super::lanes::{self, LaneDiag, LaneMat};
-use super::small::{jacobi_eigen, lu_in_place, lu_solve, Extremes, Mat, MAX, ZERO};
+use super::small::{back_transform, jacobi_eigen, Extremes, Mat, MAX, ZERO};
 use super::ConfigResult;
 use crate::analysis::{Tolerances, ROUNDING_RTOL};
 use crate::second_order::MAX_MAGNITUDE;
@@ -48,6 +49,9 @@ const SEPARATION: f64 = 1e-3;
 /// Under this trace of `J_t J_tᵀ` (`‖J_t‖_F² < 2^-970`, about `1e-292`) the products in the Gram
 /// matrix underflow past its rounding and `1/trace` may overflow: the fallback decides.
 const TRACE_FLOOR: f64 = f64::MIN_POSITIVE / f64::EPSILON;
+
+/// Smallest pivot of the inverse iteration on `T − λ_min I` (T's eigenvalues are at most 1).
+const INVERSE_ITERATION_FLOOR: f64 = f64::EPSILON * 1e-3;
 
 /// What the fast path found.
 #[derive(Debug, Clone, Copy)]
@@ -210,7 +214,7 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         };
         let extremes = Extremes::new(&mut g, M);
         let lo = extremes.smallest_of_gram();
-        self.decide(&jac, trace, &extremes, lo)
+        self.decide(&jac, trace, &extremes, |i, j| g[i][j], lo)
     }
 
     /// Classifies `LANES` configurations (`qs` holds them one after the other), running the
@@ -248,7 +252,7 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         let scale = std::array::from_fn(|l| extremes[l].parts().2);
         let lo = lanes::laguerre(&d, &e, M, start, scale);
         for l in 0..LANES {
-            out[l] = self.decide(&jacs[l], traces[l], &extremes[l], lo[l]);
+            out[l] = self.decide(&jacs[l], traces[l], &extremes[l], |i, j| soa[i][j][l], lo[l]);
         }
     }
 
@@ -270,10 +274,18 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
     }
 
     /// Everything after the smallest eigenvalue `lo` of `G/trace` (whose reduction is
-    /// `extremes`): the screen's decisions, then the singular side.
+    /// `extremes`, and whose reduced matrix, with the Householder vectors, is `reduced(i, j)`):
+    /// the screen's decisions, then the singular side.
     #[inline(always)]
     #[allow(clippy::inline_always)]
-    fn decide(&self, jac: &SMatrix<f64, 6, N>, trace: f64, extremes: &Extremes, lo: f64) -> Outcome {
+    fn decide(
+        &self,
+        jac: &SMatrix<f64, 6, N>,
+        trace: f64,
+        extremes: &Extremes,
+        reduced: impl Fn(usize, usize) -> f64,
+        lo: f64,
+    ) -> Outcome {
         let m = M;
         // ρ of `Tolerances`, ROUNDING_RTOL · ‖J₆‖_F.
         let rounding = ROUNDING_RTOL * jac.norm();
@@ -325,41 +337,29 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
             }
             lambda2 = lower;
         }
-        // Task rows, and G/trace again (the reduction overwrote it).
+        // u: inverse iteration on T − lo·I for the screen's tridiagonal form T = Qᵀ (G/trace) Q,
+        // then u = Q x with the reflectors the reduction left in `reduced`.
+        let Some(x) = extremes.eigenvector(lo, INVERSE_ITERATION_FLOOR, 3) else {
+            return Outcome::Fallback;
+        };
+        let mut u = back_transform(reduced, m, &x);
+        let norm = u[..m].iter().map(|x| x * x).sum::<f64>().sqrt();
+        for x in &mut u[..m] {
+            *x /= norm;
+        }
+        canonical_sign(&mut u[..m]);
         let mut jt: Mat = ZERO;
         for i in 0..m {
             for j in 0..N {
                 jt[i][j] = jac[(self.rows[i], j)];
             }
         }
-        let (gs, _) = self.task_gram(jac);
-        // Inverse iteration for u on G/trace − lo·I.
-        let mut shifted = gs;
-        for (i, row) in shifted.iter_mut().enumerate().take(m) {
-            row[i] -= lo;
-        }
-        let perm = lu_in_place(&mut shifted, m, 1e-300_f64.max(f64::EPSILON * 1e-3));
-        let mut u = [0.0; MAX];
-        for (i, x) in u.iter_mut().enumerate().take(m) {
-            *x = 1.0 + 0.1 * i as f64;
-        }
-        for _ in 0..3 {
-            u = lu_solve(&shifted, &perm, m, &u);
-            let norm = u[..m].iter().map(|x| x * x).sum::<f64>().sqrt();
-            if !(norm.is_finite() && norm > 0.0) {
-                return Outcome::Fallback;
-            }
-            for x in u.iter_mut().take(m) {
-                *x /= norm;
-            }
-        }
-        canonical_sign(&mut u[..m]);
         let mut l = [0.0; MAX];
         for (j, lj) in l.iter_mut().enumerate().take(N) {
             *lj = (0..m).map(|i| u[i] * jt[i][j]).sum();
         }
         let sigma_min = l[..N].iter().map(|x| x * x).sum::<f64>().sqrt();
-        // Inverse iteration on G finds u to an angle of ε (σ_1/σ_2)², so σ_min = ‖uᵀJ‖ to
+        // Inverse iteration finds u to an angle of ε (σ_1/σ_2)², so σ_min = ‖uᵀJ‖ to
         // ε σ_1²/σ_2: the decision band around each threshold is at least that wide.
         let sigma_band = UNCERTAINTY * f64::EPSILON * sigma1 * sigma1 / (lambda2 * trace).sqrt();
         let near_border = |x: f64, t: f64| (x - t).abs() <= (MARGIN * t).max(sigma_band);

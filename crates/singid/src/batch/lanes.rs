@@ -27,8 +27,8 @@ pub type LaneMat = [[Lanes; MAX]; MAX];
 pub type LaneDiag = [[f64; MAX]; LANES];
 
 /// Householder reduction of each lane's symmetric matrix (size k ≥ 2) to tridiagonal form, as
-/// `small::tridiagonalize` does; `a` is overwritten. Writes the diagonals to `d` and the
-/// sub-diagonals to `e`; `false` where a lane's column is already zero (the one-configuration
+/// `small::tridiagonalize` does; `a` is overwritten and keeps the Householder vectors as that
+/// does. Writes the diagonals to `d` and the off-diagonals to `e`; `false` where a lane's column is already zero (the one-configuration
 /// code skips that reflection; the caller then runs it).
 #[inline(always)]
 pub fn tridiagonalize(a: &mut LaneMat, k: usize, d: &mut LaneDiag, e: &mut LaneDiag) -> bool {
@@ -106,18 +106,16 @@ pub fn tridiagonalize(a: &mut LaneMat, k: usize, d: &mut LaneDiag, e: &mut LaneD
                 }
             }
         }
-        a[col + 1][col] = beta;
         a[col][col + 1] = beta;
-        for i in (col + 2)..k {
-            a[i][col] = [0.0; LANES];
-            a[col][i] = [0.0; LANES];
+        for i in (col + 1)..k {
+            a[i][col] = v[i];
         }
     }
     for l in 0..LANES {
         for i in 0..k {
             d[l][i] = a[i][i][l];
             if i + 1 < k {
-                e[l][i] = a[i + 1][i][l];
+                e[l][i] = a[i][i + 1][l];
             }
         }
     }
@@ -245,10 +243,8 @@ mod tests {
                 if !tridiagonalize(&mut soa, k, &mut d, &mut e) {
                     continue;
                 }
-                let scalar: [Extremes; LANES] = std::array::from_fn(|l| {
-                    let mut m = mats[l];
-                    Extremes::new(&mut m, k)
-                });
+                let mut reduced = mats;
+                let scalar: [Extremes; LANES] = std::array::from_fn(|l| Extremes::new(&mut reduced[l], k));
                 let lanes: [Extremes; LANES] =
                     std::array::from_fn(|l| Extremes::from_tridiagonal(d[l], e[l], k));
                 let start = std::array::from_fn(|l| lanes[l].gram_start());
@@ -259,6 +255,16 @@ mod tests {
                     let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
                     assert_eq!(bits(&sd[..k]), bits(&d[l][..k]), "k {k} group {group} lane {l}");
                     assert_eq!(bits(&se[..k]), bits(&e[l][..k]), "k {k} group {group} lane {l}");
+                    // The Householder vectors, below the diagonal.
+                    for i in 0..k {
+                        for j in 0..i {
+                            assert_eq!(
+                                reduced[l][i][j].to_bits(),
+                                soa[i][j][l].to_bits(),
+                                "k {k} group {group} lane {l} ({i}, {j})"
+                            );
+                        }
+                    }
                     assert_eq!(
                         scalar[l].smallest_of_gram().to_bits(),
                         lo[l].to_bits(),

@@ -1,5 +1,6 @@
 //! Dense linear algebra on small matrices held in stack arrays (at most 7 × 7): symmetric
-//! eigenvalue extremes, Jacobi eigen-decomposition, LU solves. No heap allocation.
+//! eigenvalue extremes and the smallest one's eigenvector, Jacobi eigen-decomposition. No heap
+//! allocation.
 // Index loops mirror the matrix formulas they implement.
 #![allow(clippy::needless_range_loop)]
 // Always inlined into the kernel, whose compile-time sizes then unroll every loop.
@@ -14,8 +15,10 @@ pub type Mat = [[f64; MAX]; MAX];
 /// The zero matrix.
 pub const ZERO: Mat = [[0.0; MAX]; MAX];
 
-/// Householder reduction of the symmetric `a` (size k) to tridiagonal form: returns the
-/// diagonal `d` and the sub-diagonal `e` (`e[i]` couples `i` and `i + 1`). `a` is overwritten.
+/// Householder reduction of the symmetric `a` (size k) to tridiagonal form `T = Qᵀ a Q`:
+/// returns the diagonal `d` and the off-diagonal `e` (`e[i]` couples `i` and `i + 1`). `a` is
+/// overwritten: the Householder vector of step `col` lies below the diagonal in column `col`
+/// (zero where the step was skipped), for [`back_transform`].
 #[inline(always)]
 fn tridiagonalize(a: &mut Mat, k: usize) -> ([f64; MAX], [f64; MAX]) {
     let mut d = [0.0; MAX];
@@ -28,6 +31,7 @@ fn tridiagonalize(a: &mut Mat, k: usize) -> ([f64; MAX], [f64; MAX]) {
         }
         let alpha_norm = alpha.sqrt();
         if alpha_norm == 0.0 {
+            clear_below(a, col, k);
             continue;
         }
         let x0 = a[col + 1][col];
@@ -42,6 +46,7 @@ fn tridiagonalize(a: &mut Mat, k: usize) -> ([f64; MAX], [f64; MAX]) {
             vnorm2 += v[i] * v[i];
         }
         if vnorm2 == 0.0 {
+            clear_below(a, col, k);
             continue;
         }
         // A ← H A H with H = I − 2 v vᵀ / (vᵀv), applied to the trailing block.
@@ -72,20 +77,53 @@ fn tridiagonalize(a: &mut Mat, k: usize) -> ([f64; MAX], [f64; MAX]) {
                 a[j][i] = x;
             }
         }
-        a[col + 1][col] = beta;
+        // Row and column `col` of T are now (…, d, beta, 0, …): beta goes above the diagonal,
+        // the Householder vector below it.
         a[col][col + 1] = beta;
-        for i in (col + 2)..k {
-            a[i][col] = 0.0;
-            a[col][i] = 0.0;
+        for i in (col + 1)..k {
+            a[i][col] = v[i];
         }
     }
     for i in 0..k {
         d[i] = a[i][i];
         if i + 1 < k {
-            e[i] = a[i + 1][i];
+            e[i] = a[i][i + 1];
         }
     }
     (d, e)
+}
+
+/// Zeroes column `col` of `a` below the diagonal, where [`tridiagonalize`] skips a step: T
+/// ignores those entries (zero, or squares that underflow) and the step has no reflector.
+#[inline(always)]
+fn clear_below(a: &mut Mat, col: usize, k: usize) {
+    for row in &mut a[(col + 1)..k] {
+        row[col] = 0.0;
+    }
+}
+
+/// `Q x` for the `Q` of a reduction `T = Qᵀ A Q` whose Householder vectors `reduced(i, col)`
+/// ([`tridiagonalize`] and `lanes::tridiagonalize` leave them in place) reflect
+/// `H_col = I − 2 v vᵀ/(vᵀv)`, `Q = H_0 H_1 ⋯ H_{k−3}`: eigenvectors of `A` from those of `T`.
+#[inline(always)]
+pub fn back_transform(reduced: impl Fn(usize, usize) -> f64, k: usize, x: &[f64; MAX]) -> [f64; MAX] {
+    let mut u = *x;
+    for col in (0..k.saturating_sub(2)).rev() {
+        let (mut vv, mut vu) = (0.0, 0.0);
+        for i in (col + 1)..k {
+            let v = reduced(i, col);
+            vv += v * v;
+            vu += v * u[i];
+        }
+        if vv == 0.0 {
+            continue;
+        }
+        let f = 2.0 * vu / vv;
+        for i in (col + 1)..k {
+            u[i] -= f * reduced(i, col);
+        }
+    }
+    u
 }
 
 /// `p(x) = det(T − xI)` of the tridiagonal `(d, e)` of size k, with `p'` and `p''`.
@@ -258,6 +296,86 @@ impl Extremes {
     pub fn largest(&self) -> f64 {
         self.laguerre_from(self.upper + 1e-12 * self.scale)
     }
+
+    /// A unit eigenvector of the tridiagonal form for its eigenvalue `shift` (known to within
+    /// rounding): `iterations` steps of inverse iteration on `T − shift·I` from `(1, 1.1, 1.2,
+    /// …)`, factored once by Gaussian elimination with partial pivoting (LAPACK's `dgttrf`;
+    /// pivots under `floor` in magnitude become `±floor`). `None` where an iterate is not finite.
+    #[inline(always)]
+    pub fn eigenvector(&self, shift: f64, floor: f64, iterations: usize) -> Option<[f64; MAX]> {
+        let k = self.k;
+        let floored = |x: f64| {
+            if x.abs() >= floor {
+                x
+            } else if x < 0.0 {
+                -floor
+            } else {
+                floor
+            }
+        };
+        // U has the diagonal `diag` and two super-diagonals `up`, `up2`; L the multipliers
+        // `mult`, after exchanging rows i and i + 1 where `swapped[i]`.
+        let mut diag = [0.0; MAX];
+        for i in 0..k {
+            diag[i] = self.d[i] - shift;
+        }
+        let mut up = self.e;
+        let mut up2 = [0.0; MAX];
+        let mut mult = [0.0; MAX];
+        let mut swapped = [false; MAX];
+        for i in 0..k - 1 {
+            let low = self.e[i];
+            if diag[i].abs() >= low.abs() {
+                diag[i] = floored(diag[i]);
+                mult[i] = low / diag[i];
+                diag[i + 1] -= mult[i] * up[i];
+            } else {
+                swapped[i] = true;
+                mult[i] = diag[i] / low;
+                diag[i] = low;
+                let below = diag[i + 1];
+                diag[i + 1] = up[i] - mult[i] * below;
+                if i + 2 < k {
+                    up2[i] = up[i + 1];
+                    up[i + 1] *= -mult[i];
+                }
+                up[i] = below;
+            }
+        }
+        diag[k - 1] = floored(diag[k - 1]);
+        let mut x = [0.0; MAX];
+        for (i, xi) in x.iter_mut().enumerate().take(k) {
+            *xi = 1.0 + 0.1 * i as f64;
+        }
+        for _ in 0..iterations {
+            // L y = P x, then U x = y.
+            for i in 0..k - 1 {
+                if swapped[i] {
+                    (x[i], x[i + 1]) = (x[i + 1], x[i] - mult[i] * x[i + 1]);
+                } else {
+                    x[i + 1] -= mult[i] * x[i];
+                }
+            }
+            for i in (0..k).rev() {
+                let mut s = x[i];
+                if i + 1 < k {
+                    s -= up[i] * x[i + 1];
+                }
+                if i + 2 < k {
+                    s -= up2[i] * x[i + 2];
+                }
+                x[i] = s / diag[i];
+            }
+            let norm = x[..k].iter().map(|v| v * v).sum::<f64>().sqrt();
+            if !(norm.is_finite() && norm > 0.0) {
+                return None;
+            }
+            for v in &mut x[..k] {
+                *v /= norm;
+            }
+        }
+        Some(x)
+    }
 }
 
 /// Smallest and largest eigenvalue of the symmetric `a` (size k ≥ 1). `a` is overwritten.
@@ -265,57 +383,6 @@ impl Extremes {
 fn eigen_extremes(a: &mut Mat, k: usize) -> (f64, f64) {
     let extremes = Extremes::new(a, k);
     (extremes.smallest(), extremes.largest())
-}
-
-/// LU with partial pivoting of the leading k × k block, in place; returns the permutation.
-/// Pivots of magnitude under `floor` are replaced by `floor` (used for inverse iteration).
-#[inline(always)]
-pub fn lu_in_place(a: &mut Mat, k: usize, floor: f64) -> [usize; MAX] {
-    let mut perm = [0; MAX];
-    for (i, p) in perm.iter_mut().enumerate() {
-        *p = i;
-    }
-    for col in 0..k {
-        let mut best = col;
-        for row in (col + 1)..k {
-            if a[row][col].abs() > a[best][col].abs() {
-                best = row;
-            }
-        }
-        a.swap(col, best);
-        perm.swap(col, best);
-        if a[col][col].abs() < floor {
-            a[col][col] = if a[col][col] < 0.0 { -floor } else { floor };
-        }
-        let pivot = a[col][col];
-        for row in (col + 1)..k {
-            let f = a[row][col] / pivot;
-            a[row][col] = f;
-            for c in (col + 1)..k {
-                a[row][c] -= f * a[col][c];
-            }
-        }
-    }
-    perm
-}
-
-/// Solves `A x = b` with the factors of [`lu_in_place`].
-#[inline(always)]
-pub fn lu_solve(lu: &Mat, perm: &[usize; MAX], k: usize, b: &[f64; MAX]) -> [f64; MAX] {
-    let mut x = [0.0; MAX];
-    for i in 0..k {
-        x[i] = b[perm[i]];
-        for j in 0..i {
-            x[i] -= lu[i][j] * x[j];
-        }
-    }
-    for i in (0..k).rev() {
-        for j in (i + 1)..k {
-            x[i] -= lu[i][j] * x[j];
-        }
-        x[i] /= lu[i][i];
-    }
-    x
 }
 
 /// Eigen-decomposition of the symmetric `a` (size k) by cyclic Jacobi: eigenvalues ascending
@@ -459,16 +526,56 @@ mod tests {
         }
     }
 
-    #[test]
-    fn lu_solves() {
-        let a = random_spd(5, 7);
-        let mut lu = a;
-        let perm = lu_in_place(&mut lu, 5, 0.0);
-        let b = [1.0, -2.0, 0.5, 3.0, 0.25, 0.0, 0.0];
-        let x = lu_solve(&lu, &perm, 5, &b);
-        for r in 0..5 {
-            let ax: f64 = (0..5).map(|c| a[r][c] * x[c]).sum();
-            assert!((ax - b[r]).abs() < 1e-10);
+    /// Random `k × k` Gram matrices `B Bᵀ` of `cols` columns: rank `min(k, cols)`.
+    fn random_gram(k: usize, cols: usize, seed: u64) -> Mat {
+        let b = random_spd(k.max(cols), seed);
+        let mut a = ZERO;
+        for i in 0..k {
+            for j in 0..k {
+                a[i][j] = (0..cols).map(|l| b[i][l] * b[j][l]).sum();
+            }
         }
+        a
+    }
+
+    #[test]
+    fn smallest_eigenvector_from_the_tridiagonal_form() {
+        let mut aligned = 0;
+        for k in 1..=MAX {
+            for seed in 0..60_u64 {
+                // Full rank, and rank k − 1 (a singular configuration's J Jᵀ).
+                let cols = if seed % 2 == 0 { k } else { k - 1 };
+                let a = random_gram(k, cols, seed * 7 + k as u64);
+                let mut reduced = a;
+                let extremes = Extremes::new(&mut reduced, k);
+                let lo = extremes.smallest_of_gram();
+                let x = extremes.eigenvector(lo, f64::EPSILON * 1e-3, 3).unwrap();
+                let mut u = back_transform(|i, j| reduced[i][j], k, &x);
+                let norm = u[..k].iter().map(|v| v * v).sum::<f64>().sqrt();
+                assert!((norm - 1.0).abs() < 1e-14, "k {k} seed {seed}: |u| = {norm}");
+                for v in &mut u[..k] {
+                    *v /= norm;
+                }
+                // Residual against the original matrix: backward stable whatever the gap.
+                let m = DMatrix::from_fn(k, k, |i, j| a[i][j]);
+                let eig = m.clone().symmetric_eigen();
+                let top = eig.eigenvalues.amax();
+                let uv = nalgebra::DVector::from_column_slice(&u[..k]);
+                let residual = (&m * &uv - &uv * lo).norm();
+                assert!(
+                    residual <= 1e-13 * top,
+                    "k {k} seed {seed}: residual {residual:e}"
+                );
+                // Alignment with nalgebra's eigenvector where the gap makes it well defined.
+                let mut order: Vec<usize> = (0..k).collect();
+                order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
+                if k == 1 || eig.eigenvalues[order[1]] - eig.eigenvalues[order[0]] > 1e-3 * top {
+                    let cos = uv.dot(&eig.eigenvectors.column(order[0])).abs();
+                    assert!(cos > 1.0 - 1e-10, "k {k} seed {seed}: cos {cos}");
+                    aligned += 1;
+                }
+            }
+        }
+        assert!(aligned > 300, "{aligned}");
     }
 }
