@@ -573,3 +573,43 @@ fn batch_leaves_underflowing_gram_matrices_to_analyze() {
         );
     }
 }
+
+/// Fuzzing (`urdf`): the Panda of `tests/data` with four joint origins edited (a twist off π/2
+/// by 5e-8, an origin dropped, a twist of 1.0758, the flange moved by 1 m), at q = 0. On the
+/// two-dimensional null space `A` has the eigenvalues −7.1e-9 and 0, with a zero tolerance of
+/// 3.0e-9: the kernel direction is an eigenvector across a gap of 2.4 zero tolerances, and the
+/// mixed term `c` along it (2.4e-9 in `analyze`) crossed the tolerance with the batch loop's
+/// basis of the null space, so the batch said two-sided where `analyze` says degenerate.
+/// Third-order decisions in null spaces of two or more dimensions now go to `analyze`.
+#[test]
+fn batch_leaves_third_order_decisions_in_wide_null_spaces_to_analyze() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/panda.urdf");
+    let mut text = std::fs::read_to_string(path).unwrap();
+    for (from, to) in [
+        (
+            r#"<origin xyz="0 -0.316 0" rpy="1.5707963267948966 0 0"/>"#,
+            r#"<origin xyz="0 -0.316 0" rpy="1.5707963782694696 0 0"/>"#,
+        ),
+        (r#"<origin xyz="0.0825 0 0" rpy="1.5707963267948966 0 0"/>"#, ""),
+        (
+            r#"<origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>"#,
+            r#"<origin xyz="0 0 0" rpy="1.0757963751223262 0 0"/>"#,
+        ),
+        (
+            r#"<origin xyz="0 0 0.107" rpy="0 0 0"/>"#,
+            r#"<origin xyz="0 1 0.107" rpy="0 0 0"/>"#,
+        ),
+    ] {
+        assert_eq!(text.matches(from).count(), 1, "{from}");
+        text = text.replace(from, to);
+    }
+    let robot = Robot::from_urdf_str(&text, None, None).unwrap();
+    let q = [0.0; 7];
+    let options = AnalysisOptions::default();
+    let analysis = robot.analyze(&q, &options).unwrap();
+    assert_eq!(analysis.classification.name(), "degenerate");
+    let (class, sigma, corank, ..) = batch_one(&robot, &q, &options).unwrap();
+    assert_eq!(class, analysis.classification.code());
+    assert_eq!(corank, 1);
+    assert!((sigma - analysis.sigma_min()).abs() <= 1e-12 * analysis.svd.sigma[0]);
+}

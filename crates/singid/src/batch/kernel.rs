@@ -19,8 +19,8 @@
 //! Whatever lies within a relative `1e-6` of a decision threshold, or within the rounding error
 //! of the inverse iteration (`ε σ_1²/σ_2` for `σ_min`, `ε (σ_1/σ_2)²` times the Hessian scale
 //! for `A`, `c` and `T₀`, each with a factor of ten), corank ≥ 2 (or `σ_2` under
-//! `1e-3 σ_1`), a kernel of `A` of two or more dimensions (where the third-order directions
-//! depend on the basis), a forced partition, and Jacobians with an entry above a third of
+//! `1e-3 σ_1`), a third-order decision in a null space of two or more dimensions (where the
+//! kernel directions of `A` depend on the basis or on `A`'s eigenvalue gaps), a forced partition, and Jacobians with an entry above a third of
 //! [`MAX_MAGNITUDE`] (where the Hessian, at most three times larger, could exceed what `analyze`
 //! takes) go to `analyze` (the *fallback*), so classes and errors agree with it exactly.
 // Index loops mirror the matrix formulas they implement.
@@ -527,10 +527,12 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         if pos > 0 && neg > 0 {
             return Outcome::Done(ConfigResult::singular(3, sigma_min, direction, weakest));
         }
-        // A vanishes along its kernel: third order along each kernel direction. A kernel of two
-        // or more dimensions has no preferred eigenvectors: their choice depends on the basis
-        // of the null space, which differs from `analyze`'s, so `analyze` decides.
-        if eig[..ns].iter().filter(|e| e.abs() <= zero_tol).count() > 1 {
+        // A vanishes along its kernel: third order along each kernel direction. In a null space
+        // of two or more dimensions those directions are eigenvectors of A: where the kernel has
+        // two or more dimensions their choice depends on the basis (which differs from
+        // `analyze`'s), and otherwise their error is A's rounding over the gap to its other
+        // eigenvalues, which can be as small as the zero tolerance. `analyze` decides.
+        if ns > 1 {
             return Outcome::Fallback;
         }
         let mut evidence = 0.0_f64;
