@@ -20,7 +20,8 @@
 //! of the inverse iteration (`ε σ_1²/σ_2` for `σ_min`, `ε (σ_1/σ_2)²` times the Hessian scale
 //! for `A`, `c` and `T₀`, each with a factor of ten), corank ≥ 2 (or `σ_2` under
 //! `1e-3 σ_1`), a third-order decision in a null space of two or more dimensions (where the
-//! kernel directions of `A` depend on the basis or on `A`'s eigenvalue gaps), a forced partition, and Jacobians with an entry above a third of
+//! kernel directions of `A` depend on the basis or on `A`'s eigenvalue gaps), a forced
+//! partition, Gram matrices whose trace underflows, and Jacobians with an entry above a third of
 //! [`MAX_MAGNITUDE`] (where the Hessian, at most three times larger, could exceed what `analyze`
 //! takes) go to `analyze` (the *fallback*), so classes and errors agree with it exactly.
 // Index loops mirror the matrix formulas they implement.
