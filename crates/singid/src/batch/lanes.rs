@@ -195,41 +195,19 @@ pub fn laguerre(d: &LaneDiag, e: &LaneDiag, k: usize, x0: Lanes, scale: Lanes) -
 
 #[cfg(test)]
 mod tests {
-    use super::super::small::{Extremes, Mat, ZERO};
+    use super::super::small::tests::random_gram;
+    use super::super::small::{Extremes, Mat};
     use super::*;
-
-    /// Random symmetric positive semi-definite matrices of size k, some rank-deficient.
-    fn gram(seed: u64, k: usize) -> Mat {
-        let mut state = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
-        let mut next = || {
-            state = state
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        };
-        let cols = 1 + (seed as usize % k);
-        let mut j = [[0.0; MAX]; MAX];
-        for row in j.iter_mut().take(k) {
-            for x in row.iter_mut().take(cols) {
-                *x = next();
-            }
-        }
-        let mut g = ZERO;
-        for a in 0..k {
-            for b in 0..k {
-                g[a][b] = (0..cols).map(|c| j[a][c] * j[b][c]).sum();
-            }
-        }
-        g
-    }
 
     #[test]
     fn lanes_equal_the_one_matrix_code_bit_for_bit() {
         let mut compared = 0;
         for k in 2..=MAX {
             for group in 0..200_u64 {
-                let mats: [Mat; LANES] =
-                    std::array::from_fn(|l| gram(group * 10 + l as u64 + 1000 * k as u64, k));
+                let mats: [Mat; LANES] = std::array::from_fn(|l| {
+                    let seed = group * 10 + l as u64 + 1000 * k as u64;
+                    random_gram(k, 1 + seed as usize % k, seed)
+                });
                 let mut soa: LaneMat = [[[0.0; LANES]; MAX]; MAX];
                 for l in 0..LANES {
                     for i in 0..k {

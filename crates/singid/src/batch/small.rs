@@ -452,7 +452,7 @@ pub fn jacobi_eigen(a: &Mat, k: usize) -> ([f64; MAX], Mat) {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use nalgebra::DMatrix;
 
@@ -527,7 +527,7 @@ mod tests {
     }
 
     /// Random `k × k` Gram matrices `B Bᵀ` of `cols` columns: rank `min(k, cols)`.
-    fn random_gram(k: usize, cols: usize, seed: u64) -> Mat {
+    pub(in crate::batch) fn random_gram(k: usize, cols: usize, seed: u64) -> Mat {
         let b = random_spd(k.max(cols), seed);
         let mut a = ZERO;
         for i in 0..k {
