@@ -232,6 +232,40 @@ mod tests {
     }
 
     #[test]
+    fn fixed_jacobian_of_joint_frames_in_general_position() {
+        // Origins rotated about tilted axes and tilted joint axes: every `Twist` is `General`.
+        use crate::model::Joint;
+        use nalgebra::{Isometry3, Vector3};
+        let joints = (0..6)
+            .map(|j| {
+                let f = f64::from(j);
+                Joint {
+                    name: format!("j{j}"),
+                    kind: if j == 2 {
+                        JointKind::Prismatic
+                    } else {
+                        JointKind::Revolute
+                    },
+                    origin: Isometry3::new(
+                        Vector3::new(0.1 * f, -0.05, 0.2),
+                        Vector3::new(0.3 + 0.1 * f, -0.2 * f, 0.15),
+                    ),
+                    axis: Unit::new_normalize(Vector3::new(0.2, 1.0 - 0.1 * f, 0.3 * f)),
+                    limits: None,
+                }
+            })
+            .collect();
+        let robot = Robot::new("general", joints, Isometry3::translation(0.0, 0.0, 0.1)).unwrap();
+        let chain = FixedChain::<6>::new(&robot);
+        assert!(
+            chain.twist.iter().all(|t| *t == Twist::General),
+            "{:?}",
+            chain.twist
+        );
+        check::<6>(&robot);
+    }
+
+    #[test]
     fn fixed_jacobian_equals_the_general_one() {
         use nalgebra::{Isometry3, Vector3};
         for name in catalog::NAMES {
