@@ -4,7 +4,7 @@
 //! with arbitrary strides: everything is read through strided views, never through raw slices.
 
 use nalgebra::storage::RawStorage;
-use nalgebra::{Dim, Isometry3, Matrix, Matrix3, Matrix4, Rotation3, Translation3, UnitQuaternion};
+use nalgebra::{Dim, Isometry3, Matrix, Matrix4};
 use numpy::ndarray::{ArrayD, ArrayView2, ArrayViewMutD, Axis, IxDyn};
 use numpy::{
     AllowTypeChange, PyArray1, PyArray2, PyArrayLikeDyn, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2,
@@ -13,10 +13,6 @@ use numpy::{
 use pyo3::prelude::*;
 
 use crate::errors::to_py_err;
-
-/// How far the rotation block of a 4×4 input may be from orthonormal (max-abs of `RᵀR − I`) and
-/// its last row from `[0, 0, 0, 1]`; the rotation is re-normalised (through a unit quaternion).
-pub(crate) const RIGID_TOLERANCE: f64 = 1e-6;
 
 fn shape_text(shape: &[usize]) -> String {
     match shape {
@@ -156,7 +152,7 @@ pub(crate) fn homogeneous(pose: &Isometry3<f64>) -> ArrayD<f64> {
 /// # Errors
 /// `ShapeError` unless the shape is `(4, 4)`, `NonFiniteError` for a non-finite entry,
 /// `InvalidParameterError` unless the last row is `[0, 0, 0, 1]` and the upper-left 3×3 block a
-/// proper rotation, both to [`RIGID_TOLERANCE`].
+/// proper rotation, both to [`singid::model::RIGID_TOLERANCE`].
 pub(crate) fn extract_transform(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Isometry3<f64>> {
     let array = float_array(obj)?;
     let shape = array.shape().to_vec();
@@ -165,41 +161,7 @@ pub(crate) fn extract_transform(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<
     }
     let view = array.as_array();
     let m = Matrix4::from_fn(|r, c| view[[r, c]]);
-    rigid_transform(what, &m).map_err(to_py_err)
-}
-
-fn rigid_transform(what: &str, m: &Matrix4<f64>) -> singid::Result<Isometry3<f64>> {
-    singid::error::check_finite(what, m.transpose().as_slice())?;
-    let reject = |reason: String| singid::Error::InvalidParameter {
-        name: what.to_owned(),
-        reason,
-    };
-    let last_row = (m.row(3) - nalgebra::RowVector4::new(0.0, 0.0, 0.0, 1.0)).amax();
-    if last_row > RIGID_TOLERANCE {
-        return Err(reject(format!(
-            "the last row must be [0, 0, 0, 1], got {}",
-            format_row(m.row(3).iter())
-        )));
-    }
-    let r: Matrix3<f64> = m.fixed_view::<3, 3>(0, 0).into_owned();
-    let deviation = (r.transpose() * r - Matrix3::identity()).amax();
-    if deviation > RIGID_TOLERANCE || r.determinant() <= 0.0 {
-        return Err(reject(format!(
-            "the upper-left 3x3 block is not a rotation (|R^T R - I| = {deviation:.3e}, \
-             det R = {:.6}; tolerance {RIGID_TOLERANCE:e})",
-            r.determinant()
-        )));
-    }
-    let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r));
-    Ok(Isometry3::from_parts(
-        Translation3::new(m[(0, 3)], m[(1, 3)], m[(2, 3)]),
-        rotation,
-    ))
-}
-
-fn format_row<'a>(values: impl Iterator<Item = &'a f64>) -> String {
-    let parts: Vec<String> = values.map(|v| format!("{v}")).collect();
-    format!("[{}]", parts.join(", "))
+    singid::model::rigid_transform(what, &m).map_err(to_py_err)
 }
 
 /// Reads an `(n, 2)` array of joint limits; a row `(-inf, inf)` means unlimited.
@@ -241,42 +203,4 @@ pub(crate) fn extract_vector(
         }
     }
     Ok(array.as_array().iter().copied().collect())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn rigid_transforms_round_trip() {
-        let pose = Isometry3::new(
-            nalgebra::Vector3::new(0.1, -0.2, 0.3),
-            nalgebra::Vector3::new(0.4, 2.9, -1.0),
-        );
-        let back = rigid_transform("T", &pose.to_homogeneous()).unwrap();
-        assert!((back.to_homogeneous() - pose.to_homogeneous()).amax() < 1e-15);
-    }
-
-    #[test]
-    fn non_rigid_transforms_are_rejected() {
-        let mut m = Matrix4::identity();
-        m[(0, 0)] = 2.0;
-        let err = rigid_transform("T", &m).unwrap_err();
-        assert!(matches!(err, singid::Error::InvalidParameter { .. }), "{err}");
-        let mut m = Matrix4::identity();
-        m[(0, 0)] = -1.0;
-        assert!(rigid_transform("T", &m).is_err());
-        let mut m = Matrix4::identity();
-        m[(3, 0)] = 0.5;
-        assert!(rigid_transform("T", &m)
-            .unwrap_err()
-            .to_string()
-            .contains("last row"));
-        let mut m = Matrix4::identity();
-        m[(1, 3)] = f64::NAN;
-        assert!(matches!(
-            rigid_transform("T", &m),
-            Err(singid::Error::NonFinite { .. })
-        ));
-    }
 }

@@ -143,11 +143,8 @@ impl RobotState {
             .into_iter()
             .map(|joint| {
                 let what = format!("joint '{}'", joint.name);
-                let kind = match joint.kind.as_str() {
-                    "revolute" => JointKind::Revolute,
-                    "prismatic" => JointKind::Prismatic,
-                    other => return Err(rejected(format!("{what} has kind '{other}'"))),
-                };
+                let kind = JointKind::parse(&joint.kind)
+                    .map_err(|_| rejected(format!("{what} has kind '{}'", joint.kind)))?;
                 let axis = Vector3::from(joint.axis);
                 check_unit(&format!("the axis of {what}"), axis.norm())?;
                 Ok(Joint {

@@ -42,14 +42,12 @@ fn invalid(name: &str, reason: String) -> PyErr {
 }
 
 fn parse_joint_type(text: &str, index: usize) -> PyResult<JointKind> {
-    match text.to_ascii_lowercase().as_str() {
-        "r" | "revolute" => Ok(JointKind::Revolute),
-        "p" | "prismatic" => Ok(JointKind::Prismatic),
-        _ => Err(invalid(
-            "joint_types",
-            format!("entry {index} is '{text}', expected 'R'/'revolute' or 'P'/'prismatic'"),
-        )),
-    }
+    JointKind::parse(text).map_err(|e| match e {
+        singid::Error::InvalidParameter { reason, .. } => {
+            invalid("joint_types", format!("entry {index} is {reason}"))
+        }
+        other => to_py_err(other),
+    })
 }
 
 /// Joint kinds from a string such as `"PRRRRR"` or a sequence of `"revolute"`/`"prismatic"`.
@@ -74,14 +72,7 @@ fn extract_joint_types(obj: &Bound<'_, PyAny>, dof: usize) -> PyResult<Vec<Joint
 }
 
 fn parse_convention(text: &str) -> PyResult<DhConvention> {
-    match text.to_ascii_lowercase().as_str() {
-        "standard" | "distal" => Ok(DhConvention::Standard),
-        "modified" | "proximal" | "craig" => Ok(DhConvention::Modified),
-        _ => Err(invalid(
-            "convention",
-            format!("'{text}' is not one of 'standard', 'modified'"),
-        )),
-    }
+    DhConvention::parse(text).map_err(to_py_err)
 }
 
 fn parse_frame(frame: &str) -> PyResult<Frame> {

@@ -16,6 +16,24 @@ pub enum DhConvention {
     Modified,
 }
 
+impl DhConvention {
+    /// Parses `"standard"` (also `"distal"`) or `"modified"` (also `"proximal"`, `"craig"`), in
+    /// any case.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming the accepted values.
+    pub fn parse(name: &str) -> Result<Self> {
+        match name.to_ascii_lowercase().as_str() {
+            "standard" | "distal" => Ok(Self::Standard),
+            "modified" | "proximal" | "craig" => Ok(Self::Modified),
+            _ => Err(Error::InvalidParameter {
+                name: "convention".into(),
+                reason: format!("'{name}' is not one of 'standard', 'modified'"),
+            }),
+        }
+    }
+}
+
 /// One row of a DH table. Lengths in metres, angles in radians.
 ///
 /// For a revolute joint the joint value is added to `theta` (the offset); for a prismatic one it

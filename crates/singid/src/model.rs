@@ -2,7 +2,9 @@
 
 use std::collections::HashSet;
 
-use nalgebra::{Isometry3, Unit, Vector3};
+use nalgebra::{
+    Isometry3, Matrix3, Matrix4, Rotation3, RowVector4, Translation3, Unit, UnitQuaternion, Vector3,
+};
 
 use crate::error::{check_finite, Error, Result};
 use crate::kinematics::Task;
@@ -31,6 +33,63 @@ impl JointKind {
             Self::Prismatic => "prismatic",
         }
     }
+
+    /// Parses `"revolute"` or `"prismatic"`, or their initials `"R"` and `"P"`, in any case.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming the accepted values.
+    pub fn parse(name: &str) -> Result<Self> {
+        match name.to_ascii_lowercase().as_str() {
+            "r" | "revolute" => Ok(Self::Revolute),
+            "p" | "prismatic" => Ok(Self::Prismatic),
+            _ => Err(Error::InvalidParameter {
+                name: "joint type".into(),
+                reason: format!("'{name}', expected 'R'/'revolute' or 'P'/'prismatic'"),
+            }),
+        }
+    }
+}
+
+/// Largest deviation from a rigid transform that [`rigid_transform`] accepts in a homogeneous
+/// matrix: entries of the last row off `[0, 0, 0, 1]`, or of `RᵀR` off the identity.
+pub const RIGID_TOLERANCE: f64 = 1e-6;
+
+/// The rigid transform of a 4 × 4 homogeneous matrix `m` (rotation block, translation in the
+/// last column, metres), `what` naming it in errors. The rotation is re-orthonormalised (it is
+/// taken as the nearest unit quaternion).
+///
+/// # Errors
+/// [`Error::NonFinite`] for a non-finite entry, [`Error::InvalidParameter`] unless the last row
+/// is `[0, 0, 0, 1]` and the upper-left 3 × 3 block a proper rotation, both to
+/// [`RIGID_TOLERANCE`].
+pub fn rigid_transform(what: &str, m: &Matrix4<f64>) -> Result<Isometry3<f64>> {
+    check_finite(what, m.transpose().as_slice())?;
+    let reject = |reason: String| Error::InvalidParameter {
+        name: what.to_owned(),
+        reason,
+    };
+    let last_row = (m.row(3) - RowVector4::new(0.0, 0.0, 0.0, 1.0)).amax();
+    if last_row > RIGID_TOLERANCE {
+        let row: Vec<String> = m.row(3).iter().map(|x| format!("{x}")).collect();
+        return Err(reject(format!(
+            "the last row must be [0, 0, 0, 1], got [{}]",
+            row.join(", ")
+        )));
+    }
+    let r: Matrix3<f64> = m.fixed_view::<3, 3>(0, 0).into_owned();
+    let deviation = (r.transpose() * r - Matrix3::identity()).amax();
+    if deviation > RIGID_TOLERANCE || r.determinant() <= 0.0 {
+        return Err(reject(format!(
+            "the upper-left 3x3 block is not a rotation (|R^T R - I| = {deviation:.3e}, \
+             det R = {:.6}; tolerance {RIGID_TOLERANCE:e})",
+            r.determinant()
+        )));
+    }
+    let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r));
+    Ok(Isometry3::from_parts(
+        Translation3::new(m[(0, 3)], m[(1, 3)], m[(2, 3)]),
+        rotation,
+    ))
 }
 
 /// Lower and upper bound of a joint value (radians or metres).
@@ -291,4 +350,54 @@ pub(crate) fn check_joint_count(count: usize) -> Result<()> {
 fn check_isometry(what: &str, iso: &Isometry3<f64>) -> Result<()> {
     check_finite(what, iso.translation.vector.as_slice())?;
     check_finite(what, iso.rotation.coords.as_slice())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rigid_transforms_round_trip() {
+        let pose = Isometry3::new(Vector3::new(0.1, -0.2, 0.3), Vector3::new(0.4, 2.9, -1.0));
+        let back = rigid_transform("T", &pose.to_homogeneous()).unwrap();
+        assert!((back.to_homogeneous() - pose.to_homogeneous()).amax() < 1e-15);
+    }
+
+    #[test]
+    fn non_rigid_transforms_are_rejected() {
+        let mut m = Matrix4::identity();
+        m[(0, 0)] = 2.0;
+        let err = rigid_transform("T", &m).unwrap_err();
+        assert!(matches!(err, Error::InvalidParameter { .. }), "{err}");
+        let mut m = Matrix4::identity();
+        m[(0, 0)] = -1.0;
+        assert!(rigid_transform("T", &m).is_err());
+        let mut m = Matrix4::identity();
+        m[(3, 0)] = 0.5;
+        assert!(rigid_transform("T", &m)
+            .unwrap_err()
+            .to_string()
+            .contains("last row"));
+        let mut m = Matrix4::identity();
+        m[(1, 3)] = f64::NAN;
+        assert!(matches!(rigid_transform("T", &m), Err(Error::NonFinite { .. })));
+    }
+
+    #[test]
+    fn joint_kinds_parse_by_name_and_initial() {
+        for (text, kind) in [
+            ("R", JointKind::Revolute),
+            ("revolute", JointKind::Revolute),
+            ("p", JointKind::Prismatic),
+            ("Prismatic", JointKind::Prismatic),
+        ] {
+            assert_eq!(JointKind::parse(text).unwrap(), kind);
+            assert_eq!(JointKind::parse(kind.as_str()).unwrap(), kind);
+        }
+        let err = JointKind::parse("spherical").unwrap_err();
+        assert!(
+            err.to_string().contains("'spherical', expected 'R'/'revolute'"),
+            "{err}"
+        );
+    }
 }
