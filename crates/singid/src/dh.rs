@@ -185,6 +185,26 @@ impl Robot {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+
+    #[test]
+    fn conventions_parse_by_name_and_alias() {
+        for (text, convention) in [
+            ("standard", DhConvention::Standard),
+            ("Distal", DhConvention::Standard),
+            ("MODIFIED", DhConvention::Modified),
+            ("proximal", DhConvention::Modified),
+            ("craig", DhConvention::Modified),
+        ] {
+            assert_eq!(DhConvention::parse(text).unwrap(), convention, "{text}");
+        }
+        let err = DhConvention::parse("craig2").unwrap_err();
+        assert!(matches!(err, Error::InvalidParameter { .. }), "{err}");
+        assert!(
+            err.to_string()
+                .contains("'craig2' is not one of 'standard', 'modified'"),
+            "{err}"
+        );
+    }
     use nalgebra::Matrix4;
 
     /// The textbook standard DH link matrix.
