@@ -12,7 +12,7 @@ use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 use arbitrary::{Result, Unstructured};
 use nalgebra::{DMatrix, DVector, Isometry3, Vector3};
 use singid::analysis::rounding_level;
-use singid::batch::{self, BatchOutput};
+use singid::batch::{self, BatchResults};
 use singid::{
     catalog, AccelerationRoots, Analysis, AnalysisOptions, Classification, DhConvention, DhRow,
     DirectionVerdict, Error, Escape, Feasibility, Frame, JointKind, PartitionChoice, Robot, Task, Tolerances,
@@ -525,37 +525,6 @@ pub fn check_roots(r: &AccelerationRoots, n: usize) {
     );
 }
 
-/// Caller-owned batch outputs.
-struct Outputs {
-    class: Vec<u8>,
-    sigma_min: Vec<f64>,
-    corank: Vec<u8>,
-    feasible_direction: Vec<f64>,
-    a_unit: Vec<f64>,
-}
-
-impl Outputs {
-    fn new(count: usize, m: usize) -> Self {
-        Self {
-            class: vec![u8::MAX; count],
-            sigma_min: vec![f64::NAN; count],
-            corank: vec![u8::MAX; count],
-            feasible_direction: vec![f64::NAN; count * m],
-            a_unit: vec![f64::NAN; count],
-        }
-    }
-
-    fn view(&mut self) -> BatchOutput<'_> {
-        BatchOutput {
-            class: &mut self.class,
-            sigma_min: &mut self.sigma_min,
-            corank: &mut self.corank,
-            feasible_direction: &mut self.feasible_direction,
-            a_unit: &mut self.a_unit,
-        }
-    }
-}
-
 /// `analyze`, then `escape`, `feasible_acceleration` and `batch::classify` on `q` and a few
 /// rows near it, each checked against its contract and against the analysis.
 ///
@@ -648,7 +617,7 @@ fn exercise_batch(
     if std::env::var_os("SINGID_FUZZ_SHOW").is_some() {
         eprintln!("batch rows = {qs:?}");
     }
-    let mut out = Outputs::new(count, m);
+    let mut out = BatchResults::new(count, m);
     let Ok(summary) = batch::classify(robot, &qs, options, out.view()).map_err(|e| check_error(&e)) else {
         return Ok(());
     };

@@ -21,7 +21,7 @@ pub mod svd;
 pub mod urdf;
 
 pub use analysis::{Analysis, AnalysisOptions, SingularTerms, Tolerances};
-pub use batch::{BatchOutput, BatchSummary, ConfigResult};
+pub use batch::{BatchOutput, BatchResults, BatchSummary, ConfigResult};
 pub use classification::{Classification, DirectionVerdict, TwoSidedCause};
 pub use dh::{DhConvention, DhRow};
 pub use error::{Error, Result};

@@ -13,7 +13,7 @@ use std::time::{Duration, Instant};
 use nalgebra::{Isometry3, Quaternion, Unit, UnitQuaternion, Vector3};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
-use singid::batch::{self, BatchOutput};
+use singid::batch::{self, BatchResults};
 use singid::model::MAX_JOINTS;
 use singid::{
     catalog, AnalysisOptions, Classification, DhConvention, DhRow, Error, Frame, Joint, JointKind, Limits,
@@ -104,37 +104,6 @@ fn default_rows(robot: &Robot) -> usize {
     robot.task().rows().unwrap().len()
 }
 
-/// Caller-owned batch outputs.
-struct Outputs {
-    class: Vec<u8>,
-    sigma_min: Vec<f64>,
-    corank: Vec<u8>,
-    feasible_direction: Vec<f64>,
-    a_unit: Vec<f64>,
-}
-
-impl Outputs {
-    fn new(count: usize, m: usize) -> Self {
-        Self {
-            class: vec![0; count],
-            sigma_min: vec![0.0; count],
-            corank: vec![0; count],
-            feasible_direction: vec![0.0; count * m],
-            a_unit: vec![0.0; count],
-        }
-    }
-
-    fn view(&mut self) -> BatchOutput<'_> {
-        BatchOutput {
-            class: &mut self.class,
-            sigma_min: &mut self.sigma_min,
-            corank: &mut self.corank,
-            feasible_direction: &mut self.feasible_direction,
-            a_unit: &mut self.a_unit,
-        }
-    }
-}
-
 #[test]
 fn non_finite_configurations() {
     let mut tried = 0;
@@ -173,7 +142,7 @@ fn non_finite_configurations() {
                 );
                 // The bad row second, so that the message must name it.
                 let qs = [vec![0.1; n], q.clone()].concat();
-                let mut out = Outputs::new(2, m);
+                let mut out = BatchResults::new(2, m);
                 let needles = ["configuration 1 (row of Q)", entry.as_str()];
                 rejects!(
                     tried,
@@ -343,7 +312,7 @@ const TOLERANCE_NAMES: [&str; 3] = ["rank_rtol", "near_singular_rtol", "zero_rto
 /// Every entry point that reads analysis options, with `options`, on the UR5.
 fn option_results(options: &AnalysisOptions) -> Vec<(&'static str, Result<(), Error>)> {
     let robot = catalog::ur5();
-    let mut out = Outputs::new(1, 6);
+    let mut out = BatchResults::new(1, 6);
     vec![
         ("analyze", robot.analyze(&UR5_ELBOW, options).map(drop)),
         (
@@ -477,7 +446,7 @@ fn finite_values_that_overflow() {
             Error::NonFinite { .. },
             needles
         );
-        let mut out = Outputs::new(1, 2);
+        let mut out = BatchResults::new(1, 2);
         rejects!(
             tried,
             batch::classify(robot, &q, &planar, out.view()),
@@ -563,7 +532,7 @@ fn wrong_lengths() {
         }
         // A flattened Q that is not a whole number of rows.
         let qs = vec![0.1; n + 1];
-        let mut out = Outputs::new(1, m);
+        let mut out = BatchResults::new(1, m);
         let needle = format!("not a multiple of {n}");
         rejects!(
             tried,
@@ -587,7 +556,7 @@ fn wrong_lengths() {
             ("a_unit", 4),
         ] {
             for delta in [0, 2] {
-                let mut out = Outputs::new(2, m);
+                let mut out = BatchResults::new(2, m);
                 match wrong {
                     0 => out.class.resize(1 + delta, 0),
                     1 => out.sigma_min.resize(1 + delta, 0.0),
@@ -645,7 +614,7 @@ fn empty_input() {
     let options = AnalysisOptions::default();
     // Empty batches are fine and do nothing.
     for robot in catalog_robots() {
-        let mut out = Outputs::new(0, default_rows(&robot));
+        let mut out = BatchResults::new(0, default_rows(&robot));
         tried += 4;
         let summary = batch::classify(&robot, &[], &options, out.view()).unwrap();
         assert_eq!((summary.configurations, summary.fallbacks), (0, 0));
@@ -654,7 +623,7 @@ fn empty_input() {
             assert_eq!((summary.configurations, summary.fallbacks), (0, 0));
         }
         // An empty batch still checks its outputs.
-        let mut out = Outputs::new(0, 1);
+        let mut out = BatchResults::new(0, 1);
         out.a_unit.push(0.0);
         rejects!(
             tried,
@@ -783,7 +752,7 @@ fn tolerances_out_of_range() {
         }
     }
     let robot = catalog::ur5();
-    let mut out = Outputs::new(1, 6);
+    let mut out = BatchResults::new(1, 6);
     rejects!(
         tried,
         batch::classify_parallel(
@@ -838,7 +807,7 @@ fn bad_tasks_partitions_and_names() {
         Error::InvalidParameter { .. },
         ["6 rows", "only 2 joints"]
     );
-    let mut out = Outputs::new(1, 6);
+    let mut out = BatchResults::new(1, 6);
     rejects!(
         tried,
         batch::classify(&planar, &[0.1, 0.2], &full, out.view()),
@@ -1117,7 +1086,7 @@ fn huge_joint_counts() {
         analysis.classification,
         Classification::HigherCorank { .. }
     ));
-    let mut out = Outputs::new(2, 6);
+    let mut out = BatchResults::new(2, 6);
     let qs = [q.clone(), q].concat();
     let summary = batch::classify(&robot, &qs, &AnalysisOptions::default(), out.view()).unwrap();
     assert_eq!(summary.configurations, 2);
@@ -1498,7 +1467,7 @@ fn nan_only_where_documented() {
             qs.extend(q);
         }
         let count = qs.len() / n;
-        let mut out = Outputs::new(count, m);
+        let mut out = BatchResults::new(count, m);
         batch::classify(&robot, &qs, &options, out.view()).unwrap();
         for (i, q) in qs.chunks_exact(n).enumerate() {
             tried += 1;

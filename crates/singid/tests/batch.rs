@@ -2,7 +2,7 @@
 
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
-use singid::batch::{self, BatchOutput, ConfigResult};
+use singid::batch::{self, BatchResults, ConfigResult};
 use singid::{catalog, AnalysisOptions, Robot};
 
 fn random_q(robot: &Robot, rng: &mut StdRng) -> Vec<f64> {
@@ -14,35 +14,6 @@ fn random_q(robot: &Robot, rng: &mut StdRng) -> Vec<f64> {
             None => rng.random_range(-3.1..3.1),
         })
         .collect()
-}
-
-struct Outputs {
-    class: Vec<u8>,
-    sigma: Vec<f64>,
-    corank: Vec<u8>,
-    dir: Vec<f64>,
-    a: Vec<f64>,
-}
-
-impl Outputs {
-    fn new(count: usize, m: usize) -> Self {
-        Self {
-            class: vec![0; count],
-            sigma: vec![0.0; count],
-            corank: vec![0; count],
-            dir: vec![0.0; count * m],
-            a: vec![0.0; count],
-        }
-    }
-    fn view(&mut self) -> BatchOutput<'_> {
-        BatchOutput {
-            class: &mut self.class,
-            sigma_min: &mut self.sigma,
-            corank: &mut self.corank,
-            feasible_direction: &mut self.dir,
-            a_unit: &mut self.a,
-        }
-    }
 }
 
 /// Configurations of `robot`: random ones, and ones pushed onto singular sets by zeroing the
@@ -67,14 +38,14 @@ fn compare(robot: &Robot, qs: &[f64]) {
     let n = robot.dof();
     let m = robot.task().rows().unwrap().len();
     let count = qs.len() / n;
-    let mut out = Outputs::new(count, m);
+    let mut out = BatchResults::new(count, m);
     let summary = batch::classify(robot, qs, &options, out.view()).unwrap();
-    let mut par = Outputs::new(count, m);
+    let mut par = BatchResults::new(count, m);
     batch::classify_parallel(robot, qs, &options, par.view(), Some(2)).unwrap();
     assert_eq!(out.class, par.class);
     assert_eq!(
-        out.sigma.iter().map(|s| s.to_bits()).collect::<Vec<_>>(),
-        par.sigma.iter().map(|s| s.to_bits()).collect::<Vec<_>>()
+        out.sigma_min.iter().map(|s| s.to_bits()).collect::<Vec<_>>(),
+        par.sigma_min.iter().map(|s| s.to_bits()).collect::<Vec<_>>()
     );
     let mut seen = [0usize; 6];
     for (i, q) in qs.chunks(n).enumerate() {
@@ -85,17 +56,17 @@ fn compare(robot: &Robot, qs: &[f64]) {
         assert_eq!(out.class[i], expected.class, "{} class at {q:?}", robot.name());
         assert_eq!(out.corank[i], expected.corank);
         assert!(
-            (out.sigma[i] - expected.sigma_min).abs() <= 1e-12 * sigma1,
+            (out.sigma_min[i] - expected.sigma_min).abs() <= 1e-12 * sigma1,
             "{} sigma_min {} vs {} at {q:?}",
             robot.name(),
-            out.sigma[i],
+            out.sigma_min[i],
             expected.sigma_min
         );
         for r in 0..m {
-            assert!((out.dir[i * m + r] - expected.feasible_direction[r]).abs() < 1e-9);
+            assert!((out.feasible_direction[i * m + r] - expected.feasible_direction[r]).abs() < 1e-9);
         }
         if expected.a_unit.is_nan() {
-            assert!(out.a[i].is_nan());
+            assert!(out.a_unit[i].is_nan());
         } else {
             let scale = analysis
                 .singular
@@ -104,9 +75,9 @@ fn compare(robot: &Robot, qs: &[f64]) {
                 .zero_tolerance
                 .max(1e-9 * expected.a_unit.abs());
             assert!(
-                (out.a[i] - expected.a_unit).abs() <= 10.0 * scale,
+                (out.a_unit[i] - expected.a_unit).abs() <= 10.0 * scale,
                 "a_unit {} vs {}",
-                out.a[i],
+                out.a_unit[i],
                 expected.a_unit
             );
         }
@@ -138,7 +109,7 @@ fn every_catalog_robot_batch_equals_analyze() {
 #[test]
 fn bad_rows_and_lengths_are_errors() {
     let robot = catalog::ur5();
-    let mut out = Outputs::new(2, 6);
+    let mut out = BatchResults::new(2, 6);
     let mut qs = vec![0.1; 12];
     qs[9] = f64::NAN;
     let err = batch::classify(&robot, &qs, &AnalysisOptions::default(), out.view()).unwrap_err();

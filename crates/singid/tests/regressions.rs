@@ -19,17 +19,15 @@ fn batch_one(
     options: &AnalysisOptions,
 ) -> Result<(u8, f64, u8, Vec<f64>, f64), Error> {
     let m = options.task.as_ref().unwrap_or(robot.task()).rows()?.len();
-    let (mut class, mut sigma, mut corank, mut a) = ([0_u8], [0.0], [0_u8], [0.0]);
-    let mut f = vec![0.0; m];
-    let out = singid::BatchOutput {
-        class: &mut class,
-        sigma_min: &mut sigma,
-        corank: &mut corank,
-        feasible_direction: &mut f,
-        a_unit: &mut a,
-    };
-    singid::batch::classify(robot, q, options, out)?;
-    Ok((class[0], sigma[0], corank[0], f, a[0]))
+    let mut out = singid::BatchResults::new(1, m);
+    singid::batch::classify(robot, q, options, out.view())?;
+    Ok((
+        out.class[0],
+        out.sigma_min[0],
+        out.corank[0],
+        out.feasible_direction,
+        out.a_unit[0],
+    ))
 }
 
 /// The UR5 at its elbow singularity (θ₃ = 0): a fold.

@@ -115,6 +115,49 @@ pub struct BatchOutput<'a> {
     pub a_unit: &'a mut [f64],
 }
 
+/// Owned outputs of a batch of `count` configurations with a task of `m` rows, for callers
+/// that do not keep buffers of their own; [`BatchResults::view`] lends them to
+/// [`classify`] and [`classify_parallel`]. Entries not yet written hold `u8::MAX` (class and
+/// corank) or NaN.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BatchResults {
+    /// Class codes (length `count`).
+    pub class: Vec<u8>,
+    /// `σ_min` (length `count`).
+    pub sigma_min: Vec<f64>,
+    /// Corank (length `count`).
+    pub corank: Vec<u8>,
+    /// Feasible directions, row-major `count × m`.
+    pub feasible_direction: Vec<f64>,
+    /// `A_unit` (length `count`).
+    pub a_unit: Vec<f64>,
+}
+
+impl BatchResults {
+    /// Buffers for `count` configurations and `m` task rows.
+    #[must_use]
+    pub fn new(count: usize, m: usize) -> Self {
+        Self {
+            class: vec![u8::MAX; count],
+            sigma_min: vec![f64::NAN; count],
+            corank: vec![u8::MAX; count],
+            feasible_direction: vec![f64::NAN; count * m],
+            a_unit: vec![f64::NAN; count],
+        }
+    }
+
+    /// The buffers as the outputs of one batch call.
+    pub fn view(&mut self) -> BatchOutput<'_> {
+        BatchOutput {
+            class: &mut self.class,
+            sigma_min: &mut self.sigma_min,
+            corank: &mut self.corank,
+            feasible_direction: &mut self.feasible_direction,
+            a_unit: &mut self.a_unit,
+        }
+    }
+}
+
 /// What a batch run did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct BatchSummary {
@@ -301,7 +344,8 @@ fn check_lengths(robot: &Robot, m: usize, qs: &[f64], out: &BatchOutput<'_>) -> 
     Ok(count)
 }
 
-/// Classifies the configurations `qs` (row-major, `n` values per row) in this thread.
+/// Classifies the configurations `qs` (row-major, `n` values per row) in this thread, into the
+/// caller's buffers (or those of a [`BatchResults`]).
 ///
 /// ```
 /// use singid::{batch, catalog, AnalysisOptions};
