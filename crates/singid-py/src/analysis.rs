@@ -6,7 +6,7 @@ use numpy::ndarray::{Array1, Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
-use singid::{AnalysisOptions, Classification, DirectionVerdict, PartitionChoice, Task, Tolerances};
+use singid::{AnalysisOptions, Classification, PartitionChoice, Task, Tolerances};
 
 use crate::errors::{guard, to_py_err};
 
@@ -120,9 +120,6 @@ fn stack<'py>(py: Python<'py>, ms: &[DMatrix<f64>]) -> Bound<'py, PyArray3<f64>>
     let (r, c) = ms.first().map_or((0, 0), DMatrix::shape);
     Array3::from_shape_fn((ms.len(), r, c), |(k, i, j)| ms[k][(i, j)]).into_pyarray(py)
 }
-
-/// One per-direction verdict of a corank ≥ 2 configuration: its name and feasible direction.
-type Verdict<'py> = (&'static str, Option<Bound<'py, PyArray1<f64>>>);
 
 /// The analysis of one configuration (see the stub file for the Python documentation).
 #[pyclass(frozen, module = "singid", name = "Analysis")]
@@ -349,13 +346,15 @@ impl PyAnalysis {
 
     #[getter]
     fn third_order<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
-        let Some((dir, c, t0)) = self.terms().and_then(|t| t.third_order.as_ref()) else {
+        let Some(third) = self.terms().and_then(|t| t.third_order.as_ref()) else {
             return Ok(None);
         };
         let out = PyDict::new(py);
-        out.set_item("direction", vector(py, dir))?;
-        out.set_item("c", vector(py, c))?;
-        out.set_item("T0", *t0)?;
+        out.set_item("direction", vector(py, &third.direction))?;
+        out.set_item("c", vector(py, &third.c))?;
+        out.set_item("T0", third.t0)?;
+        out.set_item("w0", vector(py, &third.w0))?;
+        out.set_item("kappa", third.kappa)?;
         Ok(Some(out))
     }
 
@@ -364,7 +363,7 @@ impl PyAnalysis {
         match &self.inner.classification {
             Classification::TwoSided { cause } => Some(match cause {
                 singid::TwoSidedCause::IndefiniteA => "indefinite_A",
-                singid::TwoSidedCause::ThirdOrder { .. } => "third_order",
+                singid::TwoSidedCause::Cusp { .. } => "cusp",
             }),
             _ => None,
         }
@@ -379,22 +378,19 @@ impl PyAnalysis {
     }
 
     #[getter]
-    fn verdicts<'py>(&self, py: Python<'py>) -> Option<Vec<Verdict<'py>>> {
-        let Classification::HigherCorank { verdicts } = &self.inner.classification else {
-            return None;
-        };
-        Some(
-            verdicts
-                .iter()
-                .map(|v| match v {
-                    DirectionVerdict::OneSided { feasible_direction } => {
-                        ("one_sided", Some(vector(py, feasible_direction)))
-                    }
-                    DirectionVerdict::BothSides => ("both_sides", None),
-                    DirectionVerdict::Undecided => ("undecided", None),
-                })
-                .collect(),
-        )
+    fn self_motion_tangent<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        match &self.inner.classification {
+            Classification::SelfMotion { tangent } => Some(vector(py, tangent)),
+            _ => None,
+        }
+    }
+
+    #[getter]
+    fn cone(&self) -> Option<PyCone> {
+        match &self.inner.classification {
+            Classification::HigherCorank { cone } => Some(PyCone { inner: cone.clone() }),
+            _ => None,
+        }
     }
 
     /// `B` and `C` for the regular task rates `ydot`, one pair per singular direction.
@@ -439,6 +435,7 @@ impl PyEscape {
             singid::Feasibility::Feasible => "feasible",
             singid::Feasibility::Infeasible => "infeasible",
             singid::Feasibility::Undecided => "undecided",
+            singid::Feasibility::AfterReconfiguration => "after_reconfiguration",
         }
     }
 
@@ -463,6 +460,11 @@ impl PyEscape {
     }
 
     #[getter]
+    fn qdddot<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vector(py, &self.inner.qdddot)
+    }
+
+    #[getter]
     fn predicted(&self) -> f64 {
         self.inner.predicted
     }
@@ -475,6 +477,21 @@ impl PyEscape {
     #[getter]
     fn reason(&self) -> String {
         self.inner.reason.clone()
+    }
+
+    #[getter]
+    fn reconfiguration<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(r) = &self.inner.reconfiguration else {
+            return Ok(None);
+        };
+        let out = PyDict::new(py);
+        out.set_item("q", vector(py, &r.q))?;
+        out.set_item("joint_travel", vector(py, &r.joint_travel))?;
+        out.set_item("arc_length", r.arc_length)?;
+        out.set_item("pose_drift", r.pose_drift)?;
+        out.set_item("qdot_after", vector(py, &r.qdot_after))?;
+        out.set_item("residual_alignment", r.residual_alignment)?;
+        Ok(Some(out))
     }
 
     fn __repr__(&self) -> String {
@@ -583,4 +600,71 @@ pub(crate) fn classify<'py>(
     out.set_item("feasible_direction", dirs.into_pyarray(py))?;
     out.set_item("a_unit", Array1::from(a_unit).into_pyarray(py))?;
     Ok(out)
+}
+
+/// The reachable cone of a corank ≥ 2 singularity (see the stub file for the Python
+/// documentation).
+#[pyclass(frozen, module = "singid", name = "ReachableCone")]
+pub struct PyCone {
+    inner: singid::ReachableCone,
+}
+
+#[pymethods]
+impl PyCone {
+    #[getter]
+    fn lost_directions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        matrix(py, &self.inner.lost_directions)
+    }
+
+    #[getter]
+    fn null_basis<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        matrix(py, &self.inner.null_basis)
+    }
+
+    #[getter]
+    fn forms<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
+        stack(py, &self.inner.forms)
+    }
+
+    /// `(margin, axis)` of the half-space that best contains the cone.
+    fn half_space<'py>(&self, py: Python<'py>) -> (f64, Bound<'py, PyArray1<f64>>) {
+        let h = py.detach(|| self.inner.half_space());
+        (h.margin, vector(py, &h.axis))
+    }
+
+    #[getter]
+    fn is_degenerate(&self) -> bool {
+        self.inner.is_degenerate()
+    }
+
+    /// Where the task direction stands: `("inside", null_rate)`, `("outside", None)` or
+    /// `("undecided", None)`.
+    fn reach<'py>(
+        &self,
+        py: Python<'py>,
+        direction: &Bound<'py, PyAny>,
+    ) -> PyResult<(&'static str, Option<Bound<'py, PyArray1<f64>>>)> {
+        let m = self.inner.lost_directions.nrows();
+        let direction = crate::arrays::extract_vector(direction, "direction", Some(m))?;
+        let direction = DVector::from_vec(direction);
+        Ok(match py.detach(|| self.inner.reach(&direction)) {
+            singid::ConeReach::Inside { null_rate, .. } => ("inside", Some(vector(py, &null_rate))),
+            singid::ConeReach::Outside { .. } => ("outside", None),
+            singid::ConeReach::Undecided => ("undecided", None),
+        })
+    }
+
+    /// Fraction of the lost directions inside the cone, from `samples` deterministic draws.
+    #[pyo3(signature = (samples = 400))]
+    fn coverage(&self, py: Python<'_>, samples: usize) -> f64 {
+        py.detach(|| self.inner.coverage(samples))
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "ReachableCone(corank={}, null_dimension={})",
+            self.inner.corank(),
+            self.inner.null_basis.ncols()
+        )
+    }
 }

@@ -19,6 +19,7 @@ fn _singid(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<robot::PyRobot>()?;
     m.add_class::<analysis::PyAnalysis>()?;
     m.add_class::<analysis::PyEscape>()?;
+    m.add_class::<analysis::PyCone>()?;
     m.add_class::<analysis::PyAccelerationRoots>()?;
     m.add_class::<search::PyFamily>()?;
     m.add(

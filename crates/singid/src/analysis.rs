@@ -3,14 +3,15 @@
 
 use nalgebra::{DMatrix, DVector, Dyn, Matrix6xX, SymmetricEigen};
 
-use crate::classification::{Classification, DirectionVerdict, TwoSidedCause};
+use crate::classification::{Classification, TwoSidedCause};
+use crate::cone::ReachableCone;
 use crate::error::{check_finite, Error, Result};
 use crate::kinematics::Task;
 use crate::model::Robot;
 use crate::partition::{Partition, PartitionChoice};
 use crate::second_order::{
-    constant_coefficient, linear_coefficient, mixed_coefficient, quadratic_coefficient, symmetric_part,
-    Derivatives,
+    constant_coefficient, kappa_tolerance, linear_coefficient, quadratic_coefficient, symmetric_part,
+    Derivatives, ThirdOrder,
 };
 use crate::svd::{canonical_sign, Svd};
 
@@ -146,9 +147,9 @@ pub struct SingularTerms {
     pub null_basis: DMatrix<f64>,
     /// Absolute zero tolerance used on `A`, `c` and `T₀`.
     pub zero_tolerance: f64,
-    /// Third-order terms along the unit null direction where `A` vanishes (corank 1):
-    /// `(direction, c, T₀)`.
-    pub third_order: Option<(DVector<f64>, DVector<f64>, f64)>,
+    /// Third-order terms along the unit null direction where `A` vanishes (corank 1): of the
+    /// kernel directions of `A`, the one with the largest `|κ|`.
+    pub third_order: Option<ThirdOrder>,
 }
 
 /// The analysis of one configuration.
@@ -319,7 +320,7 @@ impl Robot {
             }
             return Ok(analysis);
         }
-        let (terms, classification) = singular_terms(&analysis, &tol, &options.partition)?;
+        let (terms, classification) = singular_terms(self, &analysis, &tol, &options.partition)?;
         analysis.singular = Some(terms);
         analysis.classification = classification;
         Ok(analysis)
@@ -328,6 +329,7 @@ impl Robot {
 
 /// The terms of §3–§7 and the verdict at a configuration of rank r < m.
 fn singular_terms(
+    robot: &Robot,
     analysis: &Analysis,
     tol: &Tolerances,
     choice: &PartitionChoice,
@@ -390,22 +392,14 @@ fn singular_terms(
         }
     };
     let classification = if m - r >= 2 {
-        let verdicts = terms
-            .a_eigenvalues
-            .iter()
-            .zip(analysis.singular_directions.column_iter())
-            .map(|(eig, dir)| match definiteness(eig) {
-                Definiteness::Positive => DirectionVerdict::OneSided {
-                    feasible_direction: dir.into_owned(),
-                },
-                Definiteness::Negative => DirectionVerdict::OneSided {
-                    feasible_direction: -dir.into_owned(),
-                },
-                Definiteness::Indefinite => DirectionVerdict::BothSides,
-                Definiteness::Semidefinite => DirectionVerdict::Undecided,
-            })
-            .collect();
-        Classification::HigherCorank { verdicts }
+        Classification::HigherCorank {
+            cone: ReachableCone::new(
+                analysis.singular_directions.clone(),
+                terms.null_basis.clone(),
+                terms.a_unit.clone(),
+                zero_tolerance,
+            ),
+        }
     } else {
         let u = analysis.singular_directions.column(0).into_owned();
         match definiteness(&terms.a_eigenvalues[0]) {
@@ -418,41 +412,7 @@ fn singular_terms(
             Definiteness::Indefinite => Classification::TwoSided {
                 cause: TwoSidedCause::IndefiniteA,
             },
-            Definiteness::Semidefinite => {
-                // A vanishes along its kernel: decide at third order (§6), along the kernel
-                // direction with the largest cubic evidence.
-                let eig = symmetric_eigen(&terms.a_unit[0]);
-                let mut best: Option<(DVector<f64>, DVector<f64>, f64, f64)> = None;
-                for (i, &lambda) in eig.eigenvalues.iter().enumerate() {
-                    if lambda.abs() > zero_tolerance {
-                        continue;
-                    }
-                    let mut dir = &terms.null_basis * eig.eigenvectors.column(i);
-                    canonical_sign(dir.as_mut_slice());
-                    let c = mixed_coefficient(&terms.theta[0], &dir);
-                    let t0 = analysis.derivatives.third_order(&u, &dir);
-                    let evidence = c.norm().max(t0.abs());
-                    if best.as_ref().is_none_or(|b| evidence > b.3) {
-                        best = Some((dir, c, t0, evidence));
-                    }
-                }
-                let (dir, c, t0, evidence) = best.expect("a semidefinite A has a kernel");
-                let c_norm = c.norm();
-                terms.third_order = Some((dir, c, t0));
-                if evidence > zero_tolerance {
-                    Classification::TwoSided {
-                        cause: TwoSidedCause::ThirdOrder { c_norm, t0 },
-                    }
-                } else {
-                    Classification::Degenerate {
-                        vanishing: format!(
-                            "A (eigenvalues {:?}), c (|c| = {c_norm:.3e}) and T0 ({t0:.3e}) all vanish \
-                             along a null direction (zero tolerance {zero_tolerance:.3e})",
-                            terms.a_eigenvalues[0].as_slice()
-                        ),
-                    }
-                }
-            }
+            Definiteness::Semidefinite => vanishing_a(robot, analysis, &mut terms, &u)?,
         }
     };
     Ok((terms, classification))
@@ -463,4 +423,88 @@ enum Definiteness {
     Negative,
     Indefinite,
     Semidefinite,
+}
+
+/// The verdict where `A` is semidefinite with a kernel (corank 1, THEORY.md §6): the cubic
+/// coefficient `κ` of `d` on the fibre of the regular rows along each kernel direction; both
+/// sides where one `κ` is non-zero (beyond [`kappa_tolerance`]), a self-motion where `A ≡ 0`,
+/// every `κ` vanishes and the
+/// traced fibre keeps `d` and `σ_min` at zero, degenerate otherwise. Stores the kernel
+/// direction with the largest `|κ|` in `terms.third_order`.
+fn vanishing_a(
+    robot: &Robot,
+    analysis: &Analysis,
+    terms: &mut SingularTerms,
+    u: &DVector<f64>,
+) -> Result<Classification> {
+    let zero_tolerance = terms.zero_tolerance;
+    let u_r = analysis.svd.u.columns(0, analysis.rank).into_owned();
+    let eig = symmetric_eigen(&terms.a_unit[0]);
+    let mut kernel = Vec::new();
+    for (i, &lambda) in eig.eigenvalues.iter().enumerate() {
+        if lambda.abs() > zero_tolerance {
+            continue;
+        }
+        let mut dir = &terms.null_basis * eig.eigenvectors.column(i);
+        canonical_sign(dir.as_mut_slice());
+        kernel.push(ThirdOrder::new(
+            &analysis.derivatives,
+            u,
+            &u_r,
+            (&terms.partition.m, &terms.null_basis),
+            &terms.theta[0],
+            dir,
+        ));
+    }
+    let evidence = |t: &ThirdOrder| t.kappa.abs() / kappa_tolerance(zero_tolerance, t.w0.norm());
+    let strongest = kernel
+        .iter()
+        .max_by(|a, b| evidence(a).total_cmp(&evidence(b)))
+        .cloned()
+        .expect("a semidefinite A has a kernel");
+    let kappa = strongest.kappa;
+    let cusp = evidence(&strongest) > 1.0;
+    terms.third_order = Some(strongest);
+    if cusp {
+        return Ok(Classification::TwoSided {
+            cause: TwoSidedCause::Cusp { kappa },
+        });
+    }
+    let a_vanishes = kernel.len() == terms.null_basis.ncols();
+    if a_vanishes {
+        let mut all = true;
+        for third in &kernel {
+            let reading = crate::fibre::stays_singular(
+                robot,
+                &analysis.task_rows,
+                analysis.q.as_slice(),
+                u,
+                &u_r,
+                &terms.null_basis,
+                &third.direction,
+                &analysis.jacobian,
+                (analysis.sigma_min(), analysis.svd.sigma_max()),
+                zero_tolerance,
+                rounding_level(&analysis.derivatives.jacobian6),
+            )?;
+            all &= reading.stays_singular;
+        }
+        if all {
+            return Ok(Classification::SelfMotion {
+                tangent: kernel[0].direction.clone(),
+            });
+        }
+    }
+    Ok(Classification::Degenerate {
+        vanishing: format!(
+            "A (eigenvalues {:?}) and the cubic coefficient kappa ({kappa:.3e}) vanish along a null \
+             direction (zero tolerance {zero_tolerance:.3e}){}",
+            terms.a_eigenvalues[0].as_slice(),
+            if a_vanishes {
+                ", and the fibre of the regular rows is not a self-motion"
+            } else {
+                ""
+            }
+        ),
+    })
 }

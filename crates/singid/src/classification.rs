@@ -2,9 +2,12 @@
 
 use nalgebra::DVector;
 
+use crate::cone::ReachableCone;
+
 /// The class of one configuration (THEORY.md §4–§7).
 ///
 /// Directions are task-space vectors over the task's rows (length m), in the base frame.
+/// "Feasible toward a side" always means with the regular task rows held (THEORY.md §6).
 #[derive(Debug, Clone, PartialEq)]
 pub enum Classification {
     /// Full rank, `σ_min` above the near-singular threshold.
@@ -21,23 +24,31 @@ pub enum Classification {
         /// `sign(A)·u`, independent of the SVD's sign of `u`.
         feasible_direction: DVector<f64>,
     },
-    /// Corank 1 and both sides of `u` reachable: `A` indefinite (redundant arms), or `A`
-    /// vanishing along a null direction whose third-order term does not (§6).
+    /// Corank 1 and both sides of `u` reachable with the regular rows held: `A` indefinite
+    /// (redundant arms), or `A = 0` along a null direction with a cubic coefficient `κ ≠ 0`
+    /// (a cusp, §6).
     TwoSided {
         /// Why both sides are reachable.
         cause: TwoSidedCause,
     },
-    /// Corank 1, undecided at third order: `A`, `c` and `T₀` all vanish along some null
-    /// direction.
+    /// Corank 1, `A = 0` and `κ = 0`, undecided by the terms alone.
     Degenerate {
         /// Which terms vanish, in words.
         vanishing: String,
     },
-    /// Corank ≥ 2: one verdict per singular direction `u_k` (§7). Combinations of the
-    /// directions are not decided.
+    /// Corank ≥ 2: the cone of lost directions reachable at second order (§7), which does not
+    /// depend on the (arbitrary) basis of the lost subspace.
     HigherCorank {
-        /// Per singular direction, in the order of `Analysis::singular_directions`.
-        verdicts: Vec<DirectionVerdict>,
+        /// The reachable cone.
+        cone: ReachableCone,
+    },
+    /// Corank 1, `A = 0`, `κ = 0`, and the fibre of the regular rows keeps `d` and `σ_min` at
+    /// zero: a curve of singular configurations with one tool pose (every wrist singularity of
+    /// the common 6R arms). No side of `u` is reachable locally with the regular rows held; both
+    /// are after a finite reconfiguration along the self-motion ([`crate::Robot::escape`]).
+    SelfMotion {
+        /// The unit null direction (length n) the self-motion starts along.
+        tangent: DVector<f64>,
     },
 }
 
@@ -46,56 +57,69 @@ pub enum Classification {
 pub enum TwoSidedCause {
     /// `A` has eigenvalues of both signs (redundant arms).
     IndefiniteA,
-    /// `A` vanishes along a null direction, but the mixed term `c` or the cubic term `T₀` does
-    /// not: `d(s) ≈ (1/6)(T₀ + 3cᵀw)s³` changes sign with s.
-    ThirdOrder {
-        /// `‖c‖` for the unit null direction.
-        c_norm: f64,
-        /// `T₀` for the unit null direction.
-        t0: f64,
+    /// `A` vanishes along a null direction and the fibre's cubic coefficient does not:
+    /// `d(s) ≈ κ s³/6` changes sign with s (a cusp of the singular surface).
+    Cusp {
+        /// `κ = T₀ + 3cᵀw₀` for the unit null direction, the regular rows held.
+        kappa: f64,
     },
 }
 
-/// The second-order verdict for one singular direction of a corank ≥ 2 configuration.
-#[derive(Debug, Clone, PartialEq)]
-pub enum DirectionVerdict {
-    /// `A_k` definite: the tool can leave only toward `feasible_direction = sign(A_k)·u_k`.
-    OneSided {
-        /// `sign(A_k)·u_k`.
-        feasible_direction: DVector<f64>,
-    },
-    /// `A_k` indefinite: both sides of `u_k` reachable.
-    BothSides,
-    /// `A_k` semidefinite or zero: not decided at second order.
-    Undecided,
+/// Integer codes of the classes, as stored by the batch outputs; the index in
+/// [`Classification::NAMES`]. Codes never change meaning: new classes get new numbers.
+#[repr(u8)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ClassCode {
+    /// [`Classification::Regular`].
+    Regular = 0,
+    /// [`Classification::NearSingular`].
+    NearSingular = 1,
+    /// [`Classification::Fold`].
+    Fold = 2,
+    /// [`Classification::TwoSided`].
+    TwoSided = 3,
+    /// [`Classification::Degenerate`].
+    Degenerate = 4,
+    /// [`Classification::HigherCorank`].
+    HigherCorank = 5,
+    /// [`Classification::SelfMotion`].
+    SelfMotion = 6,
 }
 
 impl Classification {
     /// Names in the order of [`Classification::code`].
-    pub const NAMES: [&'static str; 6] = [
+    pub const NAMES: [&'static str; 7] = [
         "regular",
         "near_singular",
         "fold",
         "two_sided",
         "degenerate",
         "higher_corank",
+        "self_motion",
     ];
+
+    /// The class code.
+    #[must_use]
+    pub fn class_code(&self) -> ClassCode {
+        match self {
+            Self::Regular => ClassCode::Regular,
+            Self::NearSingular { .. } => ClassCode::NearSingular,
+            Self::Fold { .. } => ClassCode::Fold,
+            Self::TwoSided { .. } => ClassCode::TwoSided,
+            Self::Degenerate { .. } => ClassCode::Degenerate,
+            Self::HigherCorank { .. } => ClassCode::HigherCorank,
+            Self::SelfMotion { .. } => ClassCode::SelfMotion,
+        }
+    }
 
     /// Integer code, the index in [`Classification::NAMES`] (used by batch outputs).
     #[must_use]
     pub fn code(&self) -> u8 {
-        match self {
-            Self::Regular => 0,
-            Self::NearSingular { .. } => 1,
-            Self::Fold { .. } => 2,
-            Self::TwoSided { .. } => 3,
-            Self::Degenerate { .. } => 4,
-            Self::HigherCorank { .. } => 5,
-        }
+        self.class_code() as u8
     }
 
-    /// `"regular"`, `"near_singular"`, `"fold"`, `"two_sided"`, `"degenerate"` or
-    /// `"higher_corank"`.
+    /// `"regular"`, `"near_singular"`, `"fold"`, `"two_sided"`, `"degenerate"`,
+    /// `"higher_corank"` or `"self_motion"`.
     #[must_use]
     pub fn name(&self) -> &'static str {
         Self::NAMES[usize::from(self.code())]
@@ -104,7 +128,7 @@ impl Classification {
     /// Whether the configuration is singular (rank lost under the rank tolerance).
     #[must_use]
     pub fn is_singular(&self) -> bool {
-        self.code() >= 2
+        self.code() >= ClassCode::Fold as u8
     }
 }
 

@@ -3,9 +3,11 @@
 
 use nalgebra::DVector;
 
-use crate::analysis::{symmetric_eigen, Analysis, AnalysisOptions};
+use crate::analysis::{symmetric_eigen, Analysis, AnalysisOptions, Tolerances};
 use crate::classification::Classification;
+use crate::cone::ConeReach;
 use crate::error::{check_finite, Error, Result};
+use crate::fibre::{follow_self_motion, Reconfiguration};
 use crate::model::Robot;
 
 /// Whether a requested direction can be taken.
@@ -15,13 +17,18 @@ pub enum Feasibility {
     Feasible,
     /// No joint motion starting from rest moves the tool that way (the far side of a fold).
     Infeasible,
-    /// Not decided by the terms singid computes (corank ≥ 2 combinations, degenerate cases).
+    /// Not decided by the terms singid computes (directions on the boundary of a corank ≥ 2
+    /// cone, degenerate cases).
     Undecided,
+    /// Not reachable locally with the regular rows held, but after the finite reconfiguration
+    /// in [`Escape::reconfiguration`] (a self-motion, tool at rest), from whose end the
+    /// direction is ordinary first-order motion.
+    AfterReconfiguration,
 }
 
 /// A joint motion that starts at the singular configuration from rest (`Ẏ(0) = 0`).
 ///
-/// Follow `q(t) = q₀ + q̇ t + ½ q̈ t²` for small `t`. The tool's displacement along the
+/// Follow `q(t) = q₀ + q̇ t + ½ q̈ t² + (1/6) q⃛ t³` for small `t`. The tool's displacement along the
 /// requested direction grows like `½·magnitude·t²` (order 2) or `(1/6)·magnitude·t³` (order 3,
 /// the two-sided curve of §6).
 #[derive(Debug, Clone, PartialEq)]
@@ -30,22 +37,26 @@ pub struct Escape {
     pub feasibility: Feasibility,
     /// Order in `t` at which the tool leaves along the singular direction: 1 when the request has
     /// no component along it (ordinary motion, `q̇ = 0`, `q̈ = M·a·Y`), 2 for `d̈ = A q̇_s²`, 3
-    /// for the cubic of §6.
+    /// for the cubic of §6; 1 also after a reconfiguration.
     pub order: u8,
     /// Joint rate `q̇ = N q̇_s` (length n); zero when infeasible or undecided.
     pub qdot: DVector<f64>,
     /// Joint acceleration `q̈` (length n). Orders 1 and 2: cancels the second-order drift of the
-    /// regular task rows and adds the requested regular component. Order 3: `ρ² w` of the path
-    /// `q₀ + sN + ½s²w`, `s = ρt` (§6), which keeps the regular rows still at second order only
-    /// when the cubic term allows it; otherwise (a fibre that stays on the singular set, as at
-    /// the UR5 wrist) they move at second order, the path leaving tangent to the singular
-    /// surface, and `reason` says so. A regular component of the request is not followed at
-    /// order 3.
+    /// regular task rows and adds the requested regular component. Order 3: `ρ² w₀` of the
+    /// fibre `q₀ + sN + ½s²w₀`, `s = ρt` (§6), which holds the regular rows at second order. A
+    /// regular component of the request is not followed at order 3.
     pub qddot: DVector<f64>,
+    /// Joint jerk `q⃛` (length n): at order 3, `ρ³ w₁` of the fibre
+    /// `q₀ + sN + ½s²w₀ + (1/6)s³w₁`, which holds the regular rows at third order too, so that
+    /// they drift at `t⁴` while `d` moves at `t³`; zero otherwise.
+    pub qdddot: DVector<f64>,
     /// Predicted `d̈` (order 1, 2) or `d⃛` (order 3) along the singular direction `u`.
     pub predicted: f64,
     /// The singular direction `u` the prediction refers to (length m).
     pub direction: DVector<f64>,
+    /// At a self-motion: the reconfiguration with the tool at rest after which the requested
+    /// direction is tracked with every row exact (`qdot` then starts it, `qddot` is zero).
+    pub reconfiguration: Option<Reconfiguration>,
     /// What was decided, in words.
     pub reason: String,
 }
@@ -104,7 +115,7 @@ impl Robot {
         options: &AnalysisOptions,
     ) -> Result<Escape> {
         let analysis = self.analyze(q, options)?;
-        escape_from(&analysis, direction, magnitude)
+        escape_from(self, &analysis, direction, magnitude)
     }
 
     /// Solves `A q̇_s² + B q̇_s + (C − d̈*) = 0` at the singular configuration `q` for regular task
@@ -196,13 +207,13 @@ fn real_roots(a: f64, b: f64, c: f64, zero: f64) -> Vec<f64> {
     roots
 }
 
-/// [`Robot::escape`] on a computed analysis.
+/// [`Robot::escape`] on a computed analysis of `robot`.
 ///
 /// # Errors
 /// As [`Robot::escape`].
-pub fn escape_from(analysis: &Analysis, direction: &[f64], magnitude: f64) -> Result<Escape> {
-    let escape = escape_motion(analysis, direction, magnitude)?;
-    let finite = (escape.qdot.iter().chain(&escape.qddot))
+pub fn escape_from(robot: &Robot, analysis: &Analysis, direction: &[f64], magnitude: f64) -> Result<Escape> {
+    let escape = escape_motion(robot, analysis, direction, magnitude)?;
+    let finite = (escape.qdot.iter().chain(&escape.qddot).chain(&escape.qdddot))
         .chain([&escape.predicted])
         .all(|v| v.is_finite());
     if finite {
@@ -215,7 +226,7 @@ pub fn escape_from(analysis: &Analysis, direction: &[f64], magnitude: f64) -> Re
     }
 }
 
-fn escape_motion(analysis: &Analysis, direction: &[f64], magnitude: f64) -> Result<Escape> {
+fn escape_motion(robot: &Robot, analysis: &Analysis, direction: &[f64], magnitude: f64) -> Result<Escape> {
     require_singular(analysis)?;
     let m = analysis.task_rows.len();
     if direction.len() != m {
@@ -258,8 +269,10 @@ fn escape_motion(analysis: &Analysis, direction: &[f64], magnitude: f64) -> Resu
         order: 0,
         qdot: zero.clone(),
         qddot: zero.clone(),
+        qdddot: DVector::zeros(n),
         predicted: 0.0,
         direction: u0.clone(),
+        reconfiguration: None,
         reason,
     };
     // Components along the lost directions below this are treated as absent.
@@ -270,16 +283,60 @@ fn escape_motion(analysis: &Analysis, direction: &[f64], magnitude: f64) -> Resu
             order: 1,
             qdot: zero.clone(),
             qddot: m_mat * (&regular * magnitude),
+            qdddot: DVector::zeros(n),
             predicted: 0.0,
             direction: u0,
+            reconfiguration: None,
             reason: "the direction lies in the range of J: ordinary first-order motion".into(),
         });
     }
-    if analysis.corank >= 2 {
-        return Ok(undecided(
-            "corank >= 2: reaching a combination of lost directions is not decided at second order".into(),
-        ));
+    if let Classification::HigherCorank { cone } = &analysis.classification {
+        return Ok(match cone.reach(&dir) {
+            ConeReach::Inside { null_rate, curvature } => {
+                // d̈ = |Q(x)| ρ² along the request's lost part: ρ² = magnitude·|lost part|/|Q(x)|.
+                let lost = along.norm();
+                let rho = (magnitude * lost / curvature).sqrt();
+                let qdot = null_rate * rho;
+                let drift = regular_drift(analysis, &qdot);
+                Escape {
+                    feasibility: Feasibility::Feasible,
+                    order: 2,
+                    qddot: m_mat * (&regular * magnitude - drift),
+                    qdddot: DVector::zeros(n),
+                    qdot,
+                    predicted: curvature * rho * rho,
+                    direction: &analysis.singular_directions * &along / lost,
+                    reconfiguration: None,
+                    reason: format!(
+                        "corank {}: the lost part of the direction is inside the reachable cone; \
+                         second order along a null rate that the cone's map sends onto it",
+                        analysis.corank
+                    ),
+                }
+            }
+            ConeReach::Outside { best_cosine } => Escape {
+                feasibility: Feasibility::Infeasible,
+                order: 2,
+                qdot: zero.clone(),
+                qddot: zero,
+                qdddot: DVector::zeros(n),
+                predicted: 0.0,
+                direction: u0,
+                reconfiguration: None,
+                reason: format!(
+                    "corank {}: the lost part of the direction is outside the reachable cone (the \
+                     closest reachable direction is at cosine {best_cosine:.6})",
+                    analysis.corank
+                ),
+            },
+            ConeReach::Undecided => undecided(format!(
+                "corank {}: the direction is on the boundary of the reachable cone, or the cone is \
+                 {{0}} at second order",
+                analysis.corank
+            )),
+        });
     }
+
     let delta = along[0];
     let u = u0.clone();
     let basis = &terms.null_basis;
@@ -302,8 +359,10 @@ fn escape_motion(analysis: &Analysis, direction: &[f64], magnitude: f64) -> Resu
             order: 2,
             qdot,
             qddot,
+            qdddot: DVector::zeros(n),
             predicted: lambda * rho * rho,
             direction: u,
+            reconfiguration: None,
             reason: format!("second order: d̈ = A q̇_s² with A = {lambda:.6e} along the null direction"),
         });
     }
@@ -313,46 +372,73 @@ fn escape_motion(analysis: &Analysis, direction: &[f64], magnitude: f64) -> Resu
             order: 2,
             qdot: zero.clone(),
             qddot: zero,
+            qdddot: DVector::zeros(n),
             predicted: 0.0,
             direction: u,
+            reconfiguration: None,
             reason: "fold: the requested side is the far side; the tool can only leave toward sign(A)·u"
                 .into(),
         }),
         Classification::TwoSided { .. } => {
-            let (ndir, c, t0) = terms
+            let third = terms
                 .third_order
-                .clone()
-                .expect("third-order terms of a two-sided fold");
-            // q(s) = q₀ + s n + ½ s² w: start with the w that keeps the regular rows still at
-            // second order, then add a component along c if the cubic needs it.
-            let w0 = -(m_mat * regular_drift(analysis, &ndir));
-            let kappa0 = t0 + 3.0 * c.dot(&w0);
-            let drifts = kappa0.abs() <= terms.zero_tolerance;
-            let (w, kappa) = if drifts {
-                let chat = &c / c.norm();
-                let w = &w0 + &chat * (1.0 / 3.0);
-                let kappa = t0 + 3.0 * c.dot(&w);
-                (w, kappa)
-            } else {
-                (w0, kappa0)
-            };
-            // Orient s so that d''' has the sign of δ.
+                .as_ref()
+                .expect("third-order terms of a two-sided singularity with a vanishing A");
+            // The fibre q(s) = q₀ + s n + ½ s² w₀, regular rows held: d''' = κ, oriented so
+            // that it has the sign of δ.
+            let kappa = third.kappa;
             let sign = if kappa * delta > 0.0 { 1.0 } else { -1.0 };
             let rho = (magnitude * delta.abs() / kappa.abs()).cbrt();
             Ok(Escape {
                 feasibility: Feasibility::Feasible,
                 order: 3,
-                qdot: &ndir * (sign * rho),
-                qddot: &w * (rho * rho),
+                qdot: &third.direction * (sign * rho),
+                qddot: &third.w0 * (rho * rho),
+                qdddot: &third.w1 * (sign * rho.powi(3)),
                 predicted: kappa * sign * rho.powi(3),
                 direction: u,
+                reconfiguration: None,
                 reason: format!(
-                    "third order (A = 0): d''' = T0 + 3 c.w = {kappa:.6e} per unit null rate; both sides reachable{}",
-                    if drifts {
-                        "; the regular rows move at second order (the path leaves tangent to the singular surface)"
-                    } else {
-                        ""
+                    "third order (A = 0, a cusp): d''' = kappa = T0 + 3 c.w0 = {kappa:.6e} per unit \
+                     null rate on the fibre of the regular rows; both sides reachable"
+                ),
+            })
+        }
+        Classification::SelfMotion { tangent } => {
+            let found = follow_self_motion(
+                robot,
+                &analysis.task_rows,
+                analysis.q.as_slice(),
+                tangent,
+                &dir,
+                &Tolerances::default(),
+            )?;
+            Ok(match found {
+                Some(reconfiguration) => {
+                    let travel = reconfiguration.joint_travel.norm();
+                    Escape {
+                        feasibility: Feasibility::AfterReconfiguration,
+                        order: 1,
+                        qdot: zero,
+                        qddot: &reconfiguration.qdot_after * magnitude,
+                        qdddot: DVector::zeros(n),
+                        predicted: 0.0,
+                        direction: u,
+                        reason: format!(
+                            "self-motion: no side of u is reachable locally with the regular rows \
+                             held; after reconfiguring along the self-motion with the tool at rest \
+                             (joint travel {travel:.4}, arc {:.4}), the direction is in the range of J \
+                             and tracked with every row exact",
+                            reconfiguration.arc_length
+                        ),
+                        reconfiguration: Some(reconfiguration),
                     }
+                }
+                None => undecided(
+                    "self-motion: no side of u is reachable locally with the regular rows held, and \
+                     no reconfiguration along the self-motion within the joint limits brings the \
+                     direction into the range of J"
+                        .into(),
                 ),
             })
         }

@@ -1,5 +1,5 @@
 //! The second- and third-order terms at a singularity: `Θ`, `A`, `B`, `C` (THEORY.md §4) and the
-//! mixed term `c` and cubic term `T₀` (§6).
+//! mixed term `c` and cubic term `T₀` (§6) of the task map.
 //!
 //! With `u` frozen at the singular configuration and `d = uᵀx` the task coordinate along it,
 //! `d̈ = q̇ᵀ Θ q̇` where `Θ[k][j] = uᵀ ∂J_j/∂q_k`, and with `q̇ = M Ẏ + N q̇_s`,
@@ -100,8 +100,43 @@ impl Derivatives {
             .fold(0.0, f64::max)
     }
 
-    /// `T₀ = uᵀ D³f(n, n, n)`: the third derivative of `d` along the straight joint path
-    /// `q₀ + s n`, computed analytically. The Hessian formula is bilinear in the Jacobian's
+    /// `D²f(n, n)` over all six rows: `Σ_k n_k (∂J/∂q_k) n`, the second derivative of the pose
+    /// map along the straight joint path `q₀ + s n` (position rows: the tool point's
+    /// acceleration; angular rows: `ω̇`, which is the rotation vector's second derivative where
+    /// it starts at zero).
+    #[must_use]
+    pub fn second_derivative6(&self, dir: &DVector<f64>) -> Vector6<f64> {
+        let mut acc = Vector6::zeros();
+        for (k, h) in self.hessian6.iter().enumerate() {
+            if dir[k] != 0.0 {
+                acc += h * dir * dir[k];
+            }
+        }
+        acc
+    }
+
+    /// `T₀ = uᵀ D³f(n, n, n)` for the task *map* `f` of [`crate::fibre::TaskMap`] (tool point
+    /// position, rotation vector of `R R₀ᵀ`): the twist's third derivative
+    /// ([`Derivatives::third_order`]) plus `½ u_ω · (ω̇ × ω)` with `ω = J_ω n` and
+    /// `ω̇ = D²f(n, n)` over the three angular rows. The correction is that of the rotation
+    /// vector, `φ''' = ω'' + ½ ω' × ω` where `φ = 0`; it vanishes when the task holds all three
+    /// angular rows (then `J_ω n = 0` at the singularity) or none.
+    #[must_use]
+    pub fn map_third_order(&self, u: &DVector<f64>, dir: &DVector<f64>) -> f64 {
+        let u6 = self.embed(u);
+        let omega = self.jacobian6.fixed_rows::<3>(3) * dir;
+        let omega_dot = self.second_derivative6(dir).fixed_rows::<3>(3).into_owned();
+        self.third_order(u, dir) + 0.5 * u6.fixed_rows::<3>(3).dot(&omega_dot.cross(&omega))
+    }
+
+    /// The task rows of a 6-vector (length m).
+    #[must_use]
+    pub fn task_rows_of(&self, full: &Vector6<f64>) -> DVector<f64> {
+        DVector::from_fn(self.rows.len(), |i, _| full[self.rows[i]])
+    }
+
+    /// The twist's `uᵀ (d/ds)² [J(q₀ + s n) n]` at `s = 0`, computed analytically: `T₀` of
+    /// position rows (see [`Derivatives::map_third_order`] for angular ones). The Hessian formula is bilinear in the Jacobian's
     /// columns, so its derivative along `n` is the same formula applied to `(J̇, J)` and `(J, J̇)`
     /// with `J̇ = Σ_l n_l ∂J/∂q_l`.
     #[must_use]
@@ -161,13 +196,87 @@ pub fn constant_coefficient(m: &DMatrix<f64>, theta: &DMatrix<f64>, ydot: &DVect
     qdot.dot(&(theta.transpose() * &qdot))
 }
 
-/// The mixed term `c` of §6 for the unit null direction `dir`: along `q₀ + s·dir + ½s²w`,
-/// `d''' = T₀ + 3 cᵀw` with `c = (Θ + 2Θᵀ) dir / 3`.
-///
-/// For tasks of position rows `Θ` is symmetric and this is THEORY.md's `c = Θ_sym N`; for rows
-/// of angular velocity `Θ` is not symmetric (the Lie bracket of the joint twists) and the exact
-/// third derivative of `d = ∫uᵀJ q̇ dt` weighs `Θ` and `Θᵀ` as written here.
+/// The mixed term `c = Θ_sym n` of §6 for the unit null direction `n`: `c = uᵀ D²f(n, ·)` for
+/// the task map `f` ([`crate::fibre::TaskMap`]), whose second derivative is the symmetric part
+/// of the geometric Hessian's quadratic form, for position rows and rotation-vector rows alike.
 #[must_use]
 pub fn mixed_coefficient(theta: &DMatrix<f64>, dir: &DVector<f64>) -> DVector<f64> {
-    (theta * dir + theta.transpose() * dir * 2.0) / 3.0
+    (theta * dir + theta.transpose() * dir) * 0.5
+}
+
+/// The third-order terms of §6 along one unit null direction where `A` vanishes, the regular
+/// rows held: `d(s) = ½ A s² + (1/6) κ s³ + O(s⁴)` on the fibre
+/// `q(s) = q₀ + s n + ½ s² w₀ + O(s³)`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ThirdOrder {
+    /// The unit null direction `n` (length n, canonical sign).
+    pub direction: DVector<f64>,
+    /// `c = Θ_sym n` (length n), the mixed term of the task map.
+    pub c: DVector<f64>,
+    /// `T₀ = uᵀ D³f(n, n, n)` of the task map.
+    pub t0: f64,
+    /// The fibre's curvature, the minimum-norm solution `w₀` of `K w₀ = −Y_NN` (length n),
+    /// `Y_NN = U_rᵀ D²f(n, n)`: it holds the regular rows at second order. (Any other solution
+    /// differs by a null vector `x`, which changes `κ` by `3 cᵀx`, zero where `A` vanishes on
+    /// the null space; the minimum-norm one is the partition-free choice.)
+    pub w0: DVector<f64>,
+    /// `κ = T₀ + 3 cᵀw₀`, the cubic coefficient of `d` on the fibre.
+    pub kappa: f64,
+    /// The fibre's third-order term, the minimum-norm `w₁` with
+    /// `K w₁ = −U_rᵀ (D³f(n, n, n) + 3 D²f(n, w₀))` (length n):
+    /// with it the regular rows are held at third order as well; it does not change `κ`
+    /// (`uᵀJ = 0`).
+    pub w1: DVector<f64>,
+}
+
+/// The tolerance under which `κ = T₀ + 3cᵀw₀` counts as zero, from the zero tolerance of `A`,
+/// `c` and `T₀`: `c` is only known to within that tolerance, so `3cᵀw₀` to within
+/// `3 zero_tolerance·|w₀|`.
+#[must_use]
+pub fn kappa_tolerance(zero_tolerance: f64, w0_norm: f64) -> f64 {
+    zero_tolerance * (1.0 + 3.0 * w0_norm)
+}
+
+impl ThirdOrder {
+    /// The terms along `dir` for the lost direction `u` (length m), the regular left singular
+    /// vectors `u_r` (m × r), the partition's `M` (n × r, `K M = I`), the orthonormal null
+    /// basis `null_basis` of K and `Θ` for `u`.
+    #[must_use]
+    pub fn new(
+        derivatives: &Derivatives,
+        u: &DVector<f64>,
+        u_r: &DMatrix<f64>,
+        (m, null_basis): (&DMatrix<f64>, &DMatrix<f64>),
+        theta: &DMatrix<f64>,
+        dir: DVector<f64>,
+    ) -> Self {
+        // −K⁺ y: M's solution with its null-space part removed.
+        let min_norm = |y: DVector<f64>| {
+            let w = -(m * y);
+            &w - null_basis * (null_basis.transpose() * &w)
+        };
+        let c = mixed_coefficient(theta, &dir);
+        let t0 = derivatives.map_third_order(u, &dir);
+        let y_nn = u_r.transpose() * derivatives.task_rows_of(&derivatives.second_derivative6(&dir));
+        let w0 = min_norm(y_nn);
+        let kappa = t0 + 3.0 * c.dot(&w0);
+        // D³f(n, n, n) row by row, and D²f(n, w₀) by polarisation of D²f(x, x).
+        let rows = derivatives.rows.len();
+        let cubic = DVector::from_fn(rows, |i, _| {
+            let e = DVector::from_fn(rows, |j, _| if i == j { 1.0 } else { 0.0 });
+            derivatives.map_third_order(&e, &dir)
+        });
+        let mixed = (derivatives.second_derivative6(&(&dir + &w0))
+            - derivatives.second_derivative6(&(&dir - &w0)))
+            * 0.25;
+        let w1 = min_norm(u_r.transpose() * (cubic + derivatives.task_rows_of(&mixed) * 3.0));
+        Self {
+            direction: dir,
+            c,
+            t0,
+            w0,
+            kappa,
+            w1,
+        }
+    }
 }

@@ -30,10 +30,11 @@ use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, UnitQuaternion, Vector3};
 use rand::rngs::StdRng;
 use rand::Rng;
 use singid::catalog::{self, PaperParams};
+use singid::cone::ConeReach;
 use singid::second_order::{mixed_coefficient, symmetric_part};
 use singid::{
-    Analysis, AnalysisOptions, Classification, DhConvention, DhRow, DirectionVerdict, Error, Feasibility,
-    Frame, PartitionChoice, Robot, SingularTerms, Task, Tolerances, TwoSidedCause,
+    Analysis, AnalysisOptions, Classification, DhConvention, DhRow, Error, Feasibility, Frame,
+    PartitionChoice, Robot, SingularTerms, Task, Tolerances, TwoSidedCause,
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -114,8 +115,30 @@ fn even_quotient(
     (path_d(robot, rows, u, q0, x, &zero, s) + path_d(robot, rows, u, q0, x, &zero, -s)) / (s * s)
 }
 
-/// `d'''(0)` along `q₀ + sN + ½s²w` from the odd part of the integrated `d`, with the linear
-/// term `d'(0) = uᵀJ(q₀)N` removed, Richardson-extrapolated over `s = 2e-2, 1e-2, 5e-3`.
+/// `d(s) = uᵀ f(q₀ + s a + ½ s² b)` for the task map `f` of THEORY.md §6: the rows of the tool
+/// point's displacement and of the rotation vector of `R R₀ᵀ`, from forward kinematics alone.
+fn map_d(
+    robot: &Robot,
+    rows: &[usize],
+    u: &DVector<f64>,
+    q0: &[f64],
+    a: &DVector<f64>,
+    b: &DVector<f64>,
+    s: f64,
+) -> f64 {
+    let q: Vec<f64> = (0..q0.len())
+        .map(|i| q0[i] + s * a[i] + 0.5 * s * s * b[i])
+        .collect();
+    let (p0, p) = (robot.fk(q0).unwrap(), robot.fk(&q).unwrap());
+    let dp = p.translation.vector - p0.translation.vector;
+    let phi = (p.rotation * p0.rotation.inverse()).scaled_axis();
+    let full = [dp.x, dp.y, dp.z, phi.x, phi.y, phi.z];
+    rows.iter().enumerate().map(|(i, &r)| u[i] * full[r]).sum()
+}
+
+/// `d'''(0)` of the task map along `q₀ + sN + ½s²w` from the odd part of `d`, with the linear
+/// term `d'(0) = uᵀJ(q₀)N` removed, Richardson-extrapolated over `s = 4e-2, 2e-2, 1e-2` (the map's values round at
+/// `ε`, so smaller steps lose digits to rounding).
 fn third_derivative(
     robot: &Robot,
     rows: &[usize],
@@ -126,10 +149,10 @@ fn third_derivative(
 ) -> f64 {
     let slope = u.dot(&(task_jacobian(robot, q0, rows) * n));
     let at = |s: f64| {
-        let odd = 0.5 * (path_d(robot, rows, u, q0, n, w, s) - path_d(robot, rows, u, q0, n, w, -s));
+        let odd = 0.5 * (map_d(robot, rows, u, q0, n, w, s) - map_d(robot, rows, u, q0, n, w, -s));
         6.0 * (odd - s * slope) / s.powi(3)
     };
-    richardson2(at(2e-2), at(1e-2), at(5e-3))
+    richardson2(at(4e-2), at(2e-2), at(1e-2))
 }
 
 /// The symmetric 2×2 (or k×k) matrix of the quadratic form `x ↦ (d(sx) + d(−sx))/s²` on the
@@ -424,72 +447,9 @@ fn paper_robot_arm_branch_reproduces_the_closed_form_of_a() {
     eprintln!("paper A worst relative error {worst:.1e} over {cases} cases");
 }
 
-#[test]
-fn paper_robot_folded_onto_the_theta2_axis_is_two_sided() {
-    let mut rng = rng(3);
-    for _ in 0..10 {
-        let (_, mut p) = random_paper(&mut rng);
-        p.d4 = p.a2;
-        let robot = catalog::paper(p).unwrap();
-        let q = [
-            rng.random_range(-0.9..0.9),
-            rng.random_range(-PI..PI),
-            -FRAC_PI_2,
-            rng.random_range(-PI..PI),
-            angle_away_from_zero_sine(&mut rng, 0.3),
-            rng.random_range(-PI..PI),
-        ];
-        // The wrist centre sits on the θ₂ axis.
-        let state = robot.chain_state(&q).unwrap();
-        let rel_p = state.tool.translation.vector - state.origins[1];
-        assert!(rel_p.cross(&state.axes[1]).norm() < 1e-12);
-        let analysis = analyze(&robot, &q);
-        let t = terms(&analysis);
-        assert!(t.a_unit[0][(0, 0)].abs() <= t.zero_tolerance);
-        match &analysis.classification {
-            Classification::TwoSided {
-                cause: TwoSidedCause::ThirdOrder { c_norm, .. },
-            } => assert!(*c_norm > 1e6 * t.zero_tolerance, "|c| = {c_norm}"),
-            other => panic!("{p:?}: expected two-sided, got {other:?}"),
-        }
-    }
-}
-
 // ---------------------------------------------------------------------------------------------
 // 3–4. Wrist branches, UR5 folds, and the fibre check on every non-redundant catalog robot
 // ---------------------------------------------------------------------------------------------
-
-#[test]
-fn wrist_branches_are_two_sided() {
-    let mut rng = rng(4);
-    let paper = catalog::paper(PaperParams::default()).unwrap();
-    let ur5 = catalog::ur5();
-    for _ in 0..8 {
-        // |cos θ₃| ≥ 0.3, θ₃ within ±π.
-        let x = angle_away_from_zero_sine(&mut rng, 0.3);
-        let q_paper = [
-            rng.random_range(-0.9..0.9),
-            rng.random_range(-PI..PI),
-            if x > 0.0 { x - FRAC_PI_2 } else { x + FRAC_PI_2 },
-            rng.random_range(-PI..PI),
-            0.0,
-            rng.random_range(-PI..PI),
-        ];
-        let q_ur5 = ur5_wrist_configuration(&mut rng);
-        for (robot, q) in [(&paper, q_paper.to_vec()), (&ur5, q_ur5)] {
-            let analysis = analyze(robot, &q);
-            assert_eq!(analysis.corank, 1);
-            let t = terms(&analysis);
-            assert!(t.a_unit[0][(0, 0)].abs() <= t.zero_tolerance);
-            match &analysis.classification {
-                Classification::TwoSided {
-                    cause: TwoSidedCause::ThirdOrder { c_norm, .. },
-                } => assert!(*c_norm > 1e-3, "{} at {q:?}: |c| = {c_norm}", robot.name()),
-                other => panic!("{} at {q:?}: expected two-sided, got {other:?}", robot.name()),
-            }
-        }
-    }
-}
 
 /// What the fibre check measured at one configuration.
 struct FibreMeasure {
@@ -598,7 +558,7 @@ fn fibre_check_on_every_non_redundant_catalog_robot() {
         if rows.len() != robot.dof() {
             continue;
         }
-        let (mut folds, mut marginal, mut two_sided) = (0, 0, 0);
+        let (mut folds, mut marginal, mut vanishing) = (0, 0, 0);
         let (mut worst, mut ratios) = (0.0_f64, Vec::new());
         for q in located(&robot, &rows, seed, 16, 100) {
             if folds == 4 {
@@ -640,17 +600,17 @@ fn fibre_check_on_every_non_redundant_catalog_robot() {
                 eprintln!("{name}: marginal fold, A_unit = {a_unit:e}, fibre {limit:e}, at {q:?}");
             } else {
                 assert!(
-                    matches!(analysis.classification, Classification::TwoSided { .. }),
+                    !matches!(analysis.classification, Classification::Fold { .. }),
                     "{name}: {} with |A_unit| = {a_unit:e}",
                     analysis.classification
                 );
-                two_sided += 1;
+                vanishing += 1;
             }
         }
         assert!(folds >= 3, "{name}: only {folds} folds located");
         eprintln!(
             "{name}: {folds} folds (worst relative error {worst:.1e}, error ratios {:.2}..{:.2}), \
-             {marginal} folds with |A_unit| under 1e3 zero tolerances, {two_sided} two-sided",
+             {marginal} folds with |A_unit| under 1e3 zero tolerances, {vanishing} with A = 0",
             ratios.iter().copied().fold(f64::INFINITY, f64::min),
             ratios.iter().copied().fold(f64::NEG_INFINITY, f64::max),
         );
@@ -661,9 +621,10 @@ fn fibre_check_on_every_non_redundant_catalog_robot() {
 // 5. Third order (THEORY.md §6)
 // ---------------------------------------------------------------------------------------------
 
-/// Two-sided configurations with `A = 0`: UR5 at θ₅ = 0 and the paper's robot with `a₂ = d₄`,
-/// `ε = −1` (full task), and the paper's arm with `a₂ = d₄`, `ε = −1` (position task).
-fn two_sided_cases(rng: &mut StdRng) -> Vec<(Robot, Vec<f64>)> {
+/// Configurations with `A = 0` that are self-motions (THEORY.md §6, §8): UR5 at θ₅ = 0 and the
+/// paper's robot with `a₂ = d₄`, `ε = −1` (full task), and the paper's arm with `a₂ = d₄`,
+/// `ε = −1` (position task).
+fn self_motion_cases(rng: &mut StdRng) -> Vec<(Robot, Vec<f64>)> {
     let equal = PaperParams {
         a1: 0.1,
         a2: 0.4,
@@ -688,92 +649,286 @@ fn two_sided_cases(rng: &mut StdRng) -> Vec<(Robot, Vec<f64>)> {
 }
 
 #[test]
-fn cubic_coefficient_matches_the_integrated_path() {
-    let mut rng = rng(6);
-    let mut worst = 0.0_f64;
-    for (robot, q) in two_sided_cases(&mut rng) {
+fn vanishing_a_cases_are_self_motions_on_the_fibre() {
+    let mut rng = rng(3);
+    for (robot, q) in self_motion_cases(&mut rng) {
         let analysis = analyze(&robot, &q);
+        let t = terms(&analysis);
+        assert!(t.a_unit[0][(0, 0)].abs() <= t.zero_tolerance);
+        let third = t.third_order.as_ref().expect("third-order terms where A = 0");
         assert!(
-            matches!(analysis.classification, Classification::TwoSided { .. }),
-            "{}: {}",
+            third.kappa.abs() <= t.zero_tolerance,
+            "{}: kappa {}",
+            robot.name(),
+            third.kappa
+        );
+        assert!(
+            matches!(analysis.classification, Classification::SelfMotion { .. }),
+            "{} at {q:?}: {}",
             robot.name(),
             analysis.classification
         );
-        let t = terms(&analysis);
-        let (dir, c, t0) = t.third_order.clone().expect("third-order terms where A = 0");
+        // The fibre of the regular rows, integrated apart from the analysis: the tool does not
+        // move along u on either side.
+        let rows = analysis.task_rows.clone();
+        let s = svd(&task_jacobian(&robot, &q, &rows));
+        let u_r = s.u.columns(0, rows.len() - 1).into_owned();
         let u = singular_u(&analysis);
-        let rows = &analysis.task_rows;
-        // At a singularity of a task that holds all three angular rows (or none), the skew part
-        // of Θ annihilates the null direction, so THEORY's Θ_sym N equals the code's
-        // (Θ + 2Θᵀ)N/3.
-        let c_theory = symmetric_part(&t.theta[0]) * &dir;
-        assert!(
-            (&c - &c_theory).norm() < 1e-12,
-            "{}: c {c} vs Θ_sym N {c_theory}",
-            robot.name()
-        );
-        for trial in 0..5 {
-            let w = if trial == 0 {
-                DVector::zeros(dir.len())
-            } else {
-                random_vector(&mut rng, dir.len())
-            };
-            let measured = third_derivative(&robot, rows, &u, &q, &dir, &w);
-            let predicted = t0 + 3.0 * c.dot(&w);
-            let err = (measured - predicted).abs();
-            worst = worst.max(err);
+        let start = t.null_basis.column(0).into_owned();
+        for step in [-2e-2, 2e-2] {
+            let x = fibre_displacement(&robot, &rows, &u_r, &q, &start, step, 16);
             assert!(
-                err < 1e-8,
-                "{}: d''' = {measured:e}, T0 + 3c·w = {predicted:e}",
-                robot.name()
+                u.dot(&x).abs() < 1e-12 && x.norm() < 1e-11,
+                "{}: d({step}) = {:e}, |X| = {:e}",
+                robot.name(),
+                u.dot(&x),
+                x.norm()
             );
         }
     }
-    eprintln!("d''' = T0 + 3 c·w: worst absolute error {worst:.1e}");
 }
 
-/// THEORY.md §6 writes `c = Θ_sym N`. With a task that selects only some angular rows, the null
-/// direction's angular velocity may be non-zero in an unselected row, the skew part of Θ no
-/// longer annihilates N, and only the code's `(Θ + 2Θᵀ)N/3` matches the integrated `d'''`.
+/// `d'''` of the task map along `q₀ + s n + ½ s² w` is `T₀ + 3 cᵀw` (map's `T₀`, `c = Θ_sym n`)
+/// for every w and unit n, whatever rows the task holds; `κ` is its value at `w₀`, which holds
+/// the regular rows at second order.
 #[test]
-fn mixed_term_with_partial_angular_rows_follows_the_codes_form() {
+fn cubic_coefficient_is_the_third_derivative_of_the_task_map() {
     let ur5 = catalog::ur5();
-    let rows = vec![0, 1, 2, 3, 4];
-    let task = Some(Task::Rows(rows.clone()));
-    let mut rng = rng(7);
-    let (mut worst_code, mut worst_theory) = (0.0_f64, 0.0_f64);
-    for q in located(&ur5, &rows, 7, 3, 30) {
-        let analysis = ur5
-            .analyze(&q, &options(task.clone(), PartitionChoice::Auto))
-            .unwrap();
-        let t = terms(&analysis);
-        let u = singular_u(&analysis);
-        let theta = &t.theta[0];
-        for _ in 0..3 {
-            let dir = (&t.null_basis * random_vector(&mut rng, t.null_basis.ncols())).normalize();
-            let w = random_vector(&mut rng, 6);
-            let measured = third_derivative(&ur5, &rows, &u, &q, &dir, &w);
-            let t0 = analysis.derivatives.third_order(&u, &dir);
-            let code = t0 + 3.0 * mixed_coefficient(theta, &dir).dot(&w);
-            let theory = t0 + 3.0 * (symmetric_part(theta) * &dir).dot(&w);
-            worst_code = worst_code.max((measured - code).abs());
-            assert!(
-                (measured - code).abs() < 1e-8,
-                "d''' {measured:e} vs code {code:e}"
-            );
-            worst_theory = worst_theory.max((measured - theory).abs());
+    let mut rng = rng(6);
+    let (mut worst, mut widest) = (0.0_f64, 0.0_f64);
+    for rows in [vec![0, 1, 2, 3, 4, 5], vec![0, 1, 2, 3, 4], vec![0, 1, 2, 4]] {
+        let task = Some(Task::Rows(rows.clone()));
+        for q in located(&ur5, &rows, 7, 3, 30) {
+            let analysis = ur5
+                .analyze(&q, &options(task.clone(), PartitionChoice::Auto))
+                .unwrap();
+            let t = terms(&analysis);
+            let u = singular_u(&analysis);
+            let theta = &t.theta[0];
+            for _ in 0..3 {
+                let dir = (&t.null_basis * random_vector(&mut rng, t.null_basis.ncols())).normalize();
+                let w = random_vector(&mut rng, 6);
+                let measured = third_derivative(&ur5, &rows, &u, &q, &dir, &w);
+                let t0 = analysis.derivatives.map_third_order(&u, &dir);
+                let predicted = t0 + 3.0 * mixed_coefficient(theta, &dir).dot(&w);
+                worst = worst.max((measured - predicted).abs());
+                widest = widest.max(measured.abs());
+                assert!(
+                    (measured - predicted).abs() < 1e-8,
+                    "rows {rows:?}: d''' {measured:e} vs T0 + 3c.w {predicted:e}"
+                );
+                // c is THEORY's Θ_sym n.
+                let c = mixed_coefficient(theta, &dir);
+                assert!((c - symmetric_part(theta) * &dir).norm() < 1e-15);
+            }
         }
     }
-    assert!(worst_theory > 1e-2, "Θ_sym N off by only {worst_theory:e}");
-    eprintln!(
-        "partial angular rows: code's c worst error {worst_code:.1e}; THEORY's Θ_sym N off by up to {worst_theory:.1e}"
-    );
+    assert!(widest > 1e-2, "only small third derivatives met: {widest:e}");
+    eprintln!("d''' of the task map = T0 + 3 c.w: worst absolute error {worst:.1e}");
+}
+
+/// `ThirdOrder::w0` and `w1` hold the regular rows: along `q₀ + s n + ½ s² w₀ + (1/6) s³ w₁`
+/// they move at `s⁴`, while along the straight line they move at `s²`.
+#[test]
+fn fibre_terms_hold_the_regular_rows() {
+    let mut rng = rng(5);
+    for (robot, q) in self_motion_cases(&mut rng) {
+        let analysis = analyze(&robot, &q);
+        let t = terms(&analysis);
+        let third = t.third_order.as_ref().unwrap();
+        let rows = analysis.task_rows.clone();
+        let u_r = analysis.svd.u.columns(0, analysis.rank).into_owned();
+        let held = |s: f64| {
+            let qs: Vec<f64> = (0..q.len())
+                .map(|i| {
+                    q[i] + s * third.direction[i] + 0.5 * s * s * third.w0[i] + s * s * s / 6.0 * third.w1[i]
+                })
+                .collect();
+            (u_r.transpose() * map_value(&robot, &rows, &q, &qs)).norm()
+        };
+        let (a, b) = (held(2e-2), held(1e-2));
+        assert!(
+            a < 1e-6 && (b < a / 10.0 || b < 1e-13),
+            "{}: |Y| = {a:e} at 2e-2, {b:e} at 1e-2",
+            robot.name()
+        );
+    }
+}
+
+/// The task map's value at `q` relative to `q0` (see [`map_d`]).
+fn map_value(robot: &Robot, rows: &[usize], q0: &[f64], q: &[f64]) -> DVector<f64> {
+    let (p0, p) = (robot.fk(q0).unwrap(), robot.fk(q).unwrap());
+    let dp = p.translation.vector - p0.translation.vector;
+    let phi = (p.rotation * p0.rotation.inverse()).scaled_axis();
+    let full = [dp.x, dp.y, dp.z, phi.x, phi.y, phi.z];
+    DVector::from_iterator(rows.len(), rows.iter().map(|&r| full[r]))
+}
+
+/// The 3R position-task arm of THEORY.md §6, with cusps of its singular surface.
+fn cuspidal_arm() -> Robot {
+    let rows = [(1.0, -FRAC_PI_2, 0.0), (2.0, FRAC_PI_2, 1.0), (1.5, 0.0, 0.0)];
+    let dh: Vec<DhRow> = rows
+        .iter()
+        .map(|&(a, alpha, d)| DhRow {
+            name: None,
+            kind: singid::JointKind::Revolute,
+            a,
+            alpha,
+            d,
+            theta: 0.0,
+            limits: None,
+        })
+        .collect();
+    Robot::from_dh("cuspidal", DhConvention::Standard, &dh)
+        .unwrap()
+        .with_task(Task::Position)
+        .unwrap()
+}
+
+/// θ₃ on the singular set `det J = 0` near `theta3` for the given θ₁, θ₂ (Newton on det J).
+fn singular_theta3(robot: &Robot, theta1: f64, theta2: f64, theta3: f64) -> f64 {
+    let det = |t3: f64| task_jacobian(robot, &[theta1, theta2, t3], &[0, 1, 2]).determinant();
+    let mut t3 = theta3;
+    for _ in 0..50 {
+        let h = 1e-6;
+        let slope = (det(t3 + h) - det(t3 - h)) / (2.0 * h);
+        let step = det(t3) / slope;
+        t3 -= step;
+        if step.abs() < 1e-15 {
+            break;
+        }
+    }
+    t3
+}
+
+/// A cusp of [`cuspidal_arm`] near `(theta2, theta3)`: the point of the singular curve where
+/// `A_unit` vanishes, by the secant method along the curve.
+fn cusp(robot: &Robot, theta2: f64, theta3: f64) -> Vec<f64> {
+    let theta1 = 0.3;
+    let a_at = |t2: f64| {
+        let t3 = singular_theta3(robot, theta1, t2, theta3);
+        let analysis = analyze(robot, &[theta1, t2, t3]);
+        (terms(&analysis).a_unit[0][(0, 0)], t3)
+    };
+    let (mut x0, mut x1) = (theta2 - 1e-3, theta2 + 1e-3);
+    let (mut f0, mut f1) = (a_at(x0).0, a_at(x1).0);
+    for _ in 0..40 {
+        if (f1 - f0).abs() < f64::MIN_POSITIVE {
+            break;
+        }
+        let x2 = x1 - f1 * (x1 - x0) / (f1 - f0);
+        (x0, f0) = (x1, f1);
+        x1 = x2;
+        f1 = a_at(x1).0;
+        if (x1 - x0).abs() < 1e-14 {
+            break;
+        }
+    }
+    vec![theta1, x1, a_at(x1).1]
+}
+
+#[test]
+fn escape_from_a_cusp_reaches_both_sides_with_the_regular_rows_held() {
+    let robot = cuspidal_arm();
+    let rows = vec![0, 1, 2];
+    let opts = AnalysisOptions::default();
+    for (theta2, theta3) in [(-1.37175, -3.00083), (2.26513, 1.15864)] {
+        let q = cusp(&robot, theta2, theta3);
+        let analysis = analyze(&robot, &q);
+        let Classification::TwoSided {
+            cause: TwoSidedCause::Cusp { kappa },
+        } = analysis.classification
+        else {
+            panic!("{q:?}: {}", analysis.classification);
+        };
+        assert!(kappa.abs() > 0.5, "kappa {kappa}");
+        let u = singular_u(&analysis);
+        let u_r = analysis.svd.u.columns(0, 2).into_owned();
+        for side in [1.0, -1.0] {
+            let e = robot.escape(&q, (&u * side).as_slice(), 1.0, &opts).unwrap();
+            assert_eq!(
+                (e.feasibility, e.order),
+                (Feasibility::Feasible, 3),
+                "{}",
+                e.reason
+            );
+            assert!((e.predicted - side).abs() < 1e-12);
+            // The integrated motion q₀ + q̇t + ½q̈t² + (1/6)q⃛t³ on the task map.
+            let at = |t: f64| {
+                let qt: Vec<f64> = (0..3)
+                    .map(|i| q[i] + e.qdot[i] * t + 0.5 * e.qddot[i] * t * t + e.qdddot[i] * t.powi(3) / 6.0)
+                    .collect();
+                map_value(&robot, &rows, &q, &qt)
+            };
+            let d: Vec<f64> = TIMES.iter().map(|&t| u.dot(&at(t)) / (t.powi(3) / 6.0)).collect();
+            assert_converges(&d, e.predicted, 1e-3, "cusp escape d/(t³/6)");
+            // The regular rows' drift is of lower order than d: their ratio shrinks with t.
+            let ratio: Vec<f64> = TIMES
+                .iter()
+                .map(|&t| {
+                    let x = at(t);
+                    (u_r.transpose() * &x).norm() / u.dot(&x).abs()
+                })
+                .collect();
+            assert!(
+                ratio[2] < 0.6 * ratio[1] && ratio[1] < 0.6 * ratio[0] && ratio[0] < 0.1,
+                "|Y|/|d| = {ratio:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn escape_from_a_self_motion_reconfigures_with_the_tool_at_rest() {
+    let mut rng = rng(17);
+    let opts = AnalysisOptions::default();
+    let puma = catalog::puma560();
+    let mut cases = self_motion_cases(&mut rng);
+    cases.push((puma, vec![0.3, -0.5, 0.7, 0.4, 0.0, 0.2]));
+    for (robot, q) in cases {
+        let analysis = analyze(&robot, &q);
+        let rows = analysis.task_rows.clone();
+        let u = singular_u(&analysis);
+        for side in [1.0, -1.0] {
+            let target = &u * side;
+            let e = robot.escape(&q, target.as_slice(), 1.0, &opts).unwrap();
+            assert_eq!(e.feasibility, Feasibility::AfterReconfiguration, "{}", e.reason);
+            let r = e.reconfiguration.as_ref().unwrap();
+            // The tool is at rest: the end pose is the start pose.
+            let drift = map_value(&robot, &rows, &q, r.q.as_slice()).amax();
+            assert!(drift < 1e-12, "{}: pose moved by {drift:e}", robot.name());
+            // From there the requested side is reached with every row exact, by Newton's
+            // method on the task map from the end of the reconfiguration, and in few radians.
+            let goal = &target * 0.01;
+            let mut qk = r.q.clone();
+            for _ in 0..30 {
+                let residual = map_value(&robot, &rows, &q, qk.as_slice()) - &goal;
+                if residual.amax() < 1e-13 {
+                    break;
+                }
+                let j = task_jacobian(&robot, qk.as_slice(), &rows);
+                let step = j.svd(true, true).solve(&residual, 1e-10).unwrap();
+                qk -= step;
+            }
+            let reached = map_value(&robot, &rows, &q, qk.as_slice()) - &goal;
+            assert!(
+                reached.amax() < 1e-12 && (&qk - &r.q).norm() < 0.2,
+                "{}: side {side}: residual {:e}, |dq| {}",
+                robot.name(),
+                reached.amax(),
+                (&qk - &r.q).norm()
+            );
+            // The returned rate at the end moves the tool along the target at unit speed.
+            let j = task_jacobian(&robot, r.q.as_slice(), &rows);
+            assert!((j * &r.qdot_after - &target).norm() < 1e-9);
+        }
+    }
 }
 
 #[test]
 fn cubic_term_t0_matches_finite_differences_of_the_hessian() {
     let mut rng = rng(8);
-    let mut cases = two_sided_cases(&mut rng);
+    let mut cases = self_motion_cases(&mut rng);
     let ur5 = catalog::ur5();
     cases.push((ur5.clone(), ur5_elbow_configuration(&mut rng)));
     let puma = catalog::puma560();
@@ -1101,6 +1256,7 @@ fn redundant_arms_a_unit_eigenvalues_match_the_integrated_quadratic_form() {
                 Classification::TwoSided { .. } | Classification::Degenerate { .. } => {
                     assert!(got.iter().any(|e| e.abs() < zero));
                 }
+                Classification::SelfMotion { .. } => assert!(got.iter().all(|e| e.abs() < zero)),
                 other => panic!("{name}: unexpected {other:?}"),
             }
             // For the position rows the integral is the FK displacement.
@@ -1122,12 +1278,11 @@ fn redundant_arms_a_unit_eigenvalues_match_the_integrated_quadratic_form() {
 // ---------------------------------------------------------------------------------------------
 
 #[test]
-fn ur5_elbow_with_wrist_singularity_is_corank_one_and_degenerate() {
+fn ur5_elbow_with_wrist_singularity_is_corank_one_and_a_self_motion() {
     let ur5 = catalog::ur5();
     let rows: Vec<usize> = (0..6).collect();
     let mut rng = rng(14);
     let (mut low, mut high) = (f64::INFINITY, 0.0_f64);
-    let mut quartic_signs = (false, false);
     for _ in 0..6 {
         let mut q = ur5_elbow_configuration(&mut rng);
         q[4] = 0.0;
@@ -1140,45 +1295,24 @@ fn ur5_elbow_with_wrist_singularity_is_corank_one_and_degenerate() {
         let analysis = analyze(&ur5, &q);
         assert_eq!(analysis.corank, 1);
         assert!(
-            matches!(analysis.classification, Classification::Degenerate { .. }),
+            matches!(analysis.classification, Classification::SelfMotion { .. }),
             "{}",
             analysis.classification
         );
         let t = terms(&analysis);
-        let (dir, c, t0) = t.third_order.clone().expect("third-order terms");
+        let third = t.third_order.as_ref().expect("third-order terms");
         assert!(t.a_unit[0][(0, 0)].abs() <= t.zero_tolerance);
-        assert!(c.norm() <= t.zero_tolerance && t0.abs() <= t.zero_tolerance);
-        // The integrated path agrees: no s³ term for any w; d starts at s⁴ (even part), with a
-        // coefficient that takes both signs as w varies.
-        let u = singular_u(&analysis);
-        for trial in 0..6 {
-            let w = if trial == 0 {
-                DVector::zeros(6)
-            } else {
-                random_vector(&mut rng, 6)
-            };
-            let cubic = third_derivative(&ur5, &rows, &u, &q, &dir, &w);
-            assert!(cubic.abs() < 1e-8, "d''' = {cubic:e}");
-            let quartic = |s: f64| {
-                (path_d(&ur5, &rows, &u, &q, &dir, &w, s) + path_d(&ur5, &rows, &u, &q, &dir, &w, -s))
-                    / s.powi(4)
-            };
-            let coefficient = richardson(quartic(2e-2), quartic(1e-2));
-            if coefficient > 1e-3 {
-                quartic_signs.0 = true;
-            }
-            if coefficient < -1e-3 {
-                quartic_signs.1 = true;
-            }
+        assert!(third.kappa.abs() <= t.zero_tolerance);
+        // The fibre of the regular rows, integrated apart from the analysis: the wrist's
+        // self-motion, the tool at rest on both sides.
+        let u_r = s.u.columns(0, 5).into_owned();
+        let start = t.null_basis.column(0).into_owned();
+        for step in [-2e-2, 2e-2] {
+            let x = fibre_displacement(&ur5, &rows, &u_r, &q, &start, step, 16);
+            assert!(x.norm() < 1e-11, "|X({step})| = {:e}", x.norm());
         }
     }
-    assert!(
-        quartic_signs.0 && quartic_signs.1,
-        "fourth order: {quartic_signs:?}"
-    );
-    eprintln!(
-        "UR5 θ₃ = θ₅ = 0: σ₅ in [{low:.3}, {high:.3}]; degenerate at third order, d ∝ s⁴ of either sign"
-    );
+    eprintln!("UR5 θ₃ = θ₅ = 0: σ₅ in [{low:.3}, {high:.3}]; a self-motion, the tool at rest on the fibre");
 }
 
 /// PUMA 560 on the elbow `a₃s₃ + d₄c₃ = 0` with θ₅ = 0, and the paper's robot with θ₃ = π/2
@@ -1232,13 +1366,14 @@ fn spherical_wrist_robots_reach_corank_two_and_each_a_k_matches_the_integrated_f
             s.sigma
         );
         assert_eq!(analysis.corank, 2);
-        let Classification::HigherCorank { verdicts } = &analysis.classification else {
+        let Classification::HigherCorank { cone } = &analysis.classification else {
             panic!("{}: {}", robot.name(), analysis.classification);
         };
-        assert_eq!(verdicts.len(), 2);
+        assert_eq!(cone.corank(), 2);
         let t = terms(&analysis);
         assert_eq!(t.null_basis.ncols(), 2);
-        for (k, verdict) in verdicts.iter().enumerate() {
+        let mut forms = Vec::new();
+        for k in 0..2 {
             let u_k = analysis.singular_directions.column(k).into_owned();
             let fd = quadratic_form(&robot, &rows, &u_k, &q, &t.null_basis);
             let scale = t.a_unit[k].norm();
@@ -1249,14 +1384,33 @@ fn spherical_wrist_robots_reach_corank_two_and_each_a_k_matches_the_integrated_f
                 robot.name(),
                 t.a_unit[k]
             );
-            let det = fd.determinant();
-            match verdict {
-                DirectionVerdict::BothSides => assert!(det < -1e-6 * scale * scale),
-                DirectionVerdict::OneSided { feasible_direction } => {
-                    assert!(det > 1e-6 * scale * scale);
-                    assert_eq!(*feasible_direction, &u_k * fd[(0, 0)].signum());
-                }
-                DirectionVerdict::Undecided => assert!(det.abs() <= 1e-6 * scale * scale),
+            forms.push(fd);
+        }
+        // The cone against a brute-force image of the integrated forms on the null circle: a
+        // lost direction is reached when some null rate's image points within 1e-3 rad of it,
+        // missed when none comes within 1e-2 rad.
+        let images: Vec<f64> = (0..20_000)
+            .filter_map(|i| {
+                let phi = f64::from(i) / 20_000.0 * 2.0 * PI;
+                let x = DVector::from_vec(vec![phi.cos(), phi.sin()]);
+                let image = (x.dot(&(&forms[0] * &x)), x.dot(&(&forms[1] * &x)));
+                (image.0.hypot(image.1) > 1e-9).then(|| image.1.atan2(image.0))
+            })
+            .collect();
+        for i in 0..36 {
+            let angle = f64::from(i) / 36.0 * 2.0 * PI + 0.01;
+            let gap = images
+                .iter()
+                .map(|a| {
+                    let d = (a - angle).rem_euclid(2.0 * PI);
+                    d.min(2.0 * PI - d)
+                })
+                .fold(f64::INFINITY, f64::min);
+            let y = &analysis.singular_directions * DVector::from_vec(vec![angle.cos(), angle.sin()]);
+            match cone.reach(&y) {
+                ConeReach::Inside { .. } => assert!(gap < 1e-3, "{}: inside, gap {gap}", robot.name()),
+                ConeReach::Outside { .. } => assert!(gap > 1e-4, "{}: outside, gap {gap}", robot.name()),
+                ConeReach::Undecided => assert!(gap < 1e-2, "{}: undecided, gap {gap}", robot.name()),
             }
         }
     }
@@ -1364,59 +1518,6 @@ fn escape_from_a_fold_moves_the_tool_to_the_feasible_side_only() {
 }
 
 #[test]
-fn escape_from_a_two_sided_configuration_reaches_both_sides_at_third_order() {
-    let mut rng = rng(17);
-    let opts = AnalysisOptions::default();
-    let mut drifts = Vec::new();
-    for (robot, q) in two_sided_cases(&mut rng) {
-        let analysis = analyze(&robot, &q);
-        let rows = analysis.task_rows.clone();
-        let u = singular_u(&analysis);
-        let rank = analysis.rank;
-        let u_r = analysis.svd.u.columns(0, rank).into_owned();
-        for side in [1.0, -1.0] {
-            let e = robot.escape(&q, (&u * side).as_slice(), 1.0, &opts).unwrap();
-            assert_eq!(
-                (e.feasibility, e.order),
-                (Feasibility::Feasible, 3),
-                "{}",
-                e.reason
-            );
-            assert!((e.predicted - side).abs() < 1e-12);
-            let d: Vec<f64> = TIMES
-                .iter()
-                .map(|&t| u.dot(&escape_displacement(&robot, &rows, &q, &e, t)) / (t.powi(3) / 6.0))
-                .collect();
-            assert_converges(&d, e.predicted, 1e-4, "two-sided escape d/(t³/6)");
-            // The regular rows move at second order here: the path leaves tangent to the
-            // singular surface (the fibre through these points stays on it, so holding them
-            // still would leave d = o(t³)).
-            let y: Vec<f64> = TIMES
-                .iter()
-                .map(|&t| {
-                    (u_r.transpose() * escape_displacement(&robot, &rows, &q, &e, t)).norm() / (0.5 * t * t)
-                })
-                .collect();
-            assert!(
-                (y[2] / y[1] - 1.0).abs() < 0.01 && y[2] > 1e-3,
-                "Y(t)/(t²/2) = {y:?}"
-            );
-            assert!(
-                e.reason.contains("regular rows move at second order"),
-                "{}",
-                e.reason
-            );
-            drifts.push(y[2]);
-        }
-    }
-    eprintln!(
-        "two-sided escapes: regular-row drift |Ÿ| between {:.3} and {:.3}",
-        drifts.iter().copied().fold(f64::INFINITY, f64::min),
-        drifts.iter().copied().fold(0.0, f64::max)
-    );
-}
-
-#[test]
 fn escape_along_a_regular_direction_is_ordinary_motion() {
     let ur5 = catalog::ur5();
     let rows: Vec<usize> = (0..6).collect();
@@ -1443,36 +1544,63 @@ fn escape_along_a_regular_direction_is_ordinary_motion() {
 }
 
 #[test]
-fn escape_is_undecided_where_the_terms_decide_nothing() {
+fn escape_at_corank_two_follows_the_reachable_cone() {
     let mut rng = rng(23);
     let ur5 = catalog::ur5();
-    let mut degenerate = ur5_elbow_configuration(&mut rng);
-    degenerate[4] = 0.0;
-    let mut cases = vec![(ur5, degenerate)];
-    for (robot, q, corank_two) in corank_two_cases(&mut rng) {
-        if corank_two {
-            cases.push((robot, q));
-        }
-    }
+    let rows: Vec<usize> = (0..6).collect();
     let opts = AnalysisOptions::default();
-    for (robot, q) in cases {
+    let (mut inside, mut outside) = (0, 0);
+    for (robot, q, corank_two) in corank_two_cases(&mut rng) {
+        if !corank_two {
+            continue;
+        }
         let analysis = analyze(&robot, &q);
+        let Classification::HigherCorank { cone } = &analysis.classification else {
+            panic!("{}", analysis.classification);
+        };
         for k in 0..analysis.corank {
-            let u_k = analysis.singular_directions.column(k).into_owned();
-            let e = robot.escape(&q, u_k.as_slice(), 1.0, &opts).unwrap();
-            assert_eq!(
-                (e.feasibility, e.order),
-                (Feasibility::Undecided, 0),
-                "{}",
-                e.reason
-            );
-            assert_eq!(e.qdot, DVector::zeros(6));
+            for side in [1.0, -1.0] {
+                let y = analysis.singular_directions.column(k) * side;
+                let e = robot.escape(&q, y.as_slice(), 1.0, &opts).unwrap();
+                match cone.reach(&y) {
+                    ConeReach::Inside { .. } => {
+                        inside += 1;
+                        assert_eq!(
+                            (e.feasibility, e.order),
+                            (Feasibility::Feasible, 2),
+                            "{}",
+                            e.reason
+                        );
+                        // The integrated motion moves the tool along y at second order.
+                        let x: Vec<DVector<f64>> = TIMES
+                            .iter()
+                            .map(|&t| escape_displacement(&robot, &rows, &q, &e, t) / (0.5 * t * t))
+                            .collect();
+                        assert!((&x[2] - &y).norm() < 2e-2, "{}: {} vs {y}", robot.name(), x[2]);
+                    }
+                    ConeReach::Outside { .. } => {
+                        outside += 1;
+                        assert_eq!(e.feasibility, Feasibility::Infeasible, "{}", e.reason);
+                        assert_eq!(e.qdot, DVector::zeros(6));
+                    }
+                    ConeReach::Undecided => assert_eq!(e.feasibility, Feasibility::Undecided),
+                }
+            }
         }
         // A direction in the range of J is still ordinary motion.
         let regular = analysis.svd.u.column(0).into_owned();
         let e = robot.escape(&q, regular.as_slice(), 1.0, &opts).unwrap();
         assert_eq!((e.feasibility, e.order), (Feasibility::Feasible, 1));
     }
+    assert!(inside > 0 && outside > 0, "inside {inside}, outside {outside}");
+    // The UR5 with both elbow and wrist singular is a self-motion: reconfigure, then track.
+    // (Not from every such pose: along some the self-motion is a closed loop on which the lost
+    // direction never turns into the range of J, and `escape` says undecided.)
+    let q = [0.3, -1.0, 0.0, 0.4, 0.0, 0.2];
+    let analysis = analyze(&ur5, &q);
+    let u = singular_u(&analysis);
+    let e = ur5.escape(&q, u.as_slice(), 1.0, &opts).unwrap();
+    assert_eq!(e.feasibility, Feasibility::AfterReconfiguration, "{}", e.reason);
 }
 
 /// `d̈(0)` along the straight joint motion `q₀ + t q̇`, from the integrated `d`, with steps that
@@ -1568,7 +1696,7 @@ fn feasible_acceleration_roots_realise_the_requested_acceleration() {
 }
 
 /// Where `A` vanishes the quadratic is linear: one root, still realising `d̈*`. Cases: the UR5
-/// wrist (full task) and the two-sided configurations of the five-joint arm, whose task leaves
+/// wrist (full task) and the configurations of the five-joint arm where `A` vanishes, whose task leaves
 /// out ωz; there the null motion turns the tool about z and the skew part of Θ does not
 /// annihilate N, so `B = ẎᵀMᵀ(Θ + Θᵀ)N` is told apart from forms that agree with it only at
 /// full-task singularities (such as `2ẎᵀMᵀΘN`).
@@ -1585,7 +1713,13 @@ fn feasible_acceleration_where_a_vanishes_has_one_root() {
     let mut skew = 0.0_f64;
     for q in located(&five, &five_rows, 19, 8, 60) {
         let analysis = analyze(&five, &q);
-        if matches!(analysis.classification, Classification::TwoSided { .. }) {
+        let vanishing = matches!(
+            analysis.classification,
+            Classification::TwoSided { .. }
+                | Classification::SelfMotion { .. }
+                | Classification::Degenerate { .. }
+        );
+        if vanishing && analysis.corank == 1 {
             let t = terms(&analysis);
             let n = t.partition.n.column(0).into_owned();
             skew = skew.max(((&t.theta[0] - t.theta[0].transpose()) * n).norm());

@@ -989,7 +989,7 @@ fn requests_at_the_wrong_configuration() {
     );
     rejects!(
         tried,
-        singid::escape::escape_from(&analysis, &[1.0; 6], 1.0),
+        singid::escape::escape_from(&robot, &analysis, &[1.0; 6], 1.0),
         Error::NotSingular { .. },
         ["not singular"]
     );

@@ -3,7 +3,7 @@
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use singid::batch::{self, BatchResults, ConfigResult};
-use singid::{catalog, AnalysisOptions, Robot};
+use singid::{catalog, AnalysisOptions, Classification, Robot};
 
 fn random_q(robot: &Robot, rng: &mut StdRng) -> Vec<f64> {
     robot
@@ -47,7 +47,7 @@ fn compare(robot: &Robot, qs: &[f64]) {
         out.sigma_min.iter().map(|s| s.to_bits()).collect::<Vec<_>>(),
         par.sigma_min.iter().map(|s| s.to_bits()).collect::<Vec<_>>()
     );
-    let mut seen = [0usize; 6];
+    let mut seen = [0usize; Classification::NAMES.len()];
     for (i, q) in qs.chunks(n).enumerate() {
         let analysis = robot.analyze(q, &options).unwrap();
         let expected = ConfigResult::from_analysis(&analysis);

@@ -357,7 +357,7 @@ fn rotate_task_vector(rotation: &Matrix3<f64>, rows: &[usize], f: &DVector<f64>)
 enum Agreement {
     /// `A` is well clear of both zero tolerances: a fold in both, with corresponding directions.
     Fold,
-    /// `A` is well inside both, and so is, or is not, the third-order evidence: the same class.
+    /// `A` is well inside both, and so is, or is not, the cubic coefficient `κ`: the same class.
     ThirdOrder,
 }
 
@@ -377,8 +377,8 @@ fn comparable(a: &Analysis, b: &Analysis) -> Option<Agreement> {
         if decided(value, tol)? {
             return Some((true, None));
         }
-        let (_, c, t0) = x.singular.as_ref()?.third_order.as_ref()?;
-        Some((false, Some(decided(c.norm().max(t0.abs()), tol)?)))
+        let third = x.singular.as_ref()?.third_order.as_ref()?;
+        Some((false, Some(decided(third.kappa, tol)?)))
     };
     match (terms(a)?, terms(b)?) {
         ((true, _), (true, _)) => Some(Agreement::Fold),

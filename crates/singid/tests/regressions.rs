@@ -265,9 +265,11 @@ fn batch_refuses_what_analyze_refuses() {
 /// tool point lies on the last joint's axis, so that joint never moves it: J loses a column
 /// everywhere and the Hessian vanishes. Its scale was rounding noise (1e-16), the zero tolerance
 /// 1e-25, and every configuration came out as a fold whose feasible direction flipped from one
-/// configuration to the next (and whose escape asked for joint rates of 1e8). It is degenerate.
+/// configuration to the next (and whose escape asked for joint rates of 1e8). It is a self-motion:
+/// turning the last joint leaves the tool point where it is, and no reconfiguration along it turns
+/// the lost direction, so `escape` stays undecided.
 #[test]
-fn a_joint_that_cannot_move_the_tool_is_degenerate() {
+fn a_joint_that_cannot_move_the_tool_is_a_self_motion() {
     let rows = [
         DhRow::prismatic(
             0.7536197625539661,
@@ -295,9 +297,9 @@ fn a_joint_that_cannot_move_the_tool_is_degenerate() {
     };
     for q in [[2.46, 0.05, 0.42], [0.1, 0.2, 0.3], [-1.0, 0.5, 2.0]] {
         let analysis = robot.analyze(&q, &options).unwrap();
-        assert_eq!(analysis.classification.name(), "degenerate", "{q:?}");
+        assert_eq!(analysis.classification.name(), "self_motion", "{q:?}");
         let (class, ..) = batch_one(&robot, &q, &options).unwrap();
-        assert_eq!(class, 4, "{q:?}");
+        assert_eq!(class, singid::ClassCode::SelfMotion as u8, "{q:?}");
         let u = analysis.singular_directions.column(0).into_owned();
         let escape = robot.escape(&q, u.as_slice(), 1.0, &options).unwrap();
         assert_eq!(escape.feasibility, Feasibility::Undecided, "{q:?}");

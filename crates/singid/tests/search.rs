@@ -208,7 +208,9 @@ fn ur5_expected() -> Vec<Expected> {
             a2 * q[1].cos() + a3 * (q[1] + q[2]).cos() + d5 * (q[1] + q[2] + q[3]).sin()
         }),
         Expected::new(&[2], "fold", &[0.0, PI], "joint3 = 0 or π", |q| q[2].sin()),
-        Expected::new(&[4], "two_sided", &[0.0, PI], "joint5 = 0 or π", |q| q[4].sin()),
+        Expected::new(&[4], "self_motion", &[0.0, PI], "joint5 = 0 or π", |q| {
+            q[4].sin()
+        }),
     ]
 }
 
@@ -240,7 +242,7 @@ fn puma560_has_its_three_families() {
             A3 * q[2].sin() + D4 * q[2].cos()
         }),
         // s₅ = 0 only at θ₅ = 0: π is outside the ±100° limits.
-        Expected::new(&[4], "two_sided", &[0.0], "joint5 = 0", |q| q[4].sin()),
+        Expected::new(&[4], "self_motion", &[0.0], "joint5 = 0", |q| q[4].sin()),
     ];
     check_seeds(&robot, &expected);
 }
@@ -270,7 +272,7 @@ fn paper_robot_has_an_arm_and_a_wrist_branch() {
             "theta3 = -π/2 or π/2",
             cos_theta3,
         ),
-        Expected::new(&[4], "two_sided", &[0.0, PI], "theta5 = 0 or π", sin_theta5),
+        Expected::new(&[4], "self_motion", &[0.0, PI], "theta5 = 0 or π", sin_theta5),
     ];
     for families in check_seeds(&robot, &expected) {
         assert_eq!(families.len(), 2);
@@ -278,9 +280,10 @@ fn paper_robot_has_an_arm_and_a_wrist_branch() {
 }
 
 #[test]
-fn paper_robot_with_equal_links_has_a_two_sided_folded_arm() {
-    // a₂ = d₄: at ε = sin θ₃ = −1 the wrist centre is on the θ₂ axis, A = 0 and c ≠ 0 (§6, §8):
-    // that branch is two-sided, the stretched one (ε = +1) stays a fold.
+fn paper_robot_with_equal_links_has_a_self_motion_folded_arm() {
+    // a₂ = d₄: at ε = sin θ₃ = −1 the wrist centre is on the θ₂ axis, A = 0 and κ = 0 (§6, §8):
+    // turning θ₂ leaves the tool where it is, a self-motion; the stretched branch (ε = +1)
+    // stays a fold.
     let robot = catalog::paper(PaperParams {
         a2: 0.4,
         d4: 0.4,
@@ -289,8 +292,8 @@ fn paper_robot_with_equal_links_has_a_two_sided_folded_arm() {
     .unwrap();
     let expected = vec![
         Expected::new(&[2], "fold", &[FRAC_PI_2], "theta3 = π/2", cos_theta3),
-        Expected::new(&[2], "two_sided", &[-FRAC_PI_2], "theta3 = -π/2", cos_theta3),
-        Expected::new(&[4], "two_sided", &[0.0, PI], "theta5 = 0 or π", sin_theta5),
+        Expected::new(&[2], "self_motion", &[-FRAC_PI_2], "theta3 = -π/2", cos_theta3),
+        Expected::new(&[4], "self_motion", &[0.0, PI], "theta5 = 0 or π", sin_theta5),
     ];
     for families in check_seeds(&robot, &expected) {
         assert_eq!(families.len(), 3);
@@ -307,7 +310,7 @@ fn paper_robot_with_equal_links_has_a_two_sided_folded_arm() {
 #[test]
 fn unlimited_joints_are_sampled_over_a_turn() {
     // Planar 2R, l₁ = l₂ = 1, no limits: singular at θ₂ = 0 (stretched, a fold) and θ₂ = π
-    // (the tool on the base axis, inside the workspace: two-sided).
+    // (the tool on the base axis, which turning θ₁ leaves in place: a self-motion).
     let robot = catalog::by_name("planar2r", &[])
         .unwrap()
         .with_limits(&[None, None])
@@ -318,7 +321,7 @@ fn unlimited_joints_are_sampled_over_a_turn() {
             .iter()
             .map(|f| (f.joints.as_slice(), f.class_name()))
             .collect();
-        assert_eq!(found, [(&[1][..], "fold"), (&[1], "two_sided")], "seed {seed}");
+        assert_eq!(found, [(&[1][..], "fold"), (&[1], "self_motion")], "seed {seed}");
         for (family, value) in families.iter().zip([0.0, PI]) {
             assert_eq!(family.values.len(), 1);
             assert!((family.values[0] - value).abs() < 1e-9, "{:?}", family.values);
@@ -482,7 +485,7 @@ fn folded_equal_links_are_a_corank_two_family() {
     // cos(θ₂ + θ₃/2). Folded (θ₃ = π) the tool sits at the shoulder, on the axes of joints 1
     // and 2: J keeps rank 1 on that whole hypersurface, a corank-2 family found by every seed.
     // Stretched (θ₃ = 0) is the workspace boundary, a fold; the tool on the joint-1 axis
-    // (cos(θ₂ + θ₃/2) = 0) is inside the workspace ball, two-sided.
+    // (cos(θ₂ + θ₃/2) = 0), which turning joint 1 leaves in place, is a self-motion.
     let l = 0.5;
     let rows = [
         DhRow::revolute(0.0, FRAC_PI_2, 0.0, 0.0).limited(-PI, PI),
@@ -502,7 +505,7 @@ fn folded_equal_links_are_a_corank_two_family() {
         assert_eq!(
             found,
             [
-                (&[1, 2][..], "two_sided", "f(joint2, joint3) = 0"),
+                (&[1, 2][..], "self_motion", "f(joint2, joint3) = 0"),
                 (&[2], "fold", "joint3 = 0"),
                 (&[2], "higher_corank", "joint3 = π (corank 2)"),
             ],

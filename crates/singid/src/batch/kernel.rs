@@ -35,7 +35,8 @@ use super::lanes::{self, LaneDiag, LaneMat};
 use super::small::{back_transform, jacobi_eigen, Extremes, Mat, MAX, ZERO};
 use super::ConfigResult;
 use crate::analysis::{Tolerances, ROUNDING_RTOL};
-use crate::second_order::MAX_MAGNITUDE;
+use crate::classification::ClassCode;
+use crate::second_order::{kappa_tolerance, MAX_MAGNITUDE};
 use crate::svd::canonical_sign;
 
 /// Margin around thresholds inside which the fallback decides.
@@ -523,10 +524,20 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
             for i in 0..m {
                 direction[i] = sign * u[i];
             }
-            return Outcome::Done(ConfigResult::singular(2, sigma_min, direction, weakest));
+            return Outcome::Done(ConfigResult::singular(
+                ClassCode::Fold as u8,
+                sigma_min,
+                direction,
+                weakest,
+            ));
         }
         if pos > 0 && neg > 0 {
-            return Outcome::Done(ConfigResult::singular(3, sigma_min, direction, weakest));
+            return Outcome::Done(ConfigResult::singular(
+                ClassCode::TwoSided as u8,
+                sigma_min,
+                direction,
+                weakest,
+            ));
         }
         // A vanishes along its kernel: third order along each kernel direction. In a null space
         // of two or more dimensions those directions are eigenvectors of A: where the kernel has
@@ -536,32 +547,129 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         if ns > 1 {
             return Outcome::Fallback;
         }
-        let mut evidence = 0.0_f64;
-        for e in 0..ns {
-            if eig[e].abs() > zero_tol {
-                continue;
-            }
-            let mut n = [0.0; MAX];
-            for i in 0..N {
-                n[i] = (0..ns).map(|c| qb[i][c] * vecs[c][e]).sum();
-            }
-            // c = (Θ + 2Θᵀ) n / 3.
-            let mut c2 = 0.0;
-            for i in 0..N {
-                let ci: f64 = (0..N)
-                    .map(|j| (theta[i][j] + 2.0 * theta[j][i]) * n[j])
-                    .sum::<f64>()
-                    / 3.0;
-                c2 += ci * ci;
-            }
-            let t0 = third_order(&tw, &uv, &uw, &n[..N]);
-            evidence = evidence.max(c2.sqrt()).max(t0.abs());
+        // A vanishes (n = m here: the null space is a line). κ = T₀ + 3cᵀw₀ on the fibre of
+        // the regular rows (THEORY.md §6) decides a cusp; where κ vanishes too, `analyze`
+        // traces the fibre (self-motion or degenerate).
+        let mut n = [0.0; MAX];
+        for i in 0..N {
+            n[i] = qb[i][0] * vecs[0][0];
         }
-        if (evidence - zero_tol).abs() <= band {
+        let (kappa, w0_norm) = self.cubic_coefficient(&tw, &theta, k, &reflectors, u, &uv, &uw, &n);
+        let (kappa_tol, kappa_band) = (
+            kappa_tolerance(zero_tol, w0_norm),
+            kappa_tolerance(10.0 * band, w0_norm),
+        );
+        if (kappa.abs() - kappa_tol).abs() <= kappa_band {
             return Outcome::Fallback;
         }
-        let class = if evidence > zero_tol { 3 } else { 4 };
-        Outcome::Done(ConfigResult::singular(class, sigma_min, direction, weakest))
+        if kappa.abs() > kappa_tol {
+            return Outcome::Done(ConfigResult::singular(
+                ClassCode::TwoSided as u8,
+                sigma_min,
+                direction,
+                weakest,
+            ));
+        }
+        Outcome::Fallback
+    }
+
+    /// `κ = T₀ + 3 cᵀw₀` and `|w₀|` along the unit null direction `n` (see [`crate::ThirdOrder`]):
+    /// `c = Θ_sym n`, `T₀` of the task map, and the minimum-norm `w₀ = −K⁺ Y_NN` from the QR
+    /// `Kᵀ = H [R; 0]` (`H`'s unit-scaled reflectors `reflectors`), `Y_NN = Wᵀ D²f(n, n)` in
+    /// the Householder basis `W` of `u⊥` that `K` is written in.
+    #[allow(clippy::too_many_arguments)]
+    fn cubic_coefficient(
+        &self,
+        tw: &Twists<N>,
+        theta: &Mat,
+        k: &Mat,
+        reflectors: &Mat,
+        u: &[f64; MAX],
+        uv: &[f64; 3],
+        uw: &[f64; 3],
+        n: &[f64; MAX],
+    ) -> (f64, f64) {
+        let (m, r) = (M, M - 1);
+        // D²f(n, n) over the six rows: Σ_{k,j} n_k n_j ∂J_j/∂q_k.
+        let mut acc = [0.0; 6];
+        for kk in 0..N {
+            for j in 0..N {
+                let weight = n[kk] * n[j];
+                if weight == 0.0 {
+                    continue;
+                }
+                let (hv, hw) = if kk < j {
+                    (cross(&tw.w[kk], &tw.v[j]), cross(&tw.w[kk], &tw.w[j]))
+                } else {
+                    (cross(&tw.w[j], &tw.v[kk]), [0.0; 3])
+                };
+                for rr in 0..3 {
+                    acc[rr] += weight * hv[rr];
+                    acc[rr + 3] += weight * hw[rr];
+                }
+            }
+        }
+        // T₀ of the map: the twist's term plus ½ u_ω · (ω̇ × ω), ω = J_ω n.
+        let mut omega = [0.0; 3];
+        for j in 0..N {
+            for rr in 0..3 {
+                omega[rr] += n[j] * tw.w[j][rr];
+            }
+        }
+        let omega_dot = [acc[3], acc[4], acc[5]];
+        let t0 = third_order(tw, uv, uw, &n[..N]) + 0.5 * dot3(uw, &cross(&omega_dot, &omega));
+        // Y_NN = Wᵀ y with W the first r columns of H = I − 2 v vᵀ/(vᵀv), v = u ± e_last.
+        let mut y = [0.0; MAX];
+        for i in 0..m {
+            y[i] = acc[self.rows[i]];
+        }
+        let last = m - 1;
+        let mut v = *u;
+        v[last] += if u[last] >= 0.0 { 1.0 } else { -1.0 };
+        let vv: f64 = v[..m].iter().map(|x| x * x).sum();
+        let vy: f64 = (0..m).map(|i| v[i] * y[i]).sum();
+        // Rᵀ z = −Y_NN by forward substitution, R = Hᵀ Kᵀ (first r rows).
+        let mut z = [0.0; MAX];
+        for c in 0..r {
+            let rhs = -(y[c] - v[c] * 2.0 * vy / vv);
+            let mut s = rhs;
+            for i in 0..c {
+                s -= Self::r_entry(reflectors, k, i, c) * z[i];
+            }
+            z[c] = s / Self::r_entry(reflectors, k, c, c);
+        }
+        // w₀ = H [z; 0], the reflectors applied last to first.
+        let mut w0 = [0.0; MAX];
+        w0[..r].copy_from_slice(&z[..r]);
+        for w in reflectors[..r].iter().rev() {
+            let f: f64 = (0..N).map(|i| w[i] * w0[i]).sum();
+            for i in 0..N {
+                w0[i] -= f * w[i];
+            }
+        }
+        // c = Θ_sym n; κ = T₀ + 3 cᵀw₀.
+        let mut cw = 0.0;
+        for i in 0..N {
+            let ci: f64 = (0..N).map(|j| 0.5 * (theta[i][j] + theta[j][i]) * n[j]).sum();
+            cw += ci * w0[i];
+        }
+        let w0_norm = w0[..N].iter().map(|x| x * x).sum::<f64>().sqrt();
+        (t0 + 3.0 * cw, w0_norm)
+    }
+
+    /// `R[i][c]` of `Kᵀ = H [R; 0]`: the i-th column of `H = H_0 ⋯ H_{r−1}` dotted with row `c`
+    /// of `K`.
+    fn r_entry(reflectors: &Mat, k: &Mat, i: usize, c: usize) -> f64 {
+        let r = M - 1;
+        let mut col = [0.0; MAX];
+        col[i] = 1.0;
+        for w in reflectors[..r].iter().rev() {
+            let f: f64 = (0..N).map(|x| w[x] * col[x]).sum();
+            for x in 0..N {
+                col[x] -= f * w[x];
+            }
+        }
+        (0..N).map(|j| col[j] * k[c][j]).sum()
     }
 }
 

@@ -1,0 +1,386 @@
+//! The cone of lost directions reachable at second order at a corank ≥ 2 singularity
+//! (THEORY.md §7).
+//!
+//! With `k` lost directions `U_l = [u_1 … u_k]` (zero singular values, so any rotation of them
+//! is an equally valid SVD) and an orthonormal null basis `Q`, the regular rows held, the tool
+//! starts along `U_l Q(x)`, `Q(x) = (xᵀ A_1 x, …, xᵀ A_k x)`, `A_i = Qᵀ Θ_sym(u_i) Q`. The
+//! image of `Q` is a cone that does not depend on the basis of the lost subspace: it is what
+//! is reported, never a verdict per basis vector.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::analysis::symmetric_eigen;
+
+/// Starts of the local searches, and their iterations.
+const STARTS: usize = 48;
+const ITERATIONS: usize = 400;
+
+/// Cosine over which a direction counts as inside the cone, and under which outside; between
+/// the two it is on the boundary (undecided at second order).
+const INSIDE_COSINE: f64 = 1.0 - 1e-9;
+const OUTSIDE_COSINE: f64 = 1.0 - 1e-5;
+
+/// The reachable cone of one corank ≥ 2 configuration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReachableCone {
+    /// The lost directions `U_l` (m × k), canonical signs: the basis the coordinates of `forms`
+    /// refer to.
+    pub lost_directions: DMatrix<f64>,
+    /// The orthonormal null basis `Q` (n × p) that null rates `x` are coordinates in.
+    pub null_basis: DMatrix<f64>,
+    /// `A_i = Qᵀ Θ_sym(u_i) Q` (p × p each, k of them).
+    pub forms: Vec<DMatrix<f64>>,
+    /// The zero tolerance of `A` at this configuration: a cone whose forms all lie under it is
+    /// `{0}` to second order.
+    pub zero_tolerance: f64,
+}
+
+/// The half-space that best contains the cone: computed on request
+/// ([`ReachableCone::half_space`]), since it costs eigen-decompositions of p × p matrices.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HalfSpace {
+    /// `max over unit v of λ_min(Σ v_i A_i)`: positive when the cone lies strictly inside the
+    /// half-space `{y : axisᵀ y > 0}` (units of `A`).
+    pub margin: f64,
+    /// The task-space direction `U_l v` of that best `v` (length m).
+    pub axis: DVector<f64>,
+}
+
+/// Where a requested lost direction stands against the cone.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ConeReach {
+    /// Inside: the null rate `N x` (length n, unit `x`) starts the tool along it, with
+    /// `d̈ = cosine·|Q(x)|` along the direction.
+    Inside {
+        /// The joint rate `Q x` (unit norm).
+        null_rate: DVector<f64>,
+        /// `|Q(x)|`, the second-order rate along the direction per unit null rate.
+        curvature: f64,
+    },
+    /// Outside: no null rate starts the tool along it; the best reaches this cosine.
+    Outside {
+        /// Largest cosine between `Q(x)` and the direction.
+        best_cosine: f64,
+    },
+    /// On the boundary within the search's resolution, or a cone that is `{0}` at second
+    /// order: not decided.
+    Undecided,
+}
+
+/// A tiny deterministic generator (SplitMix64) for the searches' starts.
+struct Draws(u64);
+
+impl Draws {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    }
+
+    fn unit(&mut self, len: usize) -> DVector<f64> {
+        loop {
+            let v = DVector::from_fn(len, |_, _| self.next());
+            let norm = v.norm();
+            if norm > 1e-3 && norm <= 1.0 {
+                return v / norm;
+            }
+        }
+    }
+}
+
+impl ReachableCone {
+    /// The cone of the forms `forms` (p × p, symmetric) over the lost directions
+    /// `lost_directions` and the null basis `null_basis`.
+    #[must_use]
+    pub fn new(
+        lost_directions: DMatrix<f64>,
+        null_basis: DMatrix<f64>,
+        forms: Vec<DMatrix<f64>>,
+        zero_tolerance: f64,
+    ) -> Self {
+        Self {
+            lost_directions,
+            null_basis,
+            forms,
+            zero_tolerance,
+        }
+    }
+
+    /// The half-space that best contains the cone (THEORY.md §7).
+    #[must_use]
+    pub fn half_space(&self) -> HalfSpace {
+        let (margin, v) = best_margin(&self.forms);
+        HalfSpace {
+            margin,
+            axis: &self.lost_directions * v,
+        }
+    }
+
+    /// Number of lost directions `k`.
+    #[must_use]
+    pub fn corank(&self) -> usize {
+        self.forms.len()
+    }
+
+    /// `Q(x)` in lost-basis coordinates (length k) for the null coordinates `x` (length p).
+    #[must_use]
+    pub fn image(&self, x: &DVector<f64>) -> DVector<f64> {
+        DVector::from_iterator(self.forms.len(), self.forms.iter().map(|a| x.dot(&(a * x))))
+    }
+
+    /// Whether the forms vanish to second order (then the cone is `{0}` and nothing is decided).
+    #[must_use]
+    pub fn is_degenerate(&self) -> bool {
+        self.forms.iter().all(|a| a.amax() <= self.zero_tolerance)
+    }
+
+    /// Whether the tool can start along the task-space direction `direction` (length m; only
+    /// its component in the lost subspace counts) with the regular rows held.
+    #[must_use]
+    pub fn reach(&self, direction: &DVector<f64>) -> ConeReach {
+        let y = self.lost_directions.transpose() * direction;
+        let norm = y.norm();
+        if norm == 0.0 || !norm.is_finite() || self.is_degenerate() {
+            return ConeReach::Undecided;
+        }
+        let y = y / norm;
+        let (cosine, x) = self.best_cosine(&y);
+        if cosine >= INSIDE_COSINE {
+            ConeReach::Inside {
+                null_rate: &self.null_basis * &x,
+                curvature: self.image(&x).norm(),
+            }
+        } else if cosine < OUTSIDE_COSINE {
+            ConeReach::Outside { best_cosine: cosine }
+        } else {
+            ConeReach::Undecided
+        }
+    }
+
+    /// The fraction of lost directions (uniform on the unit sphere of the lost subspace) that are
+    /// inside the cone, from `samples` deterministic draws.
+    #[must_use]
+    pub fn coverage(&self, samples: usize) -> f64 {
+        if self.is_degenerate() || samples == 0 {
+            return 0.0;
+        }
+        let mut draws = Draws(0x5EED);
+        let k = self.corank();
+        let inside = (0..samples)
+            .filter(|_| {
+                let y = draws.unit(k);
+                self.best_cosine(&y).0 >= INSIDE_COSINE
+            })
+            .count();
+        inside as f64 / samples as f64
+    }
+
+    /// The largest cosine between `Q(x)` and the unit lost coordinates `y`, and the unit `x`
+    /// reaching it: Gauss–Newton on `Wᵀ Q(x) = 0` (`W` an orthonormal basis of `y⊥`) on the
+    /// sphere, which converges quadratically onto an exact solution, from the points that
+    /// projected gradient ascent of the cosine reaches from the top eigenvector of
+    /// `Σ y_i A_i` and deterministic random starts.
+    fn best_cosine(&self, y: &DVector<f64>) -> (f64, DVector<f64>) {
+        let p = self.null_basis.ncols();
+        let combined = self
+            .forms
+            .iter()
+            .zip(y.iter())
+            .fold(DMatrix::zeros(p, p), |acc, (a, &w)| acc + a * w);
+        let eig = symmetric_eigen(&combined);
+        let top = eig.eigenvalues.imax();
+        let mut starts = vec![eig.eigenvectors.column(top).into_owned()];
+        let mut draws = Draws(0xC0DE);
+        starts.extend((0..STARTS).map(|_| draws.unit(p)));
+        let cosine = |x: &DVector<f64>| {
+            let image = self.image(x);
+            let norm = image.norm();
+            if norm == 0.0 {
+                -1.0
+            } else {
+                image.dot(y) / norm
+            }
+        };
+        let scale = self.forms.iter().map(DMatrix::amax).fold(0.0, f64::max);
+        let mut best = (-2.0, starts[0].clone());
+        for start in starts {
+            let mut x = start;
+            let mut value = cosine(&x);
+            let mut rate = 0.5;
+            for _ in 0..ITERATIONS {
+                let image = self.image(&x);
+                let norm = image.norm();
+                if norm == 0.0 {
+                    break;
+                }
+                // ∇cos = (2/|Q|) Σ_i (y_i − cos·Q_i/|Q|) A_i x, tangent to the sphere.
+                let weights: DVector<f64> = (y - &image * (value / norm)) / norm;
+                let mut grad = DVector::zeros(p);
+                for (a, &w) in self.forms.iter().zip(weights.iter()) {
+                    grad += a * &x * (2.0 * w);
+                }
+                grad -= &x * x.dot(&grad);
+                if grad.norm() < 1e-15 {
+                    break;
+                }
+                let mut improved = false;
+                while rate > 1e-12 {
+                    let trial = (&x + &grad * rate).normalize();
+                    let v = cosine(&trial);
+                    if v > value {
+                        x = trial;
+                        value = v;
+                        rate *= 2.0;
+                        improved = true;
+                        break;
+                    }
+                    rate *= 0.5;
+                }
+                if !improved || value >= 1.0 - 1e-15 {
+                    break;
+                }
+            }
+            // A solution whose image is at rounding level has no direction: it does not count.
+            if let Some(refined) = self
+                .solve_along(y, &x)
+                .filter(|r| self.image(r).norm() > 1e-8 * scale)
+            {
+                let v = cosine(&refined);
+                if v > value {
+                    (x, value) = (refined, v);
+                }
+            }
+            if value > best.0 {
+                best = (value, x);
+            }
+            if best.0 >= 1.0 - 1e-14 {
+                break;
+            }
+        }
+        best
+    }
+
+    /// Gauss–Newton from the unit `x` on `Wᵀ Q(x) = 0`, `|x| = 1` (minimum-norm steps in the
+    /// sphere's tangent space); the converged unit `x`, or `None`.
+    fn solve_along(&self, y: &DVector<f64>, start: &DVector<f64>) -> Option<DVector<f64>> {
+        let k = self.forms.len();
+        let p = start.len();
+        // W: an orthonormal basis of y⊥ (the last k − 1 columns of a QR of [y, I]).
+        let mut frame = DMatrix::zeros(k, k + 1);
+        frame.set_column(0, y);
+        frame.columns_mut(1, k).copy_from(&DMatrix::identity(k, k));
+        let q = frame.qr().q();
+        let w = q.columns(1, k - 1).into_owned();
+        let scale = self.forms.iter().map(DMatrix::amax).fold(0.0, f64::max);
+        let mut x = start.clone();
+        for _ in 0..60 {
+            let image = self.image(&x);
+            let f = w.transpose() * &image;
+            if f.amax() <= 1e-14 * scale {
+                return Some(x);
+            }
+            // D(WᵀQ)(x) = 2 Wᵀ [A_i x]_i, restricted to the tangent space.
+            let mut rows = DMatrix::zeros(k, p);
+            for (i, a) in self.forms.iter().enumerate() {
+                rows.set_row(i, &(a * &x * 2.0).transpose());
+            }
+            let tangent = DMatrix::identity(p, p) - &x * x.transpose();
+            let d = w.transpose() * rows * tangent;
+            let normal = &d * d.transpose();
+            let step = d.transpose() * normal.lu().solve(&f)?;
+            x = (&x - step).normalize();
+            if !x.iter().all(|v| v.is_finite()) {
+                return None;
+            }
+        }
+        None
+    }
+}
+
+/// `max over unit v of λ_min(Σ v_i A_i)` and the `v` reaching it, by projected supergradient
+/// ascent (`λ_min` of a linear matrix function is concave; its supergradient at `v` is `Q(x)`
+/// for the eigenvector `x` of `λ_min`), from the unit vectors and deterministic starts.
+fn best_margin(forms: &[DMatrix<f64>]) -> (f64, DVector<f64>) {
+    let k = forms.len();
+    let p = forms.first().map_or(0, DMatrix::nrows);
+    let lambda_min = |v: &DVector<f64>| -> (f64, DVector<f64>) {
+        let combined = forms
+            .iter()
+            .zip(v.iter())
+            .fold(DMatrix::zeros(p, p), |acc, (a, &w)| acc + a * w);
+        let eig = symmetric_eigen(&combined);
+        let i = eig.eigenvalues.imin();
+        (eig.eigenvalues[i], eig.eigenvectors.column(i).into_owned())
+    };
+    let mut draws = Draws(0xA11CE);
+    let mut starts: Vec<DVector<f64>> = (0..k)
+        .flat_map(|i| {
+            let e = DVector::from_fn(k, |j, _| if i == j { 1.0 } else { 0.0 });
+            [e.clone(), -e]
+        })
+        .collect();
+    starts.extend((0..16).map(|_| draws.unit(k)));
+    let scale = forms
+        .iter()
+        .map(DMatrix::amax)
+        .fold(0.0, f64::max)
+        .max(f64::MIN_POSITIVE);
+    let mut best = (f64::NEG_INFINITY, DVector::zeros(k));
+    for start in starts {
+        let mut v = start;
+        for t in 0..ITERATIONS {
+            let (value, x) = lambda_min(&v);
+            if value > best.0 {
+                best = (value, v.clone());
+            }
+            let g = DVector::from_iterator(k, forms.iter().map(|a| x.dot(&(a * &x))));
+            let step = 0.5 / scale / (1.0 + t as f64).sqrt();
+            v = (&v + g * step).normalize();
+        }
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cone(forms: Vec<DMatrix<f64>>) -> ReachableCone {
+        let k = forms.len();
+        let p = forms[0].nrows();
+        ReachableCone::new(DMatrix::identity(k, k), DMatrix::identity(p, p), forms, 1e-12)
+    }
+
+    /// Two forms on R²: Q(x) = (x₁² − x₂², 2x₁x₂) covers the whole plane.
+    #[test]
+    fn the_squaring_map_covers_the_plane() {
+        let c = cone(vec![
+            DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, -1.0]),
+            DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 1.0, 0.0]),
+        ]);
+        assert!(c.half_space().margin < 0.0);
+        for angle in [0.1, 1.7, 3.0, 4.4, 6.0] {
+            let y = DVector::from_vec(vec![f64::cos(angle), f64::sin(angle)]);
+            assert!(matches!(c.reach(&y), ConeReach::Inside { .. }), "angle {angle}");
+        }
+        assert!((c.coverage(64) - 1.0).abs() < 1e-12);
+    }
+
+    /// Q(x) = (x₁², x₂²) covers the closed first quadrant: a quarter of the directions.
+    #[test]
+    fn two_squares_cover_a_quadrant() {
+        let c = cone(vec![
+            DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 0.0]),
+            DMatrix::from_row_slice(2, 2, &[0.0, 0.0, 0.0, 1.0]),
+        ]);
+        assert!(c.half_space().margin > 0.0);
+        let inside = DVector::from_vec(vec![0.6, 0.8]);
+        let outside = DVector::from_vec(vec![-0.6, 0.8]);
+        assert!(matches!(c.reach(&inside), ConeReach::Inside { .. }));
+        assert!(matches!(c.reach(&outside), ConeReach::Outside { .. }));
+        assert!((c.coverage(400) - 0.25).abs() < 0.06, "{}", c.coverage(400));
+    }
+}
