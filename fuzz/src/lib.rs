@@ -15,7 +15,7 @@ use singid::analysis::rounding_level;
 use singid::batch::{self, BatchResults};
 use singid::{
     catalog, AccelerationRoots, Analysis, AnalysisOptions, Classification, DhConvention, DhRow,
-    DirectionVerdict, Error, Escape, Feasibility, Frame, JointKind, PartitionChoice, Robot, Task, Tolerances,
+    Error, Escape, Feasibility, Frame, JointKind, PartitionChoice, Robot, Task, Tolerances,
     TwoSidedCause,
 };
 
@@ -439,10 +439,12 @@ pub fn check_analysis(robot: &Robot, q: &[f64], m: usize, a: &Analysis) {
                 finite("eigenvalues of A_unit", t.a_eigenvalues[k].as_slice());
                 assert_eq!(t.a_eigenvalues[k].len(), n - r);
             }
-            if let Some((dir, c_vec, t0)) = &t.third_order {
-                unit("third-order direction", dir.as_slice());
-                finite("c", c_vec.as_slice());
-                finite("T0", &[*t0]);
+            if let Some(third) = &t.third_order {
+                unit("third-order direction", third.direction.as_slice());
+                finite("c", third.c.as_slice());
+                finite("w0", third.w0.as_slice());
+                finite("w1", third.w1.as_slice());
+                finite("T0 and kappa", &[third.t0, third.kappa]);
             }
         }
         (s, c) => panic!("singular terms {} at corank {c}", s.is_some()),
@@ -466,22 +468,22 @@ pub fn check_analysis(robot: &Robot, q: &[f64], m: usize, a: &Analysis) {
         }
         Classification::TwoSided { cause } => {
             assert_eq!(a.corank, 1);
-            if let TwoSidedCause::ThirdOrder { c_norm, t0 } = cause {
-                finite("third-order evidence", &[*c_norm, *t0]);
+            if let TwoSidedCause::Cusp { kappa } = cause {
+                finite("kappa", &[*kappa]);
             }
+        }
+        Classification::SelfMotion { tangent } => {
+            assert_eq!(a.corank, 1);
+            unit("self-motion tangent", tangent.as_slice());
         }
         Classification::Degenerate { vanishing } => {
             assert_eq!(a.corank, 1);
             assert!(!vanishing.is_empty());
         }
-        Classification::HigherCorank { verdicts } => {
+        Classification::HigherCorank { cone } => {
             assert!(a.corank >= 2);
-            assert_eq!(verdicts.len(), a.corank);
-            for v in verdicts {
-                if let DirectionVerdict::OneSided { feasible_direction } = v {
-                    unit("per-direction feasible direction", feasible_direction.as_slice());
-                }
-            }
+            assert_eq!(cone.corank(), a.corank);
+            assert_eq!(cone.forms.len(), a.corank);
         }
     }
 }
@@ -490,9 +492,11 @@ pub fn check_analysis(robot: &Robot, q: &[f64], m: usize, a: &Analysis) {
 pub fn check_escape(e: &Escape, n: usize, m: usize) {
     assert_eq!(e.qdot.len(), n);
     assert_eq!(e.qddot.len(), n);
+    assert_eq!(e.qdddot.len(), n);
     assert_eq!(e.direction.len(), m);
     finite("escape qdot", e.qdot.as_slice());
     finite("escape qddot", e.qddot.as_slice());
+    finite("escape qdddot", e.qdddot.as_slice());
     finite("escape prediction", &[e.predicted]);
     unit("escape direction", e.direction.as_slice());
     assert!(e.order <= 3, "order {}", e.order);
