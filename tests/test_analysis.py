@@ -14,6 +14,8 @@ import singid
 UR5_ELBOW = np.array([0.3, -1.0, 0.0, 0.4, 1.1, 0.2])
 UR5_WRIST = np.array([0.3, -1.0, 0.7, 0.4, 0.0, 0.2])
 UR5_REGULAR = np.array([0.1, -1.2, 1.3, 0.3, 0.9, -0.4])
+UR5_UPRIGHT = np.array([0.0, -np.pi / 2, 0.0, -np.pi / 2, 0.0, 0.0])
+THIRD_ORDER_KEYS = {"direction", "c", "T0", "w0", "kappa"}
 
 
 @pytest.fixture(scope="module")
@@ -38,18 +40,41 @@ def test_paper_closed_form_of_a() -> None:
         assert orientation * analysis.A == pytest.approx(expected, rel=1e-9)
 
 
-def test_paper_a2_equal_d4_is_two_sided_not_infeasible() -> None:
+def test_paper_a2_equal_d4_is_a_self_motion() -> None:
+    # THEORY.md §6, §8: the wrist centre on the theta2 axis. The mixed term c does not vanish,
+    # but the fibre's cubic coefficient kappa does, and the fibre is a self-motion: the paper's
+    # "no feasible path" holds locally; both sides open after turning theta2 by a quarter turn
+    # with the tool at rest.
     robot = singid.Robot.catalog("paper", a2=0.4, d4=0.4)
     q = np.array([0.1, 0.5, -np.pi / 2, 0.3, 0.8, -0.2])
     analysis = robot.analyze(q, partition=[1])
-    assert analysis.classification == "two_sided"
-    assert analysis.two_sided_cause == "third_order"
+    assert analysis.classification == "self_motion"
+    assert analysis.class_code == singid.CLASS_NAMES.index("self_motion") == 6
+    assert analysis.two_sided_cause is None
+    assert analysis.feasible_direction is None
+    assert analysis.cone is None
     third = analysis.third_order
     assert third is not None
+    assert set(third) == THIRD_ORDER_KEYS
+    assert analysis.zero_tolerance is not None
     assert np.linalg.norm(third["c"]) > 1e3 * analysis.zero_tolerance
+    assert abs(third["kappa"]) <= analysis.zero_tolerance
+    tangent = analysis.self_motion_tangent
+    assert tangent is not None
+    assert tangent.shape == (6,)
+    assert np.linalg.norm(tangent) == pytest.approx(1.0, abs=1e-12)
+    assert np.linalg.norm(analysis.jacobian @ tangent) < 1e-12
+    for sign in (1.0, -1.0):
+        out = robot.escape(q, sign * analysis.direction, partition=[1])
+        assert out.feasibility == "after_reconfiguration"
+        assert not out.feasible
+        moved = out.reconfiguration
+        assert moved is not None
+        assert abs(moved["joint_travel"][1]) == pytest.approx(np.pi / 2, abs=1e-6)
+        np.testing.assert_allclose(robot.fk(moved["q"]), robot.fk(q), rtol=0, atol=1e-12)
 
 
-def test_ur5_elbow_fold_wrist_two_sided_regular(ur5: singid.Robot) -> None:
+def test_ur5_elbow_fold_wrist_self_motion_regular(ur5: singid.Robot) -> None:
     elbow = ur5.analyze(UR5_ELBOW)
     assert elbow.classification == "fold"
     assert elbow.corank == 1
@@ -60,7 +85,23 @@ def test_ur5_elbow_fold_wrist_two_sided_regular(ur5: singid.Robot) -> None:
     assert np.allclose(f, np.sign(elbow.A) * elbow.direction)
     assert elbow.A_unit == pytest.approx(elbow.A / np.sum(elbow.N**2), rel=1e-12)
     wrist = ur5.analyze(UR5_WRIST)
-    assert wrist.classification == "two_sided"
+    assert wrist.classification == "self_motion"
+    assert wrist.class_code == 6
+    assert wrist.feasible_direction is None
+    assert wrist.two_sided_cause is None
+    third = wrist.third_order
+    assert third is not None
+    assert set(third) == THIRD_ORDER_KEYS
+    assert wrist.zero_tolerance is not None
+    assert abs(third["kappa"]) <= wrist.zero_tolerance
+    # The self-motion: joints 4 and 6 counter-rotate (with 2 and 3), joints 1 and 5 stay.
+    tangent = wrist.self_motion_tangent
+    assert tangent is not None
+    assert np.linalg.norm(wrist.jacobian @ tangent) < 1e-12
+    assert abs(tangent[0]) < 1e-12
+    assert abs(tangent[4]) < 1e-12
+    assert abs(tangent[3]) > 0.1
+    assert abs(tangent[5]) > 0.1
     regular = ur5.analyze(UR5_REGULAR)
     assert regular.classification == "regular"
     assert regular.A is None
@@ -92,13 +133,17 @@ def test_near_singular_names_the_direction(ur5: singid.Robot) -> None:
     assert ur5.analyze(q, rank_rtol=1e-2, threshold=2e-2).classification == "fold"
 
 
-def d_along(robot: singid.Robot, q0, qdot, qddot, t: float, u) -> float:
-    """``d(t) = ∫ uᵀ J(q) q̇ dt`` along ``q(t) = q0 + qdot t + qddot t²/2`` (Simpson's rule)."""
+def d_along(
+    robot: singid.Robot, q0, qdot, qddot, t: float, u, qdddot=None, rows=slice(None)
+) -> float:
+    """``d(t) = ∫ uᵀ J(q) q̇ dt`` along ``q(t) = q0 + qdot t + qddot t²/2 + qdddot t³/6``
+    (Simpson's rule), over the task rows ``rows``."""
     steps = 200
+    jerk = np.zeros_like(qdot) if qdddot is None else qdddot
     tau = np.linspace(0.0, t, steps + 1)
-    q = q0 + np.outer(tau, qdot) + 0.5 * np.outer(tau * tau, qddot)
-    rates = qdot + np.outer(tau, qddot)
-    integrand = np.einsum("r,trj,tj->t", u, robot.jacobian(q), rates)
+    q = q0 + np.outer(tau, qdot) + 0.5 * np.outer(tau**2, qddot) + np.outer(tau**3, jerk) / 6
+    rates = qdot + np.outer(tau, qddot) + 0.5 * np.outer(tau**2, jerk)
+    integrand = np.einsum("r,trj,tj->t", u, robot.jacobian(q)[:, rows, :], rates)
     weights = np.ones(steps + 1)
     weights[1:-1:2] = 4.0
     weights[2:-1:2] = 2.0
@@ -126,17 +171,125 @@ def test_escape_moves_the_tool_to_the_predicted_side(ur5: singid.Robot) -> None:
         ur5.escape(UR5_ELBOW, np.ones(6), magnitude=-1.0)
 
 
-def test_two_sided_escape_leaves_toward_both_sides(ur5: singid.Robot) -> None:
+def test_wrist_escape_is_a_reconfiguration_with_the_tool_at_rest(ur5: singid.Robot) -> None:
     analysis = ur5.analyze(UR5_WRIST)
+    assert analysis.classification == "self_motion"
     u = analysis.direction
+    pose = ur5.fk(UR5_WRIST)
     for sign in (1.0, -1.0):
         out = ur5.escape(UR5_WRIST, sign * u, 1.0)
+        assert out.feasibility == "after_reconfiguration"
+        assert not out.feasible
+        assert out.order == 1
+        np.testing.assert_array_equal(out.qdot, np.zeros(6))
+        np.testing.assert_array_equal(out.qdddot, np.zeros(6))
+        moved = out.reconfiguration
+        assert moved is not None
+        assert set(moved) == {
+            "q",
+            "joint_travel",
+            "arc_length",
+            "pose_drift",
+            "qdot_after",
+            "residual_alignment",
+        }
+        q_end = moved["q"]
+        np.testing.assert_allclose(moved["joint_travel"], q_end - UR5_WRIST, rtol=0, atol=1e-12)
+        assert moved["arc_length"] >= np.linalg.norm(moved["joint_travel"]) - 1e-9
+        assert np.linalg.norm(moved["joint_travel"]) > 0.1  # a finite reconfiguration
+        # The tool stays put along the way, and from the end ±u is tracked, every row exact.
+        np.testing.assert_allclose(ur5.fk(q_end), pose, rtol=0, atol=1e-12)
+        assert moved["pose_drift"] < 1e-12
+        np.testing.assert_allclose(
+            ur5.jacobian(q_end) @ moved["qdot_after"], sign * u, rtol=0, atol=1e-12
+        )
+        assert moved["residual_alignment"] < 1e-9
+
+
+def cuspidal_arm() -> singid.Robot:
+    """The 3R arm of THEORY.md §6 (standard DH rows (θ, d, a, α): (0, 0, 1, −90°),
+    (0, 1, 2, 90°), (0, 0, 1.5, 0)), with cusps of its singular surface."""
+    return singid.Robot.from_dh(
+        [1.0, 2.0, 1.5], [-np.pi / 2, np.pi / 2, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 0.0]
+    )
+
+
+def on_the_singular_curve(robot: singid.Robot, theta2: float, theta3: float) -> np.ndarray:
+    """``[0.3, theta2, θ₃]`` with θ₃ near ``theta3`` on ``det J = 0`` (Newton)."""
+
+    def det(t3: float) -> float:
+        return float(np.linalg.det(robot.jacobian([0.3, theta2, t3])[:3]))
+
+    for _ in range(50):
+        h = 1e-6
+        step = det(theta3) / ((det(theta3 + h) - det(theta3 - h)) / (2 * h))
+        theta3 -= step
+        if abs(step) < 1e-15:
+            break
+    return np.array([0.3, theta2, theta3])
+
+
+def where_a_vanishes(robot: singid.Robot, theta2: float, theta3: float) -> np.ndarray:
+    """The point of the singular curve near ``(theta2, theta3)`` where ``A_unit`` vanishes
+    (secant method along the curve)."""
+
+    def a_unit(t2: float) -> float:
+        value = robot.analyze(on_the_singular_curve(robot, t2, theta3), task="position").A_unit
+        assert isinstance(value, float)
+        return value
+
+    x0, x1 = theta2 - 1e-3, theta2 + 1e-3
+    f0, f1 = a_unit(x0), a_unit(x1)
+    for _ in range(40):
+        if f1 == f0:
+            break
+        x0, x1, f0 = x1, x1 - f1 * (x1 - x0) / (f1 - f0), f1
+        f1 = a_unit(x1)
+        if abs(x1 - x0) < 1e-14:
+            break
+    return on_the_singular_curve(robot, x1, theta3)
+
+
+@pytest.mark.parametrize(
+    ("theta2", "theta3", "kappa"), [(-1.37175, -3.00083, 1.0629), (2.26513, 1.15864, 0.9893)]
+)
+def test_a_cusp_is_two_sided_and_its_escape_leaves_toward_both_sides(
+    theta2: float, theta3: float, kappa: float
+) -> None:
+    robot = cuspidal_arm()
+    q = where_a_vanishes(robot, theta2, theta3)
+    analysis = robot.analyze(q, task="position")
+    assert analysis.classification == "two_sided"
+    assert analysis.two_sided_cause == "cusp"
+    third = analysis.third_order
+    assert third is not None
+    assert set(third) == THIRD_ORDER_KEYS
+    # |kappa| of THEORY.md §6 (its sign follows the SVD's sign of u).
+    assert abs(third["kappa"]) == pytest.approx(kappa, abs=1e-4)
+    c, w0 = np.asarray(third["c"]), np.asarray(third["w0"])
+    assert third["kappa"] == pytest.approx(third["T0"] + 3 * c @ w0, rel=1e-12)
+    u = analysis.direction
+    for sign in (1.0, -1.0):
+        out = robot.escape(q, sign * u, 1.0, task="position")
         assert out.feasible
         assert out.order == 3
-        assert np.sign(out.predicted) == sign
+        assert out.reconfiguration is None
+        assert out.predicted == pytest.approx(sign, rel=1e-12)
+        assert np.linalg.norm(out.qdddot) > 0
         t = 2e-3
-        moved = d_along(ur5, UR5_WRIST, out.qdot, out.qddot, t, u)
+        moved = d_along(robot, q, out.qdot, out.qddot, t, u, out.qdddot, rows=slice(0, 3))
         assert moved / (t**3 / 6) == pytest.approx(out.predicted, rel=1e-2)
+
+
+def test_the_cuspidal_arms_impostor_is_a_self_motion() -> None:
+    # THEORY.md §6: A changes sign there too, but the tool is on the joint-1 axis.
+    robot = cuspidal_arm()
+    q = where_a_vanishes(robot, 1.8973, -0.7297)
+    analysis = robot.analyze(q, task="position")
+    assert analysis.classification == "self_motion"
+    tangent = analysis.self_motion_tangent
+    assert tangent is not None
+    np.testing.assert_allclose(np.abs(tangent), [1.0, 0.0, 0.0], atol=1e-9)
 
 
 def test_feasible_acceleration_roots_satisfy_the_quadratic(ur5: singid.Robot) -> None:
@@ -208,7 +361,7 @@ def test_classify_matches_numpy_svd_on_1e5_configurations(ur5: singid.Robot) -> 
     assert np.all((codes >= 2) == (ratio <= 1e-4))
     names = singid.CLASS_NAMES
     seen = {names[c] for c in np.unique(codes)}
-    assert {"regular", "near_singular", "fold", "two_sided"} <= seen
+    assert {"regular", "near_singular", "fold", "self_motion"} <= seen
 
 
 def test_classify_matches_analyze_on_1e5_configurations(ur5: singid.Robot) -> None:
@@ -233,6 +386,78 @@ def test_classify_layouts_and_threads(ur5: singid.Robot) -> None:
             np.testing.assert_array_equal(got[key], value)
     assert reference["feasible_direction"].shape == (4000, 6)
     assert reference["class"].dtype == np.uint8
+
+
+def test_classify_codes_of_the_wrist_and_the_upright_pose(ur5: singid.Robot) -> None:
+    out = ur5.classify(np.array([UR5_WRIST, UR5_UPRIGHT, UR5_ELBOW]))
+    np.testing.assert_array_equal(out["class"], [6, 5, 2])
+    assert [singid.CLASS_NAMES[c] for c in out["class"]] == [
+        "self_motion",
+        "higher_corank",
+        "fold",
+    ]
+    np.testing.assert_array_equal(out["corank"], [1, 3, 1])
+    np.testing.assert_array_equal(out["feasible_direction"][:2], np.zeros((2, 6)))
+
+
+def test_the_upright_ur5_has_a_cone_inside_a_half_space(ur5: singid.Robot) -> None:
+    # THEORY.md §7: every A_k is indefinite, yet the cone lies strictly inside a half-space.
+    analysis = ur5.analyze(UR5_UPRIGHT)
+    assert analysis.classification == "higher_corank"
+    assert analysis.corank == 3
+    assert not hasattr(analysis, "verdicts")
+    cone = analysis.cone
+    assert isinstance(cone, singid.ReachableCone)
+    assert "ReachableCone(corank=3" in repr(cone)
+    lost = cone.lost_directions
+    assert lost.shape == (6, 3)
+    np.testing.assert_allclose(lost.T @ lost, np.eye(3), atol=1e-12)
+    np.testing.assert_allclose(analysis.jacobian.T @ lost, 0, atol=1e-12)
+    p = cone.null_basis.shape[1]
+    assert cone.null_basis.shape == (6, p)
+    assert cone.forms.shape == (3, p, p)
+    np.testing.assert_allclose(cone.forms, np.transpose(cone.forms, (0, 2, 1)), atol=1e-12)
+    assert not cone.is_degenerate
+    margin, axis = cone.half_space()
+    assert margin == pytest.approx(0.037, abs=2e-3)
+    assert axis.shape == (6,)
+    assert np.linalg.norm(axis) == pytest.approx(1.0, abs=1e-9)
+    # A per-basis verdict would call every ±u_k two-sided: each form is indefinite.
+    for form in cone.forms:
+        eigenvalues = np.linalg.eigvalsh(form)
+        assert eigenvalues[0] < 0 < eigenvalues[-1]
+    coverage = cone.coverage()
+    assert 0.1 < coverage < 0.5
+    assert cone.coverage(samples=400) == coverage
+    # Where it is inside, the null rate is a unit joint rate in the null space of J whose
+    # second-order image points along the direction; the escape follows the cone.
+    verdicts = set()
+    for k in range(3):
+        for sign in (1.0, -1.0):
+            direction = sign * lost[:, k]
+            where, null_rate = cone.reach(direction)
+            verdicts.add(where)
+            out = ur5.escape(UR5_UPRIGHT, direction)
+            if where == "inside":
+                assert null_rate is not None
+                assert np.linalg.norm(null_rate) == pytest.approx(1.0, abs=1e-9)
+                assert np.linalg.norm(analysis.jacobian @ null_rate) < 1e-12
+                x = cone.null_basis.T @ null_rate
+                image = lost @ np.array([x @ form @ x for form in cone.forms])
+                assert image @ direction == pytest.approx(np.linalg.norm(image), rel=1e-6)
+                assert out.feasibility == "feasible"
+                assert out.order == 2
+            else:
+                assert null_rate is None
+                expected = "infeasible" if where == "outside" else "undecided"
+                assert out.feasibility == expected
+            # The cone lies in the half-space: nothing inside points against the axis.
+            if where == "inside":
+                assert direction @ axis > 0
+    assert "inside" in verdicts
+    assert "outside" in verdicts
+    with pytest.raises(singid.ShapeError, match="direction"):
+        cone.reach([1.0, 0.0])
 
 
 def test_classify_bad_input(ur5: singid.Robot) -> None:
@@ -262,5 +487,7 @@ def test_paper_reproduction_script_agrees_with_the_closed_forms() -> None:
     worst = float(out.split("and the paper's:")[1].split()[0])
     assert worst < 1e-9
     assert "no feasible path" in out
-    assert "both sides" in out
-    assert "wrist branch (theta5 = 0, not worked out in the paper): two_sided" in out
+    assert "self_motion" in out
+    assert '"no feasible path" holds locally (a self-motion' in out
+    assert "theta2 -1.5708 (= -π/2)" in out or "theta2 +1.5708 (= π/2)" in out
+    assert "wrist branch (theta5 = 0, not worked out in the paper): self_motion" in out

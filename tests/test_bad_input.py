@@ -119,6 +119,31 @@ def test_bad_directions_and_rates(ur5):
         ur5.analyze([0.1, -1.2, 1.3, 0.3, 0.9, -0.4]).coefficients(np.zeros(5))
 
 
+UPRIGHT = np.array([0.0, -np.pi / 2, 0.0, -np.pi / 2, 0.0, 0.0])
+
+
+def test_bad_cone_directions(ur5):
+    cone = ur5.analyze(UPRIGHT).cone
+    assert cone is not None
+    with pytest.raises(singid.ShapeError, match="direction"):
+        cone.reach([1.0, 0.0])
+    with pytest.raises(singid.ShapeError, match="direction"):
+        cone.reach(np.ones((1, 6)))
+    with pytest.raises((TypeError, ValueError)):
+        cone.reach("text")
+    with pytest.raises(OverflowError):
+        cone.coverage(samples=-1)
+    assert cone.coverage(samples=0) == 0.0
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf])
+def test_non_finite_cone_directions_are_named(ur5, bad):
+    cone = ur5.analyze(UPRIGHT).cone
+    assert cone is not None
+    with pytest.raises(singid.NonFiniteError, match="direction"):
+        cone.reach([bad, 0.0, 0.0, 0.0, 0.0, 0.0])
+
+
 def test_bad_models(tmp_path):
     with pytest.raises(singid.UrdfParseError):
         singid.Robot.from_urdf("<robot name='x'><link name='a'></robot>")

@@ -83,26 +83,29 @@ def test_default_is_the_report_of_the_paper_robot(capsys):
     assert "1. theta3 = -π/2 or π/2" in out
     assert "2. theta5 = 0 or π" in out
     assert "fold: the tool can leave only toward f" in out
-    assert "two-sided" in out
+    assert "self-motion: the tool cannot move along ±u with the regular rows held" in out
+    assert "two-sided" not in out
     # Stretched (θ₃ = π/2) the wrist centre can only move inward, folded only outward.
     stretched = out[out.index("theta3 = π/2:") :]
     folded = out[out.index("theta3 = -π/2:") : out.index("theta3 = π/2:")]
     assert "moves the wrist centre toward the axis of theta2 (inward)" in stretched
     assert "moves the wrist centre away from the axis of theta2 (outward)" in folded
     assert "escape toward f, order 2" in out
-    assert "escape toward +u or -u, order 3" in out
+    assert "escape toward +u or -u after a reconfiguration along the self-motion" in out
+    assert "tracks +u or -u at unit speed, every task row exact" in out
+    assert "order 3" not in out
     assert main(["report"]) == 0
     assert capsys.readouterr().out == out
 
 
 def test_report_json_of_the_ur5(capsys):
     document = run_json(capsys, ["report", "--robot", "ur5", "--samples", "100"])
-    assert document["schema"] == "singid-report/1"
+    assert document["schema"] == "singid-report/2"
     assert document["robot"]["name"] == "ur5"
     assert document["task"]["row_names"] == ["vx", "vy", "vz", "wx", "wy", "wz"]
     assert classes_by_joints(document) == {
         (2,): "fold",  # elbow, s3 = 0
-        (4,): "two_sided",  # wrist, s5 = 0
+        (4,): "self_motion",  # wrist, s5 = 0
         (1, 2, 3): "fold",  # shoulder, a2 c2 + a3 c23 + d5 s234 = 0
     }
     for family in document["families"]:
@@ -118,11 +121,15 @@ def test_report_json_of_the_ur5(capsys):
             "A_unit",
             "feasible_direction",
             "escape",
+            "cone",
+            "self_motion_tangent",
         ):
             assert key in family
+        assert "verdicts" not in family
+        assert family["cone"] is None
         assert family["corank"] == 1
         assert family["sigma_min"] < 1e-9
-        assert set(family["escape"]) >= {"qdot", "qddot", "order"}
+        assert set(family["escape"]) >= {"qdot", "qddot", "qdddot", "order", "reconfiguration"}
         robot = singid.Robot.catalog("ur5")
         q = np.array(family["representative"])
         if family["class"] == "fold":
@@ -134,10 +141,26 @@ def test_report_json_of_the_ur5(capsys):
             # The escape motion leaves along f: d'' = qdot^T Theta qdot has the sign of A.
             qdot = np.array(family["escape"]["qdot"])
             assert np.linalg.norm(robot.jacobian(q) @ qdot) < 1e-9
+            assert family["escape"]["reconfiguration"] is None
         else:
+            # The wrist: a self-motion. Both sides after a reconfiguration with the tool at rest.
             assert family["feasible_direction"] is None
-            assert family["escape"]["order"] == 3
+            assert family["self_motion_tangent"] is not None
             assert [e["side"] for e in family["escapes"]] == ["+u", "-u"]
+            u = np.array(family["u"])
+            for escape, sign in zip(family["escapes"], (1.0, -1.0)):
+                assert escape["feasibility"] == "after_reconfiguration"
+                assert escape["order"] == 1
+                moved = escape["reconfiguration"]
+                assert moved["arc_length"] > 0.1
+                q_end = np.array(moved["q"])
+                # The representative is on the singular set to Newton's accuracy (1e-12), not
+                # exactly on the self-motion.
+                assert moved["pose_drift"] < 1e-10
+                np.testing.assert_allclose(robot.fk(q_end), robot.fk(q), rtol=0, atol=1e-10)
+                np.testing.assert_allclose(
+                    robot.jacobian(q_end) @ np.array(moved["qdot_after"]), sign * u, atol=1e-12
+                )
     elbow = next(f for f in document["families"] if f["joints"] == [2])
     assert elbow["condition"] == "joint3 = 0 or π"
     stretched, folded = elbow["branches"]
@@ -150,7 +173,7 @@ def test_report_json_of_the_puma_560(capsys):
     document = run_json(capsys, ["report", "--robot", "puma560", "--samples", "100"])
     assert classes_by_joints(document) == {
         (2,): "fold",  # elbow, a3 s3 + d4 c3 = 0
-        (4,): "two_sided",  # wrist, s5 = 0
+        (4,): "self_motion",  # wrist, s5 = 0
         (1, 2): "fold",  # shoulder, a2 c2 + a3 c23 - d4 s23 = 0
     }
     elbow = next(f for f in document["families"] if f["joints"] == [2])
@@ -162,13 +185,16 @@ def test_report_json_of_the_puma_560(capsys):
 def test_report_json_of_the_paper_robot(capsys):
     document = run_json(capsys, ["--samples", "100"])
     assert document["robot"]["name"] == "paper"
-    assert classes_by_joints(document) == {(2,): "fold", (4,): "two_sided"}
+    assert classes_by_joints(document) == {(2,): "fold", (4,): "self_motion"}
     arm = next(f for f in document["families"] if f["joints"] == [2])
     np.testing.assert_allclose(arm["values"], [-np.pi / 2, np.pi / 2], atol=1e-9)
     assert [b["class"] for b in arm["branches"]] == ["fold", "fold"]
     wrist = next(f for f in document["families"] if f["joints"] == [4])
-    assert wrist["two_sided_cause"] == "third_order"
+    # THEORY.md §8: c does not vanish, but the fibre's cubic coefficient kappa does.
+    assert wrist["two_sided_cause"] is None
     assert wrist["third_order"]["c_norm"] > 1e-3
+    assert abs(wrist["third_order"]["kappa"]) <= wrist["zero_tolerance"]
+    assert {e["feasibility"] for e in wrist["escapes"]} == {"after_reconfiguration"}
 
 
 def test_report_of_one_configuration(capsys):
@@ -194,6 +220,51 @@ def test_report_of_one_configuration(capsys):
     assert regular["configuration"]["A"] is None
     near = run_json(capsys, ["report", "--robot", "ur5", "--q", "0.4,-1.1,0.005,0.7,1.2,0.3"])
     assert near["configuration"]["class"] == "near_singular"
+
+
+def test_report_of_the_ur5_lists_its_wrist_self_motion(capsys):
+    assert main(["report", "--robot", "ur5", "--samples", "100"]) == 0
+    out = capsys.readouterr().out
+    wrist = out[out.index("joint5 = 0 or π") :]
+    assert "self-motion: the tool cannot move along ±u with the regular rows held" in wrist
+    assert "joint5 = 0: self_motion, rank 5 of 6" in wrist
+    assert "escape toward +u or -u after a reconfiguration along the self-motion" in wrist
+    assert "joint travel = [" in wrist
+    assert "arc length" in wrist
+
+
+def test_report_of_the_upright_ur5_shows_the_cone(capsys):
+    upright = "0,-1.5707963267948966,0,-1.5707963267948966,0,0"
+    assert main(["report", "--robot", "ur5", "--q", upright]) == 0
+    out = capsys.readouterr().out
+    assert "higher_corank, rank 3 of 6" in out
+    assert "strictly inside the half-space axis·y > 0 (margin 0.03" in out
+    assert "% of the lost directions" in out
+    assert "arbitrary: any rotation of it is an equally valid SVD" in out
+    assert "only the cone is a property of the robot" in out
+    for k in (1, 2, 3):
+        assert f"+u{k} " in out
+    document = run_json(capsys, ["report", "--robot", "ur5", "--q", upright])
+    entry = document["configuration"]
+    assert "verdicts" not in entry
+    cone = entry["cone"]
+    analysis = singid.Robot.catalog("ur5").analyze([0, -np.pi / 2, 0, -np.pi / 2, 0, 0])
+    assert analysis.cone is not None
+    margin, axis = analysis.cone.half_space()
+    assert cone["margin"] == pytest.approx(margin)
+    assert margin > 0
+    assert cone["in_half_space"] is True
+    np.testing.assert_allclose(cone["axis"], axis, atol=1e-12)
+    assert cone["coverage"] == pytest.approx(analysis.cone.coverage())
+    assert cone["degenerate"] is False
+    assert len(cone["basis"]) == 3
+    for k, sides in enumerate(cone["basis"]):
+        np.testing.assert_allclose(sides["u"], analysis.cone.lost_directions[:, k], atol=1e-12)
+        for key, sign in (("plus", 1.0), ("minus", -1.0)):
+            where, _ = analysis.cone.reach(sign * analysis.cone.lost_directions[:, k])
+            assert sides[key] == where
+            assert (sides[f"{key}_null_rate"] is None) == (where != "inside")
+    assert entry["escape"] is None
 
 
 def test_report_task_and_threshold_options(capsys):
@@ -235,7 +306,7 @@ def test_a_dh_file_gives_the_catalog_robot(capsys, tmp_path):
     q = UR5_BASE
     np.testing.assert_allclose(robot.fk(q), catalog.fk(q), atol=1e-12)
     document = run_json(capsys, ["report", "--dh", str(path), "--samples", "100"])
-    assert classes_by_joints(document) == {(2,): "fold", (4,): "two_sided", (1, 2, 3): "fold"}
+    assert classes_by_joints(document) == {(2,): "fold", (4,): "self_motion", (1, 2, 3): "fold"}
     # Whitespace-separated, modified convention.
     spaced = tmp_path / "two.txt"
     spaced.write_text("# convention: modified\ntype a alpha d theta\nR 0 0 0 0\nR 1 0 0 0\n")
@@ -347,13 +418,24 @@ def test_crossings_that_can_be_passed(capsys, tmp_path):
     assert elbow[0]["class"] == "fold"
     assert elbow[0]["verdict"] == "feasible"
     assert len(elbow[0]["roots"]) == 2
-    # The wrist (θ₅ = 0) is two-sided: both sides reachable.
+
+
+def test_a_wrist_crossing_is_undecided(capsys, tmp_path):
+    # The wrist (θ₅ = 0) is a self-motion: no side of u with the regular rows held, so a
+    # task-space controller cannot follow ±u there without reconfiguring; it does not fail.
     wrist = write_trajectory(tmp_path / "wrist.csv", 4, -0.3, 0.25, count=30)
     document = json.loads(_json_of(capsys, ["check-trajectory", str(wrist), "--robot", "ur5"], 0))
     (event,) = [e for e in document["events"] if e["kind"] != "near_approach"]
-    assert event["class"] == "two_sided"
-    assert event["verdict"] == "feasible"
+    assert event["kind"] == "crossing"
+    assert event["class"] == "self_motion"
+    assert event["verdict"] == "undecided"
+    assert "task-space controller cannot follow ±u" in event["reason"]
+    assert "reconfiguring along the self-motion" in event["reason"]
     assert 0 < event["index"] < 29
+    assert document["infeasible"] == 0
+    assert main(["check-trajectory", str(wrist), "--robot", "ur5"]) == 0
+    out = capsys.readouterr().out
+    assert "self_motion, UNDECIDED" in out
 
 
 def test_near_approaches_are_reported_but_do_not_fail(capsys, tmp_path):
@@ -468,19 +550,32 @@ def test_the_map_shows_the_singular_curves(capsys, tmp_path):
     assert ((levels > 0.6) & (levels < 0.99)).sum() > 500
 
 
-def test_the_map_of_a_paper_slice_has_both_classes(capsys, tmp_path):
+def test_the_map_of_a_paper_slice_has_both_classes(capsys, tmp_path, monkeypatch):
     pytest.importorskip("matplotlib")
     import matplotlib.image
+    import matplotlib.pyplot as plt
 
+    # Keep the figure to read its legend.
+    figures = []
+    close = plt.close
+    monkeypatch.setattr(plt, "close", lambda fig=None: figures.append(fig))
     out = tmp_path / "paper.png"
     argv = ["map", "--joints", "3,5", "--out", str(out), "--resolution", "40"]
     assert main(argv) == 0
     report = capsys.readouterr().out
     assert "fold" in report
-    assert "two_sided" in report
+    assert "self_motion" in report
+    (figure,) = figures
+    labels = [text.get_text() for text in figure.axes[0].get_legend().get_texts()]
+    close(figure)
+    assert "fold" in labels
+    assert "self_motion" in labels
+    assert cli.CLASS_COLOURS["self_motion"] not in {
+        colour for name, colour in cli.CLASS_COLOURS.items() if name != "self_motion"
+    }
     pixels = matplotlib.image.imread(str(out))[:, :, :3]
-    blue = np.all(np.abs(pixels - np.array([0x1F, 0x77, 0xB4]) / 255.0) < 0.08, axis=2)
-    assert blue.sum() > 300
+    green = np.all(np.abs(pixels - np.array([0x2C, 0xA0, 0x2C]) / 255.0) < 0.08, axis=2)
+    assert green.sum() > 300
 
 
 def test_map_without_matplotlib(capsys, monkeypatch, tmp_path):
@@ -555,9 +650,27 @@ def test_bad_arguments_are_usage_errors(capsys, argv):
 
 def test_help_documents_the_formats(capsys):
     for command, phrases in [
-        ("report", ['schema "singid-report/1"', "DH table files", "# convention:"]),
-        ("map", ["numbered from 1", "det J", "qdot = N qs_dot"]),
-        ("check-trajectory", ["INFEASIBLE when it has none", "d'' = 0", "Exit status 0"]),
+        (
+            "report",
+            [
+                'schema "singid-report/2"',
+                "DH table files",
+                "# convention:",
+                "self_motion: A = 0, kappa = 0",
+                "only the cone is a property of the robot",
+            ],
+        ),
+        ("map", ["numbered from 1", "det J", "qdot = N qs_dot", "self-motion green"]),
+        (
+            "check-trajectory",
+            [
+                "INFEASIBLE when it has none",
+                "d'' = 0",
+                "Exit status 0",
+                "Self-motion crossings",
+                "a task-space controller cannot follow +u or -u",
+            ],
+        ),
     ]:
         with pytest.raises(SystemExit) as info:
             main([command, "--help"])

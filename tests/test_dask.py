@@ -322,6 +322,14 @@ def test_grid_scan_equals_the_in_process_classification(client):
     counts = np.bincount(expected["class"], minlength=len(singid.CLASS_NAMES))
     assert fractions == {n: counts[c] / q.shape[0] for c, n in enumerate(singid.CLASS_NAMES)}
     assert sum(fractions[name] > 0 for name in singid.dask.SINGULAR_CLASSES) >= 2
+    # Every class of rank-deficient configurations counts as singular, the new ones included.
+    assert singid.CLASS_NAMES[2:] == singid.dask.SINGULAR_CLASSES
+    assert "self_motion" in singid.dask.SINGULAR_CLASSES
+    # The grid holds the wrist set θ₅ = 0, a self-motion.
+    assert fractions["self_motion"] > 0
+    wrist = scan.singular_configurations(["self_motion"])
+    assert len(wrist) == round(fractions["self_motion"] * scan.size)
+    np.testing.assert_array_equal(wrist[:, 4], 0.0)
 
     singular_codes = [singid.CLASS_NAMES.index(n) for n in singid.dask.SINGULAR_CLASSES]
     assert_identical(scan.singular_configurations(), q[np.isin(expected["class"], singular_codes)])

@@ -23,7 +23,8 @@ def test_ur5_has_the_elbow_wrist_and_shoulder_families():
     assert elbow.condition == "joint3 = 0 or π"
     assert elbow.joint_names == ["joint3"]
     np.testing.assert_allclose(elbow.values, [0.0, np.pi], atol=1e-9)
-    assert wrist.classification == "two_sided"
+    assert wrist.classification == "self_motion"
+    assert wrist.analysis.self_motion_tangent is not None
     assert wrist.condition == "joint5 = 0 or π"
     assert shoulder.classification == "fold"
     assert shoulder.condition == "f(joint2, joint3, joint4) = 0"

@@ -21,6 +21,7 @@ __all__ = [
     "NonFiniteError",
     "NotATreeError",
     "NotSingularError",
+    "ReachableCone",
     "Robot",
     "ShapeError",
     "SingidError",
@@ -57,8 +58,8 @@ class Analysis:
 
     @property
     def classification(self) -> str:
-        """``"regular"``, ``"near_singular"``, ``"fold"``, ``"two_sided"``, ``"degenerate"``
-        or ``"higher_corank"``."""
+        """``"regular"``, ``"near_singular"``, ``"fold"``, ``"two_sided"``, ``"degenerate"``,
+        ``"higher_corank"`` or ``"self_motion"``."""
     @property
     def class_code(self) -> int:
         """Index of :attr:`classification` in :data:`CLASS_NAMES`."""
@@ -153,20 +154,29 @@ class Analysis:
         """Eigenvalues of each ``A_unit``, ascending (corank, n - r)."""
     @property
     def zero_tolerance(self) -> float | None:
-        """Absolute tolerance under which ``A``, ``c`` and ``T0`` count as zero."""
+        """Absolute tolerance under which ``A``, ``c`` and ``T0`` count as zero (``kappa``:
+        under ``zero_tolerance * (1 + 3 |w0|)``)."""
     @property
     def third_order(self) -> dict[str, npt.NDArray[np.float64] | float] | None:
-        """Where ``A`` vanishes: ``{"direction", "c", "T0"}`` of THEORY.md §6."""
+        """Where ``A`` vanishes, the fibre ``q0 + sN + s^2 w0 / 2`` of the regular rows
+        (THEORY.md §6): ``"direction"`` (unit null direction, (n,)), ``"c"`` (``Theta_sym N``,
+        (n,)), ``"T0"`` (float), ``"w0"`` (the curvature that holds the regular rows, (n,)) and
+        ``"kappa"`` (``T0 + 3 c.w0``, the cubic coefficient of ``d``: ``d ~ kappa s^3 / 6``) and
+        ``"kappa_tolerance"`` (under which ``kappa`` counts as zero)."""
     @property
     def two_sided_cause(self) -> str | None:
-        """``"indefinite_A"`` or ``"third_order"`` for a two-sided singularity."""
+        """``"indefinite_A"`` (redundant arms) or ``"cusp"`` (``A = 0``, ``kappa != 0``) for a
+        two-sided singularity."""
     @property
     def degenerate_terms(self) -> str | None:
         """Which terms vanish, for a degenerate singularity."""
     @property
-    def verdicts(self) -> list[tuple[str, npt.NDArray[np.float64] | None]] | None:
-        """Corank >= 2: per direction ``("one_sided", f)``, ``("both_sides", None)`` or
-        ``("undecided", None)``."""
+    def self_motion_tangent(self) -> npt.NDArray[np.float64] | None:
+        """For a self-motion, the unit null direction (n,) the curve of singular configurations
+        with one tool pose starts along."""
+    @property
+    def cone(self) -> ReachableCone | None:
+        """Corank >= 2: the cone of lost directions reachable at second order (THEORY.md §7)."""
     def coefficients(self, ydot: Sequence[float]) -> list[tuple[npt.NDArray[np.float64], float]]:
         """``(B, C)`` per singular direction for regular task rates ``ydot`` (length r)."""
 
@@ -176,30 +186,107 @@ class Escape:
 
     @property
     def feasibility(self) -> str:
-        """``"feasible"``, ``"infeasible"`` or ``"undecided"``."""
+        """``"feasible"``, ``"infeasible"``, ``"undecided"`` or ``"after_reconfiguration"``
+        (a self-motion: not reachable locally with the regular rows held, but from the end of
+        :attr:`reconfiguration`, reached with the tool at rest)."""
     @property
     def feasible(self) -> bool:
-        """Whether the direction can be taken."""
+        """Whether the direction can be taken from ``q`` itself (``feasibility == "feasible"``)."""
     @property
     def order(self) -> int:
-        """1 (ordinary motion), 2 (second order) or 3 (the cubic of THEORY.md §6); 0 when
-        undecided."""
+        """1 (ordinary motion, also after a reconfiguration), 2 (second order) or 3 (the cusp's
+        cubic of THEORY.md §6); 0 when undecided."""
     @property
     def qdot(self) -> npt.NDArray[np.float64]:
         """Joint rate (n,)."""
     @property
     def qddot(self) -> npt.NDArray[np.float64]:
-        """Joint acceleration (n,)."""
+        """Joint acceleration (n,); after a reconfiguration, at its end ``reconfiguration["q"]``."""
+    @property
+    def qdddot(self) -> npt.NDArray[np.float64]:
+        """Joint jerk (n,) of the order-3 cusp path (holds the regular rows at third order);
+        zero otherwise."""
     @property
     def predicted(self) -> float:
         """Predicted second (order 2) or third (order 3) derivative of ``d`` along
-        :attr:`direction`."""
+        :attr:`direction`; 0 at order 1 (also after a reconfiguration) and when not feasible."""
     @property
     def direction(self) -> npt.NDArray[np.float64]:
-        """The singular direction ``u`` the prediction refers to."""
+        """The singular direction ``u`` the prediction refers to (m,); at corank >= 2 inside
+        the cone, the unit lost part of the requested direction."""
     @property
     def reason(self) -> str:
         """What was decided, in words."""
+    @property
+    def reconfiguration(self) -> dict[str, npt.NDArray[np.float64] | float] | None:
+        """For ``"after_reconfiguration"``: the walk along the self-motion with the tool at rest,
+        ``{"q"`` (end configuration, (n,)), ``"joint_travel"`` (``q - q0``, (n,)),
+        ``"arc_length"`` (joint-space length), ``"pose_drift"`` (largest change of the task
+        map on the way, rounding only), ``"qdot_after"`` (joint rate at the end that moves the
+        tool along the unit direction at unit speed, every row exact, (n,)),
+        ``"residual_alignment"`` (``|u.v|`` at the end)``}``; ``None`` otherwise."""
+
+@final
+class ReachableCone:
+    """The cone of lost directions reachable at second order at a corank >= 2 singularity,
+    the regular rows held (THEORY.md §7; :attr:`Analysis.cone`).
+
+    The tool starts along ``U_l Q(x)``, ``Q(x) = (x^T A_1 x, ..., x^T A_k x)`` for unit null
+    coordinates ``x``. The basis ``U_l`` of the lost subspace is arbitrary (any rotation of it
+    is an equally valid SVD); the cone does not depend on it.
+    """
+
+    @property
+    def lost_directions(self) -> npt.NDArray[np.float64]:
+        """The lost directions ``U_l`` (m, k), canonical signs: the basis of :attr:`forms`."""
+    @property
+    def null_basis(self) -> npt.NDArray[np.float64]:
+        """Orthonormal null basis (n, p) that the null coordinates ``x`` refer to."""
+    @property
+    def forms(self) -> npt.NDArray[np.float64]:
+        """``A_i = Q^T Theta_sym(u_i) Q`` per lost direction (k, p, p)."""
+    @property
+    def is_degenerate(self) -> bool:
+        """Whether every form vanishes (the cone is ``{0}`` at second order, nothing decided)."""
+    def half_space(self) -> tuple[float, npt.NDArray[np.float64]]:
+        """The half-space that best contains the cone.
+
+        Returns
+        -------
+        margin : float
+            ``max over unit v of lambda_min(sum_i v_i A_i)`` (units of ``A``): positive when
+            the cone lies strictly inside the half-space ``axis . y > 0``.
+        axis : ndarray, shape (m,)
+            The task-space direction ``U_l v`` of the best ``v``.
+        """
+    def reach(
+        self, direction: npt.ArrayLike
+    ) -> (
+        tuple[Literal["inside"], npt.NDArray[np.float64]]
+        | tuple[Literal["outside", "undecided"], None]
+    ):
+        """Whether the tool can start along a task direction with the regular rows held.
+
+        Parameters
+        ----------
+        direction : array_like, shape (m,)
+            Task-space direction; only its component in the lost subspace counts.
+
+        Returns
+        -------
+        tuple
+            ``("inside", null_rate)`` with the unit joint rate (n,) that starts the tool along
+            it, ``("outside", None)``, or ``("undecided", None)`` on the cone's boundary (or
+            for a degenerate cone, or a direction with no lost component).
+
+        Raises
+        ------
+        ShapeError, NonFiniteError
+            For a bad ``direction``.
+        """
+    def coverage(self, samples: int = 400) -> float:
+        """Fraction of the lost directions (uniform on the unit sphere of the lost subspace)
+        inside the cone, from ``samples`` deterministic draws; 0 for a degenerate cone."""
 
 @final
 class AccelerationRoots:
@@ -250,7 +337,8 @@ class Family:
         """How many samples landed in the family."""
     @property
     def classification(self) -> str:
-        """``"fold"``, ``"two_sided"``, ``"degenerate"`` or ``"higher_corank"``."""
+        """``"fold"``, ``"two_sided"``, ``"degenerate"``, ``"higher_corank"`` or
+        ``"self_motion"``."""
     @property
     def corank(self) -> int:
         """Corank of the representative."""
@@ -651,14 +739,16 @@ class Robot:
         direction : array_like, shape (m,)
             Task-space direction (base frame), normalised here.
         magnitude : float
-            Requested tool acceleration (order 2) or jerk (order 3) along it, > 0.
+            Requested tool acceleration (orders 1 and 2) or jerk (order 3) along it, > 0.
         task, threshold, partition, rank_rtol
             As :meth:`analyze`.
 
         Returns
         -------
         Escape
-            Follow ``q(t) = q + qdot t + qddot t**2 / 2`` for small ``t``.
+            Follow ``q(t) = q + qdot t + qddot t**2 / 2 + qdddot t**3 / 6`` for small ``t``;
+            for ``"after_reconfiguration"`` first walk to ``reconfiguration["q"]`` (tool at
+            rest), then start from there.
 
         Raises
         ------

@@ -29,6 +29,7 @@ from ._singid import (
     Analysis,
     Escape,
     Family,
+    ReachableCone,
     Robot,
     SingidError,
     __version__,
@@ -37,7 +38,7 @@ from ._singid import (
 
 COMMANDS = ("report", "map", "check-trajectory", "summary")
 ROWS = ("vx", "vy", "vz", "wx", "wy", "wz")
-REPORT_SCHEMA = "singid-report/1"
+REPORT_SCHEMA = "singid-report/2"
 TRAJECTORY_SCHEMA = "singid-check-trajectory/1"
 
 #: Default relative rank tolerance of the analysis (``Robot.analyze``'s ``rank_rtol``).
@@ -50,8 +51,11 @@ CLASS_COLOURS = {
     "two_sided": "#1f77b4",
     "degenerate": "#ff7f0e",
     "higher_corank": "#9467bd",
+    "self_motion": "#2ca02c",
     "unresolved": "#7f7f7f",
 }
+#: Samples of ``ReachableCone.coverage`` in the report.
+COVERAGE_SAMPLES = 400
 
 FloatArray = npt.NDArray[np.float64]
 JsonDict = dict[str, Any]
@@ -345,28 +349,55 @@ def _build_summary(commands: Any) -> None:
 
 
 REPORT_HELP = """\
-What the report says (THEORY.md):
+What the report says (THEORY.md). "Toward a side" always means with the regular task rows
+held (at rest, as in the paper):
   condition   the joints that define the singular set and, for one joint, its values
   class       fold: the tool can leave the singularity only toward f = sign(A)*u, never
               toward -f (u: the lost task direction, in singid's canonical sign); two_sided:
-              both sides of u reachable (A indefinite, or A = 0 with a third-order term);
-              degenerate: undecided at third order; higher_corank: rank lost by 2 or more
+              both sides of u reachable (A indefinite, or A = 0 at a cusp: the cubic
+              coefficient kappa = T0 + 3 c.w0 of d on the fibre of the regular rows is not
+              0); self_motion: A = 0, kappa = 0 and the fibre is a curve of singular
+              configurations with one tool pose (every wrist singularity of the common 6R
+              arms): the tool cannot move along +u or -u locally, and both sides open after
+              a reconfiguration along the self-motion with the tool at rest; degenerate:
+              A = 0, kappa = 0 and no self-motion: undecided; higher_corank: rank lost by 2
+              or more, reported as the cone of lost directions reachable at second order
   A, A_unit   d'' = A qs_dot^2 along u for the chosen secondary joint qs (qs_dot = 1, as in
               the paper), and A for a unit null vector (A / |N|^2)
+  kappa       (cusps) d ~ kappa s^3/6 on the fibre q0 + s N + s^2 w0/2 of the regular rows
   escape      the joint rate qdot = N qs_dot and acceleration qddot that start the tool along
-              the direction with d'' = 1 (order 2) or d''' = 1 (order 3, two-sided), from
-              Robot.escape; qdot and -qdot both work at order 2
+              the direction with d'' = 1 (order 2) or d''' = 1 (order 3, a cusp), from
+              Robot.escape; qdot and -qdot both work at order 2. At a self-motion: the
+              reconfiguration with the tool at rest (joint travel, arc length in joint
+              space), then the joint rate that tracks the direction at unit speed with every
+              task row exact
+  cone        (higher_corank) margin > 0: the reachable cone lies strictly inside the
+              half-space axis.y > 0 (margin = max over unit v of lambda_min(sum v_k A_k));
+              coverage: the fraction of the lost directions inside it; then, for each +u_k
+              and -u_k, inside, outside or undecided (on the boundary). The basis u_k of the
+              lost subspace is arbitrary (any rotation of it is an equally valid SVD): only
+              the cone is a property of the robot
 Task vectors are labelled vx vy vz (linear velocity of the tool point) wx wy wz (angular
 velocity), base frame.
 
-JSON (--json), schema "singid-report/1":
+JSON (--json), schema "singid-report/2" ("singid-report/1" had per-basis "verdicts" where
+"cone" is now):
   {"schema", "robot": {name, dof, joint_names, joint_types},
    "task": {rows, row_names}, "search": {samples, seed, threshold, rank_rtol},
    "families": [{condition, joints (0-based), joint_names, values, count, class, corank,
                  representative, sigma_min, sigma_ratio, u, A, A_unit, A_eigenvalues,
                  feasible_direction (fold, else null), side ("+u"/"-u"/null), reading,
-                 escape {direction, feasibility, order, qdot, qddot, predicted, reason} (toward
-                 f for a fold, +u otherwise; null when not singular),
+                 third_order {kappa, T0, c_norm} (where A vanishes, else null),
+                 two_sided_cause ("indefinite_A", "cusp" or null), self_motion_tangent,
+                 cone {margin, axis, in_half_space, coverage, coverage_samples, degenerate,
+                       lost_directions, basis [{u, plus, minus, plus_null_rate,
+                       minus_null_rate}]} (higher_corank, else null),
+                 escape {side, direction, feasibility ("feasible", "infeasible",
+                         "undecided", "after_reconfiguration"), order, qdot, qddot, qdddot,
+                         predicted, reason, reconfiguration {q, joint_travel, arc_length,
+                         pose_drift, qdot_after, residual_alignment} or null}
+                        (toward f for a fold, +u otherwise; null when not singular and at
+                        corank >= 2),
                  escapes [each side], branches [per value of a one-joint family: value, q and
                  the same per-configuration fields]}]}
   With --q, "configuration" (the per-configuration fields, plus q, rank, singular_values)
@@ -377,13 +408,15 @@ MAP_HELP = """\
 The picture: sigma_min of the task Jacobian (grey scale, from Robot.classify) over the grid of
 the two joints. For a square task the singular curves are the zero set of det J, refined onto
 it by Newton steps and coloured by the class there (fold red, two-sided blue, degenerate
-orange, higher corank purple, grey where the refinement did not reach the rank tolerance).
-At points sampled along them the black segments show the escaping joint motion
-qdot = N qs_dot of Robot.escape restricted to the two plotted joints (toward f for a fold,
-toward +u for a two-sided singularity; drawn without heads since -qdot works too at order 2
-and leaves toward -u at order 3). A non-square task has no det J: the dashed contour
-sigma_min/sigma_1 = threshold and the singular grid points, coloured by class, are drawn
-instead. Joints are numbered from 1, like the catalog's joint1 ... joint6.
+orange, higher corank purple, self-motion green, grey where the refinement did not reach the
+rank tolerance). At points sampled along them the black segments show the escaping joint
+motion qdot = N qs_dot of Robot.escape restricted to the two plotted joints (toward f for a
+fold, toward +u for a two-sided singularity; drawn without heads since -qdot works too at
+order 2 and leaves toward -u at order 3). A self-motion has no local escape (the robot first
+reconfigures along it with the tool at rest), so no segments are drawn on it. A non-square
+task has no det J: the dashed contour sigma_min/sigma_1 = threshold and the singular grid
+points, coloured by class, are drawn instead. Joints are numbered from 1, like the catalog's
+joint1 ... joint6.
 """
 
 CHECK_HELP = """\
@@ -411,9 +444,13 @@ a fold the tool touches the boundary of its reachable region instead of crossing
 task-space controller cannot follow a tool path through q*. (A joint-space controller can
 still run the joint trajectory; the check is about its tool path.) Redundant arms: the same
 with qs_dot a vector (a root exists unless A is definite and C - B A^-1 B^T / 4 has the sign
-of A). Two-sided crossings are feasible (both sides reachable). Degenerate and corank >= 2
-crossings are reported as undecided and do not fail the check; so is a crossing at which
-the tool stops (Ydot = 0, the paper's case: it can only leave toward f). The verdict does
+of A). Two-sided crossings are feasible (both sides reachable). Self-motion crossings (every
+wrist singularity of the common 6R arms) are undecided: with the regular rows held no side of
+u is reachable there, so a task-space controller cannot follow +u or -u at that configuration
+without first reconfiguring along the self-motion with the tool at rest (a joint-space
+controller can still run the joint trajectory). Degenerate and corank >= 2 crossings are
+undecided too. Undecided crossings do not fail the check; nor does a crossing at which the
+tool stops (Ydot = 0, the paper's case: it can only leave toward f). The verdict does
 not depend on the time scale. The samples must be dense enough that no two sign changes of
 det J fall between two samples.
 
@@ -757,8 +794,35 @@ def _escape_entry(
         "order": escape.order,
         "qdot": escape.qdot,
         "qddot": escape.qddot,
+        "qdddot": escape.qdddot,
         "predicted": escape.predicted,
         "reason": escape.reason,
+        "reconfiguration": escape.reconfiguration,
+    }
+
+
+def _cone_entry(cone: ReachableCone) -> JsonDict:
+    """The reachable cone of a corank >= 2 configuration, and where each ±u_k of the
+    (arbitrary) SVD basis stands against it."""
+    margin, axis = cone.half_space()
+    lost = cone.lost_directions
+    basis = []
+    for k in range(lost.shape[1]):
+        sides: JsonDict = {"u": lost[:, k]}
+        for key, sign in (("plus", 1.0), ("minus", -1.0)):
+            where, null_rate = cone.reach(sign * lost[:, k])
+            sides[key] = where
+            sides[f"{key}_null_rate"] = null_rate
+        basis.append(sides)
+    return {
+        "margin": margin,
+        "axis": axis,
+        "in_half_space": margin > 0,
+        "coverage": cone.coverage(COVERAGE_SAMPLES),
+        "coverage_samples": COVERAGE_SAMPLES,
+        "degenerate": cone.is_degenerate,
+        "lost_directions": lost,
+        "basis": basis,
     }
 
 
@@ -785,7 +849,8 @@ def describe(robot: Robot, analysis: Analysis, options: dict[str, Any]) -> JsonD
         "third_order": None,
         "two_sided_cause": analysis.two_sided_cause,
         "degenerate_terms": analysis.degenerate_terms,
-        "verdicts": None,
+        "self_motion_tangent": analysis.self_motion_tangent,
+        "cone": None,
         "escape": None,
         "escapes": [],
     }
@@ -798,7 +863,11 @@ def describe(robot: Robot, analysis: Analysis, options: dict[str, Any]) -> JsonD
     third = analysis.third_order
     if third is not None:
         c = np.asarray(third["c"], dtype=np.float64)
-        entry["third_order"] = {"c_norm": float(np.linalg.norm(c)), "T0": float(third["T0"])}
+        entry["third_order"] = {
+            "kappa": float(third["kappa"]),
+            "T0": float(third["T0"]),
+            "c_norm": float(np.linalg.norm(c)),
+        }
     f = analysis.feasible_direction
     if f is not None:
         entry["side"] = "+u" if float(f @ u) > 0 else "-u"
@@ -807,17 +876,13 @@ def describe(robot: Robot, analysis: Analysis, options: dict[str, Any]) -> JsonD
             _escape_entry(robot, q, "f", f, options),
             _escape_entry(robot, q, "-f", -f, options),
         ]
-    elif analysis.classification in ("two_sided", "degenerate"):
+    elif analysis.classification in ("two_sided", "degenerate", "self_motion"):
         entry["escapes"] = [
             _escape_entry(robot, q, "+u", u, options),
             _escape_entry(robot, q, "-u", -u, options),
         ]
-    elif analysis.verdicts is not None:
-        directions = analysis.singular_directions
-        entry["verdicts"] = [
-            {"u": directions[:, k], "verdict": verdict, "feasible_direction": fk}
-            for k, (verdict, fk) in enumerate(analysis.verdicts)
-        ]
+    elif analysis.cone is not None:
+        entry["cone"] = _cone_entry(analysis.cone)
     if entry["escapes"]:
         entry["escape"] = entry["escapes"][0]
     return entry
@@ -830,6 +895,8 @@ CLASS_WORDS = {
     "two_sided": "two-sided: the tool can leave toward both sides of u",
     "degenerate": "degenerate: undecided at third order",
     "higher_corank": "higher corank: rank lost in several directions",
+    "self_motion": "self-motion: the tool cannot move along ±u with the regular rows held; "
+    "both sides open after a reconfiguration along the self-motion (tool at rest)",
 }
 
 
@@ -854,7 +921,8 @@ def _status_line(entry: JsonDict, rows: Sequence[str]) -> str:
 
 
 def _mirrored(plus: JsonDict, minus: JsonDict) -> bool:
-    """Whether two feasible escapes of the same order differ only in the sign of qdot."""
+    """Whether two feasible escapes of the same order differ only in the sign of qdot (and of
+    the jerk qdddot of a cusp's path)."""
     if plus["feasibility"] != "feasible" or minus["feasibility"] != "feasible":
         return False
     if plus["order"] != minus["order"]:
@@ -863,7 +931,76 @@ def _mirrored(plus: JsonDict, minus: JsonDict) -> bool:
     return bool(
         np.allclose(plus["qdot"], -minus["qdot"], atol=1e-9 * scale)
         and np.allclose(plus["qddot"], minus["qddot"], atol=1e-9 * scale)
+        and np.allclose(plus["qdddot"], -minus["qdddot"], atol=1e-9 * scale)
     )
+
+
+def _render_cone(cone: JsonDict, rows: Sequence[str], indent: str) -> list[str]:
+    """The reachable cone of a corank >= 2 configuration, in words."""
+    deeper = indent + "  "
+    if cone["degenerate"]:
+        return [f"{indent}reachable cone: {{0}} at second order (every form vanishes): undecided"]
+    margin = cone["margin"]
+    where = "strictly inside" if margin > 0 else "not strictly inside"
+    lines = [
+        f"{indent}reachable cone of the lost directions (THEORY.md §7), the regular rows held:",
+        f"{deeper}{where} the half-space axis·y > 0 (margin {_num(margin, 3)});",
+        f"{deeper}covers {100 * cone['coverage']:.0f}% of the lost directions "
+        f"({cone['coverage_samples']} samples)",
+    ]
+    lines += _wrap(f"{deeper}axis = ", _labelled(rows, cone["axis"]), len(deeper) + 8)
+    lines.append(
+        f"{indent}along the lost basis (arbitrary: any rotation of it is an equally valid SVD;"
+    )
+    lines.append(f"{indent}only the cone is a property of the robot):")
+    for k, sides in enumerate(cone["basis"], start=1):
+        lead = f"{deeper}+u{k} {sides['plus']}, -u{k} {sides['minus']}; u{k} = "
+        lines += _wrap(lead, _labelled(rows, sides["u"]), len(lead) + 1)
+    return lines
+
+
+def _same_reconfiguration(plus: JsonDict, minus: JsonDict) -> bool:
+    """Whether two escapes after a reconfiguration take the same walk and leave with opposite
+    joint rates."""
+    a, b = plus["reconfiguration"], minus["reconfiguration"]
+    if a is None or b is None:
+        return False
+    return bool(
+        np.allclose(a["joint_travel"], b["joint_travel"], rtol=0, atol=1e-9)
+        and np.allclose(a["qdot_after"], -b["qdot_after"], rtol=0, atol=1e-9)
+    )
+
+
+def _render_reconfigurations(
+    escapes: list[JsonDict], names: Sequence[str], indent: str
+) -> list[str]:
+    """The escapes of a self-motion: the reconfiguration (tool at rest), then the tracking."""
+    deeper = indent + "  "
+    lines: list[str] = []
+    if len(escapes) == 2 and _same_reconfiguration(escapes[0], escapes[1]):
+        shown, sides, sign = [escapes[0]], "+u or -u", "±"
+    else:
+        shown, sides, sign = escapes, "", ""
+    for esc in shown:
+        side = sides or esc["side"]
+        moved = esc["reconfiguration"]
+        if esc["feasibility"] != "after_reconfiguration" or moved is None:
+            lines.append(f"{indent}escape toward {side}: {esc['feasibility']}: {esc['reason']}")
+            continue
+        travel = np.asarray(moved["joint_travel"], dtype=np.float64)
+        lines.append(
+            f"{indent}escape toward {side} after a reconfiguration along the self-motion, tool "
+            "at rest"
+        )
+        lines.append(
+            f"{deeper}(|joint travel| = {_num(float(np.linalg.norm(travel)), 4)}, arc length "
+            f"{_num(moved['arc_length'], 4)} in joint space):"
+        )
+        lines += _wrap(f"{deeper}joint travel = ", _labelled(names, travel), len(deeper) + 15)
+        lead = f"{deeper}then qdot = {sign}"
+        lines += _wrap(lead, _labelled(names, moved["qdot_after"]), len(lead) + 1)
+        lines.append(f"{deeper}tracks {side} at unit speed, every task row exact")
+    return lines
 
 
 def render(entry: JsonDict, robot: Robot, rows: Sequence[str], indent: str) -> list[str]:
@@ -900,34 +1037,43 @@ def render(entry: JsonDict, robot: Robot, rows: Sequence[str], indent: str) -> l
         lines.append(f"{deeper}only toward f{reading}")
     elif cls == "two_sided":
         third = entry["third_order"]
-        if entry["two_sided_cause"] == "third_order" and third is not None:
+        if entry["two_sided_cause"] == "cusp" and third is not None:
             lines.append(
-                f"{indent}third order: |c| = {_num(third['c_norm'], 3)}, "
-                f"T0 = {_num(third['T0'], 3)}: d ~ s^3 changes sign with s"
+                f"{indent}cusp: kappa = T0 + 3 c.w0 = {_num(third['kappa'], 4)} on the fibre of "
+                "the regular rows:"
             )
+            lines.append(f"{deeper}d ~ kappa s^3/6 changes sign with s")
         else:
             lines.append(f"{indent}A is indefinite: d'' takes both signs")
         lines += _wrap(f"{indent}u = ", _labelled(rows, u), len(deeper))
     elif cls == "degenerate":
         lines.append(f"{indent}vanishing: {entry['degenerate_terms']}")
-    elif cls == "higher_corank":
-        for k, verdict in enumerate(entry["verdicts"] or []):
-            fk = verdict["feasible_direction"]
-            text = {
-                "one_sided": "one-sided, only toward",
-                "both_sides": "both sides reachable along",
-                "undecided": "undecided along",
-            }[verdict["verdict"]]
-            vec = fk if fk is not None else verdict["u"]
-            lines += _wrap(f"{indent}direction {k + 1}: {text} ", _labelled(rows, vec), len(deeper))
+    elif cls == "self_motion":
+        lines.append(
+            f"{indent}A = 0 and kappa = 0: the fibre of the regular rows is a curve of singular"
+        )
+        lines.append(f"{deeper}configurations with one tool pose")
+        tangent = entry["self_motion_tangent"]
+        if tangent is not None:
+            lead = f"{deeper}self-motion along "
+            lines += _wrap(lead, _labelled(names, tangent), len(lead) + 1)
+        lines += _wrap(f"{indent}u = ", _labelled(rows, u), len(deeper))
+    elif cls == "higher_corank" and entry["cone"] is not None:
+        lines += _render_cone(entry["cone"], rows, indent)
     escapes = [e for e in entry["escapes"] if not (cls == "fold" and e["side"] == "-f")]
+    if cls == "self_motion":
+        return lines + _render_reconfigurations(escapes, names, indent)
     if len(escapes) == 2 and _mirrored(escapes[0], escapes[1]):
         esc = escapes[0]
         order = esc["order"]
         amount = ("d''" if order == 2 else "d'''") + " = ±1"
         lines.append(f"{indent}escape toward +u or -u, order {order} ({amount} along u):")
-        lines += _wrap(f"{deeper}qdot  = ±", _labelled(names, esc["qdot"]), len(deeper) + 10)
-        lines += _wrap(f"{deeper}qddot =  ", _labelled(names, esc["qddot"]), len(deeper) + 10)
+        pad = " " if order == 3 else ""
+        width = len(deeper) + 10 + len(pad)
+        lines += _wrap(f"{deeper}qdot  {pad}= ±", _labelled(names, esc["qdot"]), width)
+        lines += _wrap(f"{deeper}qddot {pad}=  ", _labelled(names, esc["qddot"]), width)
+        if order == 3:
+            lines += _wrap(f"{deeper}qdddot = ±", _labelled(names, esc["qdddot"]), width)
         return lines
     for esc in escapes:
         side = esc["side"]
@@ -938,6 +1084,8 @@ def render(entry: JsonDict, robot: Robot, rows: Sequence[str], indent: str) -> l
         lines.append(f"{indent}escape toward {side}, order {esc['order']} ({amount} along {side}):")
         lines += _wrap(f"{deeper}qdot  = ", _labelled(names, esc["qdot"]), len(deeper) + 9)
         lines += _wrap(f"{deeper}qddot = ", _labelled(names, esc["qddot"]), len(deeper) + 9)
+        if esc["order"] == 3:
+            lines += _wrap(f"{deeper}qdddot = ", _labelled(names, esc["qdddot"]), len(deeper) + 10)
     return lines
 
 
@@ -1006,7 +1154,10 @@ def run_report(args: argparse.Namespace, out: TextIO) -> int:
         print(file=out)
         for line in _wrap("Configuration q = ", _labelled(robot.joint_names, analysis.q, 4), 4):
             print(line, file=out)
-        print(f"  {CLASS_WORDS[entry['class']]}", file=out)
+        for line in textwrap.wrap(
+            CLASS_WORDS[entry["class"]], 100, initial_indent="  ", subsequent_indent="    "
+        ):
+            print(line, file=out)
         print(f"  {_status_line(entry, rows)}", file=out)
         sigma = ", ".join(_num(s, 4) for s in analysis.singular_values)
         print(f"  singular values {sigma}", file=out)
@@ -1067,7 +1218,10 @@ def run_report(args: argparse.Namespace, out: TextIO) -> int:
     for number, entry in enumerate(entries, start=1):
         print(file=out)
         print(f"{number}. {entry['condition']}", file=out)
-        print(f"   {CLASS_WORDS[entry['class']]}", file=out)
+        for line in textwrap.wrap(
+            CLASS_WORDS[entry["class"]], 100, initial_indent="   ", subsequent_indent="     "
+        ):
+            print(line, file=out)
         print(f"   found by {entry['count']} samples; representative", file=out)
         for line in _wrap(
             "     q = ", _labelled(robot.joint_names, entry["representative"], 4), 10
@@ -1315,7 +1469,7 @@ def run_map(args: argparse.Namespace, out: TextIO) -> int:
                 label=rf"escape $\pm\dot q = N\dot q_s$ on ({names[i]}, {names[j]})",
             )
         )
-    for name in ("fold", "two_sided", "degenerate", "higher_corank", "unresolved"):
+    for name in ("fold", "two_sided", "degenerate", "higher_corank", "self_motion", "unresolved"):
         if name in counts:
             label = name if name != "unresolved" else "det J = 0, not resolved"
             legend.insert(0, Line2D([], [], color=CLASS_COLOURS[name], linewidth=2, label=label))
@@ -1517,6 +1671,13 @@ def crossing_verdict(
     if cls == "two_sided":
         out["verdict"] = "feasible"
         out["reason"] = "two-sided: both sides of u are reachable"
+        return out
+    if cls == "self_motion":
+        out["reason"] = (
+            "self-motion: with the regular rows held no side of u is reachable here; a "
+            "task-space controller cannot follow ±u at this configuration without first "
+            "reconfiguring along the self-motion (tool at rest)"
+        )
         return out
     if cls != "fold":
         out["reason"] = f"{cls.replace('_', ' ')}: not decided by the terms singid computes"

@@ -53,8 +53,9 @@ __all__ = [
 FIELDS = ("class", "sigma_min", "corank", "feasible_direction", "a_unit")
 """The per-configuration results, as :meth:`singid.Robot.classify` names them."""
 
-SINGULAR_CLASSES = ("fold", "two_sided", "degenerate", "higher_corank")
-"""The classes of singular configurations (rank below the task's row count)."""
+SINGULAR_CLASSES = ("fold", "two_sided", "degenerate", "higher_corank", "self_motion")
+"""The classes of singular configurations (rank below the task's row count): the names of
+:data:`singid.CLASS_NAMES` from code 2 on."""
 
 DEFAULT_BLOCK_SIZE = 262_144
 """Configurations per block of :func:`grid_scan` (about 17 MB of results for a 6-row task)."""
@@ -398,7 +399,7 @@ class GridScan:
         ----------
         classes : iterable of str
             Class names to select; by default :data:`SINGULAR_CLASSES` (fold, two_sided,
-            degenerate, higher_corank).
+            degenerate, higher_corank, self_motion).
 
         Returns
         -------

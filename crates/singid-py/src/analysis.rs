@@ -355,6 +355,9 @@ impl PyAnalysis {
         out.set_item("T0", third.t0)?;
         out.set_item("w0", vector(py, &third.w0))?;
         out.set_item("kappa", third.kappa)?;
+        if let Some(t) = self.terms() {
+            out.set_item("kappa_tolerance", third.kappa_tolerance(t.zero_tolerance))?;
+        }
         Ok(Some(out))
     }
 
@@ -646,6 +649,7 @@ impl PyCone {
     ) -> PyResult<(&'static str, Option<Bound<'py, PyArray1<f64>>>)> {
         let m = self.inner.lost_directions.nrows();
         let direction = crate::arrays::extract_vector(direction, "direction", Some(m))?;
+        guard(|| singid::error::check_finite("direction", &direction))?;
         let direction = DVector::from_vec(direction);
         Ok(match py.detach(|| self.inner.reach(&direction)) {
             singid::ConeReach::Inside { null_rate, .. } => ("inside", Some(vector(py, &null_rate))),

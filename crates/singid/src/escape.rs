@@ -55,7 +55,9 @@ pub struct Escape {
     /// The singular direction `u` the prediction refers to (length m).
     pub direction: DVector<f64>,
     /// At a self-motion: the reconfiguration with the tool at rest after which the requested
-    /// direction is tracked with every row exact (`qdot` then starts it, `qddot` is zero).
+    /// direction is tracked with every row exact. `qdot` is then zero and `qddot` is
+    /// `magnitude·qdot_after`, the acceleration that starts the tool along the direction from
+    /// rest at the reconfiguration's end.
     pub reconfiguration: Option<Reconfiguration>,
     /// What was decided, in words.
     pub reason: String,

@@ -238,6 +238,12 @@ pub fn kappa_tolerance(zero_tolerance: f64, w0_norm: f64) -> f64 {
 }
 
 impl ThirdOrder {
+    /// The tolerance under which this `κ` counts as zero ([`kappa_tolerance`]).
+    #[must_use]
+    pub fn kappa_tolerance(&self, zero_tolerance: f64) -> f64 {
+        kappa_tolerance(zero_tolerance, self.w0.norm())
+    }
+
     /// The terms along `dir` for the lost direction `u` (length m), the regular left singular
     /// vectors `u_r` (m × r), the partition's `M` (n × r, `K M = I`), the orthonormal null
     /// basis `null_basis` of K and `Θ` for `u`.
