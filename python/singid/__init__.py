@@ -26,6 +26,8 @@ from ._singid import (
     NotSingularError,
     ReachableCone,
     Robot,
+    Servo,
+    ServoStep,
     ShapeError,
     SingidError,
     SingularPartitionError,
@@ -38,6 +40,7 @@ from ._singid import (
     __version__,
     catalog_names,
 )
+from .simulation import simulate
 
 __all__ = [
     "CLASS_NAMES",
@@ -54,6 +57,8 @@ __all__ = [
     "NotSingularError",
     "ReachableCone",
     "Robot",
+    "Servo",
+    "ServoStep",
     "ShapeError",
     "SingidError",
     "SingularPartitionError",
@@ -65,4 +70,5 @@ __all__ = [
     "UrdfParseError",
     "__version__",
     "catalog_names",
+    "simulate",
 ]

@@ -2,7 +2,7 @@
 
 import os
 from collections.abc import Callable, Sequence
-from typing import Literal, final
+from typing import Any, Literal, final
 
 import numpy as np
 import numpy.typing as npt
@@ -287,6 +287,89 @@ class ReachableCone:
     def coverage(self, samples: int = 400) -> float:
         """Fraction of the lost directions (uniform on the unit sphere of the lost subspace)
         inside the cone, from ``samples`` deterministic draws; 0 for a degenerate cone."""
+
+@final
+class Servo:
+    """A singularity-aware velocity servo: task twist in, joint rate out, every cycle
+    (THEORY.md §11).
+
+    Outside the band ``sigma_min <= band * sigma_1`` it is the exact inverse (``J^-1 v``, or the
+    minimum-norm rate for redundant arms). Inside it the command's regular part is tracked
+    exactly, and its component along a lost direction is realised the way the singularity
+    allows: at a fold toward ``f = sign(A) u`` by the second-order null motion (the component
+    toward ``-f`` is not amplified: ``"blocked"``), at a self-motion by reconfiguring along it
+    with the tool at rest until the command lies in the range of J, at corank >= 2 through the
+    reachable cone. The rate is continuous across the band's edge; speed and acceleration limits
+    scale the whole rate; no joint is commanded past a position limit.
+
+    Parameters
+    ----------
+    robot : Robot
+    task : the task rows (``"full"``, ``"position"``, ``"orientation"`` or row indices); by
+        default the robot's.
+    max_joint_speed, max_joint_acceleration : float or (n,) positive limits, or None.
+    band : float in (0, 1), the singular band relative to ``sigma_1`` (default 1e-2).
+    ramp_time : seconds in which the second-order motion builds the commanded speed along a
+        lost direction (default 0.1).
+    reconfiguration_speed : joint-space speed of a self-motion reconfiguration (default 3.0).
+    position_limits : whether the robot's joint limits are respected (default True).
+
+    Examples
+    --------
+    >>> import singid
+    >>> robot = singid.Robot.catalog("ur5")
+    >>> servo = singid.Servo(robot, max_joint_speed=3.0)
+    >>> step = servo.step([0.3, -1.0, 0.0, 0.4, 1.1, 0.2], [0.0, 0.0, 0.05, 0.0, 0.0, 0.0], 0.002)
+    >>> step.qdot.shape
+    (6,)
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        *,
+        task: str | Sequence[int] | None = None,
+        max_joint_speed: float | npt.ArrayLike | None = None,
+        max_joint_acceleration: float | npt.ArrayLike | None = None,
+        band: float = 1e-2,
+        ramp_time: float = 0.1,
+        reconfiguration_speed: float = 3.0,
+        position_limits: bool = True,
+    ) -> None: ...
+    @property
+    def robot(self) -> Robot:
+        """The robot."""
+    @property
+    def task_rows(self) -> list[int]:
+        """The rows of ``[vx, vy, vz, wx, wy, wz]`` the twist is given in."""
+    def reset(self) -> None:
+        """Forget the previous rate and the null motion's sign (a new motion from rest)."""
+    def step(self, q: npt.ArrayLike, twist: npt.ArrayLike, dt: float) -> ServoStep:
+        """The joint rate for the task twist ``twist`` (m,), base frame, at ``q`` (n,), for a
+        cycle of ``dt`` seconds."""
+
+@final
+class ServoStep:
+    """The result of one :meth:`Servo.step`."""
+
+    @property
+    def qdot(self) -> npt.NDArray[np.float64]:
+        """Joint rate (n,)."""
+    @property
+    def status(self) -> str:
+        """``"tracking"``, ``"near_singular"``, ``"escaping"``, ``"reconfiguring"``,
+        ``"blocked"`` or ``"fallback"``."""
+    @property
+    def details(self) -> dict[str, Any]:
+        """The status's values: ``sigma_ratio``, ``direction`` and ``order`` (escaping),
+        ``direction`` (blocked: the one that cannot be taken), ``alignment`` (reconfiguring:
+        ``|u . v|/|v|``), ``reason`` (fallback)."""
+    @property
+    def limit_scale(self) -> float:
+        """The factor (<= 1) by which the speed and acceleration limits scaled the rate."""
+    @property
+    def joint_limit(self) -> int | None:
+        """The joint whose position limit stopped the rate, if one did."""
 
 @final
 class AccelerationRoots:

@@ -18,7 +18,7 @@ fn invalid(name: &str, reason: String) -> PyErr {
 }
 
 /// `task`: `None`, `"full"`, `"position"`, `"orientation"`, or a sequence of row indices.
-fn extract_task(task: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Task>> {
+pub(crate) fn extract_task(task: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Task>> {
     let Some(task) = task else { return Ok(None) };
     if task.is_none() {
         return Ok(None);
@@ -494,6 +494,7 @@ impl PyEscape {
         out.set_item("pose_drift", r.pose_drift)?;
         out.set_item("qdot_after", vector(py, &r.qdot_after))?;
         out.set_item("residual_alignment", r.residual_alignment)?;
+        out.set_item("tangent", vector(py, &r.tangent))?;
         Ok(Some(out))
     }
 

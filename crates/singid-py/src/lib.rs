@@ -9,6 +9,7 @@ mod errors;
 mod pickle;
 mod robot;
 mod search;
+mod servo;
 
 use pyo3::prelude::*;
 
@@ -22,6 +23,8 @@ fn _singid(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<analysis::PyCone>()?;
     m.add_class::<analysis::PyAccelerationRoots>()?;
     m.add_class::<search::PyFamily>()?;
+    m.add_class::<servo::PyServo>()?;
+    m.add_class::<servo::PyServoStep>()?;
     m.add(
         "CLASS_NAMES",
         pyo3::types::PyTuple::new(m.py(), singid::Classification::NAMES)?,

@@ -25,7 +25,7 @@ use crate::search::{self, PyFamily};
 #[pyclass(frozen, eq, module = "singid", name = "Robot")]
 #[derive(Clone, PartialEq)]
 pub struct PyRobot {
-    inner: singid::Robot,
+    pub(crate) inner: singid::Robot,
 }
 
 impl From<singid::Robot> for PyRobot {

@@ -160,6 +160,31 @@ impl ReachableCone {
         }
     }
 
+    /// [`ReachableCone::reach`], first trying Gauss–Newton from the null coordinates `start`
+    /// (length p, for example the previous cycle's), which is cheap where it lands.
+    #[must_use]
+    pub fn reach_from(&self, direction: &DVector<f64>, start: Option<&DVector<f64>>) -> ConeReach {
+        let p = self.null_basis.ncols();
+        if let Some(x0) = start.filter(|x| x.len() == p && x.norm() > 0.0) {
+            let y = self.lost_directions.transpose() * direction;
+            let norm = y.norm();
+            let scale = self.forms.iter().map(DMatrix::amax).fold(0.0, f64::max);
+            if norm > 0.0 && norm.is_finite() && !self.is_degenerate() {
+                let y = y / norm;
+                if let Some(x) = self.solve_along(&y, &x0.normalize()) {
+                    let image = self.image(&x);
+                    if image.norm() > 1e-8 * scale && image.dot(&y) > 0.0 {
+                        return ConeReach::Inside {
+                            null_rate: &self.null_basis * &x,
+                            curvature: image.norm(),
+                        };
+                    }
+                }
+            }
+        }
+        self.reach(direction)
+    }
+
     /// The fraction of lost directions (uniform on the unit sphere of the lost subspace) that are
     /// inside the cone, from `samples` deterministic draws.
     #[must_use]

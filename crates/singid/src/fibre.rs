@@ -254,6 +254,8 @@ pub struct Reconfiguration {
     /// `|u·v|` at the end: the requested direction's component along the lost one, zero up to
     /// the search's resolution.
     pub residual_alignment: f64,
+    /// The unit joint direction (length n) the reconfiguration starts along from `q₀`.
+    pub tangent: DVector<f64>,
 }
 
 /// Arc-length step of [`follow_self_motion`] and its longest walk each way (radians of joint
@@ -376,6 +378,9 @@ pub fn follow_self_motion(
                 let arc = walked + hi;
                 if best.as_ref().is_none_or(|b| arc < b.arc_length) {
                     best = finish(robot, rows, q0, found, arc, drift, &target)?;
+                    if let Some(b) = best.as_mut() {
+                        b.tangent = start.normalize() * sign;
+                    }
                 }
                 break;
             }
@@ -433,6 +438,7 @@ fn finish(
     }
     let joint_travel = &end.q - DVector::from_column_slice(q0);
     Ok(Some(Reconfiguration {
+        tangent: DVector::zeros(j.ncols()),
         residual_alignment: lost.dot(target).abs(),
         q: end.q,
         joint_travel,

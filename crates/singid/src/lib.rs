@@ -19,6 +19,7 @@ pub mod model;
 pub mod partition;
 pub mod search;
 pub mod second_order;
+pub mod servo;
 pub mod svd;
 pub mod urdf;
 
@@ -35,4 +36,5 @@ pub use model::{Joint, JointKind, Limits, Robot};
 pub use partition::{Partition, PartitionChoice};
 pub use search::{Family, SearchOptions};
 pub use second_order::{Derivatives, ThirdOrder};
+pub use servo::{Servo, ServoOptions, ServoStatus, ServoStep};
 pub use svd::Svd;

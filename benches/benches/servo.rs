@@ -1,0 +1,55 @@
+//! Servo latency: one `Servo::step` on a UR5, at a regular configuration and at singular ones
+//! (the stretched elbow, a fold; the wrist, a self-motion), beside one damped-least-squares step
+//! written with nalgebra (Jacobian, `J Jᵀ + λ² I`, Cholesky solve), the first-order baseline.
+//!
+//! `cargo bench -p singid-bench --bench servo`; read the ratios within one group.
+
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use nalgebra::{DMatrix, DVector};
+use singid::servo::{Servo, ServoOptions};
+use singid::{catalog, Frame, Robot};
+
+const DT: f64 = 0.002;
+
+/// One DLS step: `q̇ = Jᵀ (J Jᵀ + λ² I)⁻¹ v`, λ = 0.05.
+fn dls_step(robot: &Robot, q: &[f64], v: &DVector<f64>) -> DVector<f64> {
+    let j = robot.jacobian(q, Frame::Base).expect("valid q");
+    let j = DMatrix::from_fn(6, j.ncols(), |r, c| j[(r, c)]);
+    let gram = &j * j.transpose() + DMatrix::identity(6, 6) * 0.0025;
+    let y = gram.cholesky().expect("positive definite").solve(v);
+    j.transpose() * y
+}
+
+fn servo(c: &mut Criterion) {
+    let robot = catalog::ur5();
+    let v = DVector::from_vec(vec![0.0, 0.0, 0.05, 0.0, 0.0, 0.0]);
+    let cases = [
+        ("regular", [0.3, -1.1, 0.9, 0.4, 1.1, 0.2]),
+        ("elbow fold", [0.3, -1.0, 0.0, 0.4, 1.1, 0.2]),
+        ("wrist self-motion", [0.3, -1.0, 0.7, 0.4, 0.0, 0.2]),
+    ];
+    let mut g = c.benchmark_group("servo");
+    g.throughput(Throughput::Elements(1));
+    for (name, q) in cases {
+        let mut s = Servo::new(&robot, ServoOptions::default()).expect("valid options");
+        let mut out = [0.0; 6];
+        g.bench_function(format!("singid step, {name}"), |b| {
+            b.iter(|| {
+                s.reset();
+                black_box(
+                    s.step_into(black_box(&q), v.as_slice(), DT, &mut out)
+                        .expect("valid step"),
+                )
+            });
+        });
+        g.bench_function(format!("nalgebra DLS step, {name}"), |b| {
+            b.iter(|| black_box(dls_step(&robot, black_box(&q), &v)));
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, servo);
+criterion_main!(benches);

@@ -1,0 +1,176 @@
+//! `singid.Servo` and `singid.ServoStep`: glue over `singid::servo`.
+
+use nalgebra::DVector;
+use numpy::ndarray::Array1;
+use numpy::{IntoPyArray, PyArray1};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use singid::servo::{Servo, ServoOptions, ServoStatus};
+
+use crate::analysis::extract_task;
+use crate::arrays::extract_vector;
+use crate::errors::guard;
+use crate::robot::PyRobot;
+
+fn vector<'py>(py: Python<'py>, v: &DVector<f64>) -> Bound<'py, PyArray1<f64>> {
+    Array1::from_iter(v.iter().copied()).into_pyarray(py)
+}
+
+/// A singularity-aware velocity servo (see the stub file for the Python documentation).
+#[pyclass(module = "singid", name = "Servo")]
+pub struct PyServo {
+    inner: Servo,
+    robot: PyRobot,
+}
+
+#[pymethods]
+impl PyServo {
+    #[new]
+    #[pyo3(signature = (robot, *, task = None, max_joint_speed = None, max_joint_acceleration = None,
+                        band = 1e-2, ramp_time = 0.1, reconfiguration_speed = 3.0,
+                        position_limits = true))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        robot: &PyRobot,
+        task: Option<&Bound<'_, PyAny>>,
+        max_joint_speed: Option<&Bound<'_, PyAny>>,
+        max_joint_acceleration: Option<&Bound<'_, PyAny>>,
+        band: f64,
+        ramp_time: f64,
+        reconfiguration_speed: f64,
+        position_limits: bool,
+    ) -> PyResult<Self> {
+        let n = robot.inner.dof();
+        let limits = |obj: Option<&Bound<'_, PyAny>>, what: &str| -> PyResult<Option<Vec<f64>>> {
+            match obj {
+                Some(o) if !o.is_none() => {
+                    if let Ok(scalar) = o.extract::<f64>() {
+                        Ok(Some(vec![scalar; n]))
+                    } else {
+                        extract_vector(o, what, Some(n)).map(Some)
+                    }
+                }
+                _ => Ok(None),
+            }
+        };
+        let options = ServoOptions {
+            task: extract_task(task)?,
+            band,
+            ramp_time,
+            reconfiguration_speed,
+            max_joint_speed: limits(max_joint_speed, "max_joint_speed")?,
+            max_joint_acceleration: limits(max_joint_acceleration, "max_joint_acceleration")?,
+            position_limits,
+            ..ServoOptions::default()
+        };
+        let inner = guard(|| Servo::new(&robot.inner, options))?;
+        Ok(Self {
+            inner,
+            robot: robot.clone(),
+        })
+    }
+
+    #[getter]
+    fn robot(&self) -> PyRobot {
+        self.robot.clone()
+    }
+
+    #[getter]
+    fn task_rows(&self) -> Vec<usize> {
+        self.inner.task_rows().to_vec()
+    }
+
+    fn reset(&mut self) {
+        self.inner.reset();
+    }
+
+    fn step(
+        &mut self,
+        py: Python<'_>,
+        q: &Bound<'_, PyAny>,
+        twist: &Bound<'_, PyAny>,
+        dt: f64,
+    ) -> PyResult<PyServoStep> {
+        let q = extract_vector(q, "q", None)?;
+        let twist = extract_vector(twist, "twist", None)?;
+        let inner = &mut self.inner;
+        let step = py.detach(|| guard(|| inner.step(&q, &twist, dt)))?;
+        Ok(PyServoStep { inner: step })
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Servo(task_rows={:?})", self.inner.task_rows())
+    }
+}
+
+/// The result of one `Servo.step` (see the stub file for the Python documentation).
+#[pyclass(frozen, module = "singid", name = "ServoStep")]
+pub struct PyServoStep {
+    inner: singid::ServoStep,
+}
+
+#[pymethods]
+impl PyServoStep {
+    #[getter]
+    fn qdot<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vector(py, &self.inner.qdot)
+    }
+
+    #[getter]
+    fn status(&self) -> &'static str {
+        self.inner.status.name()
+    }
+
+    #[getter]
+    fn limit_scale(&self) -> f64 {
+        self.inner.limit_scale
+    }
+
+    #[getter]
+    fn joint_limit(&self) -> Option<usize> {
+        self.inner.joint_limit
+    }
+
+    #[getter]
+    fn details<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let out = PyDict::new(py);
+        match &self.inner.status {
+            ServoStatus::Tracking => {}
+            ServoStatus::NearSingular { sigma_ratio } => out.set_item("sigma_ratio", sigma_ratio)?,
+            ServoStatus::Escaping {
+                direction,
+                order,
+                sigma_ratio,
+            } => {
+                out.set_item("direction", vector(py, direction))?;
+                out.set_item("order", order)?;
+                out.set_item("sigma_ratio", sigma_ratio)?;
+            }
+            ServoStatus::Reconfiguring {
+                alignment,
+                sigma_ratio,
+            } => {
+                out.set_item("alignment", alignment)?;
+                out.set_item("sigma_ratio", sigma_ratio)?;
+            }
+            ServoStatus::Blocked {
+                direction,
+                sigma_ratio,
+            } => {
+                out.set_item("direction", vector(py, direction))?;
+                out.set_item("sigma_ratio", sigma_ratio)?;
+            }
+            ServoStatus::Fallback { reason } => out.set_item("reason", reason)?,
+        }
+        Ok(out)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "ServoStep(status='{}', limit_scale={:.3}, joint_limit={:?})",
+            self.inner.status.name(),
+            self.inner.limit_scale,
+            self.inner.joint_limit
+        )
+    }
+}

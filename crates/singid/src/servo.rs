@@ -1,0 +1,702 @@
+//! A singularity-aware velocity servo: task twist in, joint rate out, every cycle
+//! (THEORY.md §11).
+//!
+//! Away from singularities it is the exact inverse (`J⁻¹v`, or the minimum-norm rate when
+//! `n > m`). Inside the band `σ_min ≤ band·σ_1` the command `v` is split into its regular part
+//! `U_r U_rᵀ v`, always tracked by the well-conditioned pseudo-inverse, and its components
+//! `δ_k = u_kᵀv` along the directions being lost, which first-order resolvers (the
+//! pseudo-inverse, damped least squares) cannot realise at the singularity. Those are handled
+//! by what the identification says of the singularity:
+//!
+//! - a fold (`A ≠ 0`): the component toward `f = sign(A)·u` by the second-order null motion
+//!   `q̇ = N q̇_s`, `|q̇_s| = √(δ/(|A| τ))`, which builds the tool's speed along `f` to `δ` within
+//!   the ramp time τ; the component toward `−f` is not amplified (the far side of a fold cannot
+//!   be reached) and the step says `Blocked`;
+//! - `A = 0` (self-motions, every wrist singularity of the common 6R arms, and cusps): a null
+//!   motion in the sense that turns the lost direction away from the command, the tool at rest
+//!   along it and the regular rows tracked, until the command lies in the range of J;
+//! - corank ≥ 2: the reachable cone (THEORY.md §7): a lost component inside it by a null rate
+//!   its second-order map sends onto it, one outside it `Blocked`, a cone that is `{0}` to
+//!   second order by the null motion that leaves the singularity fastest (`Fallback`).
+//!
+//! A first-order term `v_k δ_k σ_k / b²` (`b` the band's absolute width) joins the singular
+//! components to the exact inverse at the band's edge, where the null motions' weight
+//! `1 − (σ_k/b)²` has fallen to zero: the joint rate is continuous across the edge. Joint speeds
+//! and accelerations are limited by scaling the whole rate (its direction kept), and no joint
+//! is commanded past a position limit.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::analysis::{rounding_level, symmetric_eigen, Tolerances};
+use crate::cone::{ConeReach, ReachableCone};
+use crate::error::{check_finite, Error, Result};
+use crate::fibre::follow_self_motion;
+use crate::kinematics::Task;
+use crate::model::Robot;
+use crate::second_order::{symmetric_part, Derivatives};
+use crate::svd::{canonical_sign, Svd};
+
+/// Options of [`Servo`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ServoOptions {
+    /// The task; `None` uses the robot's default task.
+    pub task: Option<Task>,
+    /// Width of the singular band relative to `σ_1`: inside `σ_min ≤ band·σ_1` the singular
+    /// mechanisms blend in. In `(0, 1)`; default `1e-2` (the analysis' near-singular threshold).
+    pub band: f64,
+    /// Time τ (seconds) in which the second-order motion builds the commanded speed along the
+    /// lost direction; positive, default `0.1`.
+    pub ramp_time: f64,
+    /// Joint-space speed (the norm of the joint rate) of the reconfiguration along a
+    /// self-motion while the command is misaligned with the range of J (rad/s or m/s);
+    /// positive, default `3.0`. It slows as the command turns into the range.
+    pub reconfiguration_speed: f64,
+    /// Per-joint speed limits (length n, positive), `None` for none.
+    pub max_joint_speed: Option<Vec<f64>>,
+    /// Per-joint acceleration limits (length n, positive), `None` for none.
+    pub max_joint_acceleration: Option<Vec<f64>>,
+    /// Whether the robot's joint position limits are respected (default true).
+    pub position_limits: bool,
+    /// Tolerances of the rank decision and the zero tolerance of `A`.
+    pub tolerances: Tolerances,
+}
+
+impl Default for ServoOptions {
+    fn default() -> Self {
+        Self {
+            task: None,
+            band: 1e-2,
+            ramp_time: 0.1,
+            reconfiguration_speed: 3.0,
+            max_joint_speed: None,
+            max_joint_acceleration: None,
+            position_limits: true,
+            tolerances: Tolerances::default(),
+        }
+    }
+}
+
+/// `A` (unit null rate) under this fraction of the Hessian's scale counts as vanishing for the
+/// servo: the second-order rate it would need is `√(1e3)` ≈ 30 times that of a typical fold.
+pub const SERVO_A_RTOL: f64 = 1e-3;
+
+/// Alignment `|uᵀv̂|` of the command with the lost direction under which a self-motion's
+/// reconfiguration counts as done (the command's regular part fully tracked), and over which it
+/// runs at full speed with the tool at rest.
+const ALIGNED: f64 = 0.02;
+const MISALIGNED: f64 = 0.1;
+
+/// `0` under `lo`, `1` over `hi`, the cubic smoothstep between.
+fn smoothstep(x: f64, lo: f64, hi: f64) -> f64 {
+    let t = ((x - lo) / (hi - lo)).clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
+}
+
+/// What one step did.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ServoStatus {
+    /// Outside the singular band: the exact inverse.
+    Tracking,
+    /// Inside the band, the command's component along the lost directions is under 2 % of it:
+    /// the regular part tracked, the lost part by the first-order term alone.
+    NearSingular {
+        /// `σ_min / σ_1`.
+        sigma_ratio: f64,
+    },
+    /// Leaving along a lost direction by a null motion.
+    Escaping {
+        /// The task direction being realised (unit, length m).
+        direction: DVector<f64>,
+        /// 2 for the second-order motion of a fold or a corank ≥ 2 cone.
+        order: u8,
+        /// `σ_min / σ_1`.
+        sigma_ratio: f64,
+    },
+    /// `A = 0` (a self-motion, or a cusp): moving along the null motion that turns the lost
+    /// direction away from the command, the tool at rest along it.
+    Reconfiguring {
+        /// `|uᵀv̂|`: the command's alignment with the lost direction, 0 when it is in the range.
+        alignment: f64,
+        /// `σ_min / σ_1`.
+        sigma_ratio: f64,
+    },
+    /// The command's component along `direction` (unit, length m) cannot be realised here (the
+    /// far side of a fold, outside a corank ≥ 2 cone) and is not amplified; the rest is
+    /// tracked.
+    Blocked {
+        /// The direction that cannot be taken.
+        direction: DVector<f64>,
+        /// `σ_min / σ_1`.
+        sigma_ratio: f64,
+    },
+    /// No second-order way decides the lost component (a corank ≥ 2 cone that is `{0}`, or a
+    /// direction on its boundary): the null motion that leaves the singularity fastest.
+    Fallback {
+        /// Why.
+        reason: String,
+    },
+}
+
+impl ServoStatus {
+    /// `"tracking"`, `"near_singular"`, `"escaping"`, `"reconfiguring"`, `"blocked"` or
+    /// `"fallback"`.
+    #[must_use]
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Tracking => "tracking",
+            Self::NearSingular { .. } => "near_singular",
+            Self::Escaping { .. } => "escaping",
+            Self::Reconfiguring { .. } => "reconfiguring",
+            Self::Blocked { .. } => "blocked",
+            Self::Fallback { .. } => "fallback",
+        }
+    }
+}
+
+/// The result of one [`Servo::step`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ServoStep {
+    /// Joint rate (length n; rad/s, m/s).
+    pub qdot: DVector<f64>,
+    /// What the resolver did.
+    pub status: ServoStatus,
+    /// The factor (≤ 1) by which the joint speed and acceleration limits scaled the rate.
+    pub limit_scale: f64,
+    /// The joint whose position limit stopped the rate, if one did.
+    pub joint_limit: Option<usize>,
+}
+
+/// A servo for one robot and task; it keeps the previous rate (for acceleration limits and the
+/// continuity of the null motion's sign).
+#[derive(Debug, Clone)]
+pub struct Servo {
+    robot: Robot,
+    rows: Vec<usize>,
+    options: ServoOptions,
+    previous: Option<DVector<f64>>,
+    null_sign: Option<DVector<f64>>,
+    cone_start: Option<DVector<f64>>,
+    /// While reconfiguring along a self-motion: whether a way was found (`follow_self_motion`).
+    reconfiguring: Option<bool>,
+}
+
+fn positive(name: &str, v: f64) -> Result<()> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::InvalidParameter {
+            name: name.into(),
+            reason: format!("{v} must be positive and finite"),
+        })
+    }
+}
+
+fn per_joint(name: &str, values: Option<&Vec<f64>>, n: usize) -> Result<()> {
+    let Some(values) = values else {
+        return Ok(());
+    };
+    if values.len() != n {
+        return Err(Error::Shape {
+            what: name.into(),
+            expected: format!("({n},) (one per joint)"),
+            got: format!("({},)", values.len()),
+        });
+    }
+    for (i, &v) in values.iter().enumerate() {
+        positive(&format!("{name}[{i}]"), v)?;
+    }
+    Ok(())
+}
+
+impl Servo {
+    /// A servo for `robot` with `options`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a band outside `(0, 1)`, a non-positive ramp time or
+    /// reconfiguration speed, non-positive limits, bad tolerances or a task with more rows than
+    /// joints; [`Error::Shape`] for limits of the wrong length.
+    pub fn new(robot: &Robot, options: ServoOptions) -> Result<Self> {
+        let n = robot.dof();
+        options.tolerances.validate()?;
+        if !(options.band.is_finite() && options.band > 0.0 && options.band < 1.0) {
+            return Err(Error::InvalidParameter {
+                name: "band".into(),
+                reason: format!("{} is outside (0, 1)", options.band),
+            });
+        }
+        positive("ramp_time", options.ramp_time)?;
+        positive("reconfiguration_speed", options.reconfiguration_speed)?;
+        per_joint("max_joint_speed", options.max_joint_speed.as_ref(), n)?;
+        per_joint(
+            "max_joint_acceleration",
+            options.max_joint_acceleration.as_ref(),
+            n,
+        )?;
+        let rows = options.task.as_ref().unwrap_or(robot.task()).rows()?;
+        if rows.len() > n {
+            return Err(Error::InvalidParameter {
+                name: "task".into(),
+                reason: format!("the task has {} rows but the robot only {n} joints", rows.len()),
+            });
+        }
+        Ok(Self {
+            robot: robot.clone(),
+            rows,
+            options,
+            previous: None,
+            null_sign: None,
+            cone_start: None,
+            reconfiguring: None,
+        })
+    }
+
+    /// The task rows the twist is given in.
+    #[must_use]
+    pub fn task_rows(&self) -> &[usize] {
+        &self.rows
+    }
+
+    /// The options.
+    #[must_use]
+    pub fn options(&self) -> &ServoOptions {
+        &self.options
+    }
+
+    /// Forgets the previous rate and the null motion's sign (a new motion starts from rest).
+    pub fn reset(&mut self) {
+        self.previous = None;
+        self.null_sign = None;
+        self.cone_start = None;
+        self.reconfiguring = None;
+    }
+
+    /// The joint rate for the task twist `twist` (length m, the task's rows of `[v; ω]` in the
+    /// base frame) at `q`, for a cycle of `dt` seconds.
+    ///
+    /// ```
+    /// use singid::{catalog, servo::{Servo, ServoOptions}};
+    /// let robot = catalog::ur5();
+    /// let mut servo = Servo::new(&robot, ServoOptions::default())?;
+    /// // Stretched elbow (θ₃ = 0): the pseudo-inverse cannot move the tool inward; the servo can.
+    /// let step = servo.step(&[0.3, -1.0, 0.0, 0.4, 1.1, 0.2], &[0.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0.002)?;
+    /// assert_eq!(step.qdot.len(), 6);
+    /// # Ok::<(), singid::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`Error::Shape`] / [`Error::NonFinite`] for a bad `q` or `twist`,
+    /// [`Error::InvalidParameter`] for a non-positive or non-finite `dt`; the errors of the
+    /// kinematics.
+    pub fn step(&mut self, q: &[f64], twist: &[f64], dt: f64) -> Result<ServoStep> {
+        let mut qdot = vec![0.0; self.robot.dof()];
+        let (status, limit_scale, joint_limit) = self.step_into(q, twist, dt, &mut qdot)?;
+        Ok(ServoStep {
+            qdot: DVector::from_vec(qdot),
+            status,
+            limit_scale,
+            joint_limit,
+        })
+    }
+
+    /// [`Servo::step`] writing the joint rate into `qdot` (length n); returns the status, the
+    /// limits' scale and the joint whose position limit stopped the rate.
+    ///
+    /// # Errors
+    /// As [`Servo::step`], and [`Error::Shape`] for a `qdot` of the wrong length.
+    pub fn step_into(
+        &mut self,
+        q: &[f64],
+        twist: &[f64],
+        dt: f64,
+        qdot: &mut [f64],
+    ) -> Result<(ServoStatus, f64, Option<usize>)> {
+        let n = self.robot.dof();
+        let m = self.rows.len();
+        self.robot.check_q(q)?;
+        if twist.len() != m {
+            return Err(Error::Shape {
+                what: "twist".into(),
+                expected: format!("({m},) (the task rows)"),
+                got: format!("({},)", twist.len()),
+            });
+        }
+        check_finite("twist", twist)?;
+        positive("dt", dt)?;
+        if qdot.len() != n {
+            return Err(Error::Shape {
+                what: "qdot".into(),
+                expected: format!("({n},)"),
+                got: format!("({},)", qdot.len()),
+            });
+        }
+        // The Jacobian alone decides the regular case; the Hessian is computed inside the band.
+        let jacobian6 = self.robot.jacobian(q, crate::Frame::Base)?;
+        let jacobian = DMatrix::from_fn(m, n, |i, j| jacobian6[(self.rows[i], j)]);
+        let v = DVector::from_column_slice(twist);
+        // Outside the band nalgebra's thin SVD gives the exact (minimum-norm) rate; inside it
+        // the full SVD (with the null space) decides.
+        let thin = jacobian.clone().svd(true, true);
+        let sigma_max = thin.singular_values.max();
+        let sigma_min = thin.singular_values.min();
+        let band = (self.options.band * sigma_max).max(rounding_level(&jacobian6));
+        let (rate, status) = if sigma_min > band {
+            self.null_sign = None;
+            self.cone_start = None;
+            self.reconfiguring = None;
+            let rate = thin.solve(&v, 0.0).map_err(|e| Error::InvalidParameter {
+                name: "Jacobian".into(),
+                reason: format!("SVD solve failed: {e}"),
+            })?;
+            (rate, ServoStatus::Tracking)
+        } else {
+            let svd = Svd::new(&jacobian)?;
+            self.resolve(q, &jacobian6, &svd, &v)?
+        };
+        let (rate, scale, limit) = self.limit(q, rate, dt);
+        qdot.copy_from_slice(rate.as_slice());
+        self.previous = Some(rate);
+        Ok((status, scale, limit))
+    }
+
+    /// The unlimited joint rate and the status.
+    fn resolve(
+        &mut self,
+        q: &[f64],
+        jacobian6: &nalgebra::Matrix6xX<f64>,
+        svd: &Svd,
+        v: &DVector<f64>,
+    ) -> Result<(DVector<f64>, ServoStatus)> {
+        let (m, n) = (self.rows.len(), self.robot.dof());
+        let sigma1 = svd.sigma_max();
+        let rounding = rounding_level(jacobian6);
+        let band = (self.options.band * sigma1).max(rounding);
+        let lost = svd.sigma.iter().filter(|&&s| s <= band).count();
+        let mut regular = DVector::zeros(n);
+        // The regular part, exact.
+        for i in 0..m - lost {
+            regular += svd.v.column(i) * (svd.u.column(i).dot(v) / svd.sigma[i]);
+        }
+        if lost == 0 {
+            self.null_sign = None;
+            self.cone_start = None;
+            self.reconfiguring = None;
+            return Ok((regular, ServoStatus::Tracking));
+        }
+        let mut rate = DVector::zeros(n);
+        let sigma_ratio = svd.sigma_min() / sigma1.max(f64::MIN_POSITIVE);
+        // First-order terms of the lost directions, joining the exact inverse at the edge.
+        for i in m - lost..m {
+            let delta = svd.u.column(i).dot(v);
+            rate += svd.v.column(i) * (delta * svd.sigma[i] / (band * band));
+        }
+        // Weight of the null motions: 1 at the singularity, 0 at the band's edge.
+        let weight = 1.0 - (svd.sigma_min() / band).powi(2);
+        let lost_part: DVector<f64> = svd.u.columns(m - lost, lost).transpose() * v;
+        if lost_part.norm() <= ALIGNED * v.norm() || v.norm() == 0.0 {
+            return Ok((regular + rate, ServoStatus::NearSingular { sigma_ratio }));
+        }
+        let derivatives = Derivatives::new(&self.robot, q, self.rows.clone())?;
+        // The null space of the regular rows: v_{m−lost+1} … v_n.
+        let null_basis = svd.v.columns(m - lost, n - m + lost).into_owned();
+        let hscale = derivatives.hessian_scale();
+        let forms: Vec<DMatrix<f64>> = (m - lost..m)
+            .map(|i| {
+                let theta = symmetric_part(&derivatives.theta(&svd.u.column(i).into_owned()));
+                null_basis.transpose() * theta * &null_basis
+            })
+            .collect();
+        if lost == 1 {
+            let u = svd.u.column(m - 1).into_owned();
+            let delta = lost_part[0];
+            let (null_rate, status) =
+                self.corank_one(q, &u, delta, v, &null_basis, &forms[0], hscale, sigma_ratio);
+            // While reconfiguring along a self-motion the tool is held at rest: the command's
+            // regular part (which, with u misaligned, is not along the command) is let in only
+            // as the command turns into the range of J.
+            if !matches!(status, ServoStatus::Reconfiguring { .. })
+                && !matches!(status, ServoStatus::Blocked { .. })
+            {
+                self.reconfiguring = None;
+            }
+            let gain = match &status {
+                ServoStatus::Reconfiguring { alignment, .. } => {
+                    1.0 - weight * smoothstep(*alignment, ALIGNED, MISALIGNED)
+                }
+                _ => 1.0,
+            };
+            return Ok((regular * gain + rate + null_rate * weight, status));
+        }
+        let mut lost_directions = svd.u.columns(m - lost, lost).into_owned();
+        for mut c in lost_directions.column_iter_mut() {
+            let mut owned = c.clone_owned();
+            canonical_sign(owned.as_mut_slice());
+            c.copy_from(&owned);
+        }
+        // Coordinates of the lost part in the canonical basis.
+        let zero = SERVO_A_RTOL * hscale;
+        let forms: Vec<DMatrix<f64>> = (m - lost..m)
+            .zip(lost_directions.column_iter())
+            .map(|(i, c)| {
+                let sign = c.dot(&svd.u.column(i)).signum();
+                &forms[i - (m - lost)] * sign
+            })
+            .collect();
+        let cone = ReachableCone::new(lost_directions.clone(), null_basis.clone(), forms, zero);
+        let requested = &lost_directions * (lost_directions.transpose() * v);
+        let size = requested.norm();
+        let unit = &requested / size;
+        let status_direction = unit.clone();
+        let rate = regular + rate;
+        Ok(match cone.reach_from(&unit, self.cone_start.as_ref()) {
+            ConeReach::Inside { null_rate, curvature } => {
+                let x = null_basis.transpose() * &null_rate;
+                self.cone_start = Some(x);
+                let rho = (size / (curvature * self.options.ramp_time)).sqrt();
+                let null_rate = self.continue_sign(q, null_rate) * rho;
+                (
+                    rate + null_rate * weight,
+                    ServoStatus::Escaping {
+                        direction: status_direction,
+                        order: 2,
+                        sigma_ratio,
+                    },
+                )
+            }
+            ConeReach::Outside { .. } => (
+                rate,
+                ServoStatus::Blocked {
+                    direction: status_direction,
+                    sigma_ratio,
+                },
+            ),
+            ConeReach::Undecided => {
+                // The null motion that leaves fastest: the top eigenvector of Σ A_k².
+                let p = null_basis.ncols();
+                let sum = cone.forms.iter().fold(DMatrix::zeros(p, p), |acc, a| acc + a * a);
+                let eig = symmetric_eigen(&sum);
+                let x = eig.eigenvectors.column(eig.eigenvalues.imax()).into_owned();
+                let speed = self.options.reconfiguration_speed * size / v.norm();
+                let null_rate = self.continue_sign(q, &null_basis * x) * speed;
+                (
+                    rate + null_rate * weight,
+                    ServoStatus::Fallback {
+                        reason: format!(
+                            "corank {lost}: the lost part of the command is on the boundary of the \
+                             reachable cone or the cone is {{0}} at second order; moving along the \
+                             null motion that leaves the singularity fastest"
+                        ),
+                    },
+                )
+            }
+        })
+    }
+
+    /// The null motion of a corank-1 band (unweighted) and the status.
+    #[allow(clippy::too_many_arguments)]
+    fn corank_one(
+        &mut self,
+        q: &[f64],
+        u: &DVector<f64>,
+        delta: f64,
+        v: &DVector<f64>,
+        null_basis: &DMatrix<f64>,
+        form: &DMatrix<f64>,
+        hscale: f64,
+        sigma_ratio: f64,
+    ) -> (DVector<f64>, ServoStatus) {
+        let n = null_basis.nrows();
+        let eig = symmetric_eigen(form);
+        let zero = SERVO_A_RTOL * hscale;
+        let toward = u * delta.signum();
+        // Second order: the eigenvector whose eigenvalue has the sign of δ, the largest.
+        let best = eig
+            .eigenvalues
+            .iter()
+            .enumerate()
+            .filter(|(_, &l)| l.abs() > zero && l * delta > 0.0)
+            .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()));
+        if let Some((i, &lambda)) = best {
+            let direction = null_basis * eig.eigenvectors.column(i);
+            // The second-order rate grows as |A| falls toward the threshold under which A counts
+            // as vanishing: it is capped at the reconfiguration speed and faded out over the last
+            // factor of four, so that the rate stays bounded and continuous at that threshold.
+            let rho = (delta.abs() / (lambda.abs() * self.options.ramp_time))
+                .sqrt()
+                .min(self.options.reconfiguration_speed)
+                * smoothstep(lambda.abs(), zero, 4.0 * zero);
+            let null_rate = self.continue_sign(q, direction) * rho;
+            return (
+                null_rate,
+                ServoStatus::Escaping {
+                    direction: toward,
+                    order: 2,
+                    sigma_ratio,
+                },
+            );
+        }
+        if eig.eigenvalues.iter().any(|l| l.abs() > zero) {
+            // A definite with the other sign: the far side of a fold.
+            self.null_sign = None;
+            return (
+                DVector::zeros(n),
+                ServoStatus::Blocked {
+                    direction: toward,
+                    sigma_ratio,
+                },
+            );
+        }
+        // A = 0: turn u away from the command along the self-motion (the least-curved null
+        // direction). On entering, the way is planned: the shorter walk along the self-motion
+        // after which the command lies in the range of J (`follow_self_motion`); its starting
+        // sense is kept by continuity. Where no walk gets there, the lost part is blocked.
+        let x = eig.eigenvectors.column(eig.eigenvalues.iamin()).into_owned();
+        let mut direction = null_basis * x;
+        direction /= direction.norm();
+        let vhat = v / v.norm();
+        let alignment = u.dot(&vhat).abs();
+        if self.reconfiguring.is_none() {
+            let plan = follow_self_motion(
+                &self.robot,
+                &self.rows,
+                q,
+                &direction,
+                &vhat,
+                &self.options.tolerances,
+            )
+            .ok()
+            .flatten();
+            if let Some(plan) = &plan {
+                if plan.tangent.dot(&direction) < 0.0 {
+                    direction.neg_mut();
+                }
+                self.null_sign = Some(direction.clone());
+            }
+            self.reconfiguring = Some(plan.is_some());
+        }
+        if self.reconfiguring != Some(true) {
+            return (
+                DVector::zeros(n),
+                ServoStatus::Blocked {
+                    direction: toward,
+                    sigma_ratio,
+                },
+            );
+        }
+        let direction = self.continue_sign(q, direction);
+        let speed = self.options.reconfiguration_speed * (alignment / MISALIGNED).min(1.0);
+        let null_rate = &direction * speed;
+        (
+            null_rate,
+            ServoStatus::Reconfiguring {
+                alignment,
+                sigma_ratio,
+            },
+        )
+    }
+
+    /// `direction` (a null vector) flipped, if needed, to continue the previous step's null
+    /// motion; on the first step, toward the side farther from the joint limits.
+    fn continue_sign(&mut self, q: &[f64], mut direction: DVector<f64>) -> DVector<f64> {
+        let norm = direction.norm();
+        if norm > 0.0 {
+            direction /= norm;
+        }
+        match &self.null_sign {
+            Some(previous) if previous.dot(&direction) < 0.0 => direction.neg_mut(),
+            Some(_) => {}
+            None => {
+                if self.limit_margin(q, &(-&direction)) > self.limit_margin(q, &direction) {
+                    direction.neg_mut();
+                }
+            }
+        }
+        self.null_sign = Some(direction.clone());
+        direction
+    }
+
+    /// The smallest distance to a position limit after a step of 0.1 along `direction`.
+    fn limit_margin(&self, q: &[f64], direction: &DVector<f64>) -> f64 {
+        self.robot
+            .joints()
+            .iter()
+            .enumerate()
+            .filter_map(|(i, joint)| {
+                joint.limits.map(|l| {
+                    let x = q[i] + 0.1 * direction[i];
+                    (x - l.lower).min(l.upper - x)
+                })
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The rate scaled to the speed and acceleration limits and stopped at the position limits.
+    fn limit(&self, q: &[f64], mut rate: DVector<f64>, dt: f64) -> (DVector<f64>, f64, Option<usize>) {
+        let mut scale = 1.0_f64;
+        if let Some(max) = &self.options.max_joint_speed {
+            for (r, &limit) in rate.iter().zip(max) {
+                if r.abs() > limit {
+                    scale = scale.min(limit / r.abs());
+                }
+            }
+            rate *= scale;
+        }
+        if let Some(max) = &self.options.max_joint_acceleration {
+            let previous = self
+                .previous
+                .clone()
+                .unwrap_or_else(|| DVector::zeros(rate.len()));
+            let change = &rate - &previous;
+            let mut factor = 1.0_f64;
+            for (c, &limit) in change.iter().zip(max) {
+                if c.abs() > limit * dt {
+                    factor = factor.min(limit * dt / c.abs());
+                }
+            }
+            if factor < 1.0 {
+                rate = &previous + change * factor;
+                scale = scale.min(factor);
+            }
+        }
+        let mut stopped = None;
+        if self.options.position_limits {
+            let mut factor = 1.0_f64;
+            for (i, joint) in self.robot.joints().iter().enumerate() {
+                let Some(l) = joint.limits else { continue };
+                let next = q[i] + rate[i] * dt;
+                let room = if next > l.upper {
+                    (l.upper - q[i]).max(0.0) / (rate[i] * dt)
+                } else if next < l.lower {
+                    (l.lower - q[i]).min(0.0) / (rate[i] * dt)
+                } else {
+                    1.0
+                };
+                if room < factor {
+                    factor = room.max(0.0);
+                    stopped = Some(i);
+                }
+            }
+            rate *= factor;
+        }
+        (rate, scale, stopped)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::catalog;
+
+    #[test]
+    fn away_from_singularities_it_is_the_exact_inverse() {
+        let robot = catalog::ur5();
+        let mut servo = Servo::new(&robot, ServoOptions::default()).unwrap();
+        let q = [0.3, -1.1, 0.9, 0.4, 1.1, 0.2];
+        let twist = [0.01, -0.02, 0.03, 0.1, 0.0, -0.1];
+        let step = servo.step(&q, &twist, 0.002).unwrap();
+        assert_eq!(step.status, ServoStatus::Tracking);
+        let j = robot.jacobian(&q, crate::Frame::Base).unwrap();
+        let j = DMatrix::from_fn(6, 6, |r, c| j[(r, c)]);
+        let exact = j.lu().solve(&DVector::from_column_slice(&twist)).unwrap();
+        assert!((&step.qdot - &exact).norm() <= 1e-12 * exact.norm());
+    }
+}

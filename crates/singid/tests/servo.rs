@@ -1,0 +1,283 @@
+//! The servo judged on integrated motion (THEORY.md §11): `q ← q + q̇ dt` under a constant task
+//! twist, the tool's displacement read from forward kinematics alone.
+
+use nalgebra::DVector;
+use singid::servo::{Servo, ServoOptions, ServoStatus, SERVO_A_RTOL};
+use singid::{catalog, Error, Frame, Robot, SearchOptions};
+
+const DT: f64 = 0.002;
+const SPEED: f64 = 0.05;
+
+/// The task-space displacement from `q0` to `q` over the task rows: the tool point's and the
+/// rotation vector of `R R₀ᵀ`.
+fn displacement(robot: &Robot, rows: &[usize], q0: &[f64], q: &[f64]) -> DVector<f64> {
+    let (p0, p) = (robot.fk(q0).unwrap(), robot.fk(q).unwrap());
+    let dp = p.translation.vector - p0.translation.vector;
+    let phi = (p.rotation * p0.rotation.inverse()).scaled_axis();
+    let full = [dp.x, dp.y, dp.z, phi.x, phi.y, phi.z];
+    DVector::from_iterator(rows.len(), rows.iter().map(|&r| full[r]))
+}
+
+/// Runs the servo from `q0` under the constant `twist` for `duration` seconds, or until a joint
+/// limit stops it; the final configuration, the largest joint speed, the statuses met and the
+/// time it ran.
+fn run(
+    servo: &mut Servo,
+    q0: &[f64],
+    twist: &DVector<f64>,
+    duration: f64,
+) -> (Vec<f64>, f64, Vec<&'static str>, f64) {
+    let mut q = q0.to_vec();
+    let mut peak = 0.0_f64;
+    let mut statuses = Vec::new();
+    let steps = (duration / DT).round() as usize;
+    for k in 0..steps {
+        let step = servo.step(&q, twist.as_slice(), DT).unwrap();
+        if step.joint_limit.is_some() {
+            statuses.push("joint_limit");
+            return (q, peak, statuses, k as f64 * DT);
+        }
+        peak = peak.max(step.qdot.amax());
+        if statuses.last() != Some(&step.status.name()) {
+            statuses.push(step.status.name());
+        }
+        for (qi, r) in q.iter_mut().zip(step.qdot.iter()) {
+            *qi += r * DT;
+        }
+    }
+    (q, peak, statuses, duration)
+}
+
+#[test]
+fn regular_steps_are_the_exact_inverse_or_the_minimum_norm_rate() {
+    for (robot, q) in [
+        (catalog::ur5(), vec![0.3, -1.1, 0.9, 0.4, 1.1, 0.2]),
+        (catalog::puma560(), vec![0.3, -0.5, 0.7, 0.4, 0.9, 0.2]),
+        (catalog::panda(), vec![0.1, -0.5, 0.2, -2.0, 0.3, 1.5, 0.4]),
+    ] {
+        let mut servo = Servo::new(&robot, ServoOptions::default()).unwrap();
+        let v = DVector::from_vec(vec![0.01, -0.02, 0.03, 0.1, 0.0, -0.1]);
+        let step = servo.step(&q, v.as_slice(), DT).unwrap();
+        assert_eq!(step.status, ServoStatus::Tracking, "{}", robot.name());
+        let j = robot.jacobian(&q, Frame::Base).unwrap();
+        let j = nalgebra::DMatrix::from_fn(6, robot.dof(), |r, c| j[(r, c)]);
+        // The minimum-norm solution Jᵀ(JJᵀ)⁻¹v (J⁻¹v when square), by nalgebra's LU.
+        let exact = j.transpose() * (&j * j.transpose()).lu().solve(&v).unwrap();
+        let err = (&step.qdot - &exact).norm() / exact.norm();
+        assert!(err < 1e-12, "{}: relative difference {err:e}", robot.name());
+    }
+}
+
+/// Every catalog family that `find_singularities` returns, commanded at 5 cm/s: toward `f` at
+/// a fold (and never along `−f` the other way), along ±u at a self-motion, the tool moves at
+/// least half the distance commanded over 2 s along the command (at a self-motion, over the 2 s
+/// after the time its reconfiguration takes at the servo's speed).
+#[test]
+fn every_catalog_family_is_left_the_way_the_identification_says() {
+    let search = SearchOptions {
+        samples: 60,
+        seed: 3,
+        ..SearchOptions::default()
+    };
+    let mut checked = Vec::new();
+    let mut weak_folds = 0;
+    let mut no_way = 0;
+    for name in ["ur5", "ur10", "puma560", "stanford", "paper", "panda"] {
+        let robot = catalog::by_name(name, &[]).unwrap();
+        let rows: Vec<usize> = (0..6).collect();
+        for family in robot.find_singularities(&search).unwrap() {
+            let a = &family.analysis;
+            let q0 = family.representative.clone();
+            let u = a.singular_directions.column(0).into_owned();
+            // A fold whose A is under the servo's threshold needs null rates beyond any joint
+            // speed (hundreds of rad/s for the PUMA 560's folded elbow, A_unit ≈ 1e-6): the servo
+            // blocks both sides there, which is checked for the far side only.
+            let terms = a.singular.as_ref().unwrap();
+            let weak = terms.a_eigenvalues[0].amax() < SERVO_A_RTOL * a.derivatives.hessian_scale();
+            let sides: Vec<(DVector<f64>, bool)> = match &a.classification {
+                singid::Classification::Fold { feasible_direction } if weak => {
+                    weak_folds += 1;
+                    vec![(-feasible_direction, false)]
+                }
+                singid::Classification::Fold { feasible_direction } => {
+                    vec![(feasible_direction.clone(), true), (-feasible_direction, false)]
+                }
+                singid::Classification::SelfMotion { .. } => vec![(u.clone(), true), (-&u, true)],
+                _ => continue,
+            };
+            // At a self-motion the tool first waits (at rest) for the reconfiguration: its arc
+            // at the servo's reconfiguration speed is added to the run.
+            // Where no reconfiguration within the joint limits opens the direction (escape says
+            // undecided), the servo must block it instead.
+            let options = ServoOptions::default();
+            let plan = robot
+                .escape(&q0, u.as_slice(), 1.0, &singid::AnalysisOptions::default())
+                .unwrap()
+                .reconfiguration;
+            let waiting = plan
+                .as_ref()
+                .map_or(0.0, |r| r.arc_length / options.reconfiguration_speed);
+            let sides: Vec<(DVector<f64>, bool)> =
+                if matches!(a.classification, singid::Classification::SelfMotion { .. }) && plan.is_none() {
+                    no_way += 1;
+                    vec![(u.clone(), false), (-&u, false)]
+                } else {
+                    sides
+                };
+            for (direction, feasible) in sides {
+                let mut servo = Servo::new(&robot, options.clone()).unwrap();
+                let (q, peak, statuses, ran) = run(&mut servo, &q0, &(&direction * SPEED), 2.0 + waiting);
+                let along = displacement(&robot, &rows, &q0, &q).dot(&direction);
+                // Up to a joint limit, if one stopped the run.
+                let commanded = SPEED * (ran - waiting).min(2.0);
+                if feasible {
+                    assert!(
+                        along > 0.0 && along >= 0.5 * commanded,
+                        "{name} {} ({}) at {q0:?}: {along:.4} of {commanded} along the command, statuses {statuses:?}",
+                        family.condition,
+                        a.classification
+                    );
+                } else {
+                    assert!(
+                        along <= 1e-3,
+                        "{name} {}: moved {along:.4} toward -f",
+                        family.condition
+                    );
+                    assert!(peak < 1.0, "{name}: joint speed {peak} toward -f");
+                    assert!(statuses.contains(&"blocked"), "{statuses:?}");
+                }
+                checked.push(format!(
+                    "{name} {} {}: {along:.4}",
+                    family.condition,
+                    if feasible { "+" } else { "-" }
+                ));
+            }
+        }
+    }
+    eprintln!("{}\n{weak_folds} weak folds checked on the far side only, {no_way} self-motions with no way within the limits", checked.join("\n"));
+    assert!(checked.len() >= 12, "only {} runs", checked.len());
+}
+
+/// Across the band's edge the rate is continuous: along a line of configurations that crosses
+/// `σ_min = band·σ_1` at the UR5's elbow, the rate changes in proportion to the step.
+#[test]
+fn the_rate_is_continuous_across_the_band_edge() {
+    let robot = catalog::ur5();
+    let v = DVector::from_vec(vec![0.02, 0.01, 0.03, 0.0, 0.05, 0.0]);
+    let rates: Vec<DVector<f64>> = (0..400)
+        .map(|i| {
+            let mut servo = Servo::new(&robot, ServoOptions::default()).unwrap();
+            let q = [0.3, -1.0, 1e-4 * f64::from(i), 0.4, 1.1, 0.2];
+            servo.step(&q, v.as_slice(), DT).unwrap().qdot
+        })
+        .collect();
+    let jumps: Vec<f64> = rates.windows(2).map(|w| (&w[1] - &w[0]).norm()).collect();
+    let median = {
+        let mut sorted = jumps.clone();
+        sorted.sort_by(f64::total_cmp);
+        sorted[sorted.len() / 2]
+    };
+    let largest = jumps.iter().copied().fold(0.0, f64::max);
+    assert!(
+        largest < 20.0 * median.max(1e-6),
+        "largest jump {largest:e}, median {median:e}"
+    );
+}
+
+#[test]
+fn speed_acceleration_and_position_limits_hold() {
+    let robot = catalog::ur5();
+    let options = ServoOptions {
+        max_joint_speed: Some(vec![0.5; 6]),
+        max_joint_acceleration: Some(vec![5.0; 6]),
+        ..ServoOptions::default()
+    };
+    let mut servo = Servo::new(&robot, options).unwrap();
+    let v = DVector::from_vec(vec![0.5, -0.3, 0.2, 0.0, 0.0, 1.0]);
+    let mut q = vec![0.3, -1.1, 0.9, 0.4, 1.1, 0.2];
+    let mut previous = DVector::zeros(6);
+    for _ in 0..200 {
+        let step = servo.step(&q, v.as_slice(), DT).unwrap();
+        assert!(step.qdot.amax() <= 0.5 * (1.0 + 1e-12));
+        assert!((&step.qdot - &previous).amax() <= 5.0 * DT * (1.0 + 1e-9));
+        previous = step.qdot.clone();
+        for (qi, r) in q.iter_mut().zip(step.qdot.iter()) {
+            *qi += r * DT;
+        }
+    }
+    // A joint next to its limit is stopped there, and the step says which.
+    let limited = Robot::from_dh(
+        "limited",
+        singid::DhConvention::Standard,
+        &[
+            singid::DhRow::revolute(1.0, 0.0, 0.0, 0.0).limited(-1.0, 1.0),
+            singid::DhRow::revolute(1.0, 0.0, 0.0, 0.0).limited(-1.0, 1.0),
+        ],
+    )
+    .unwrap()
+    .with_task(singid::Task::Rows(vec![0, 1]))
+    .unwrap();
+    let mut servo = Servo::new(&limited, ServoOptions::default()).unwrap();
+    let mut q = vec![0.999, 0.5];
+    let mut stopped = false;
+    for _ in 0..100 {
+        let step = servo.step(&q, &[-0.5, 0.5], DT).unwrap();
+        stopped |= step.joint_limit == Some(0);
+        for (qi, r) in q.iter_mut().zip(step.qdot.iter()) {
+            *qi += r * DT;
+        }
+        assert!(q.iter().all(|x| (-1.0..=1.0).contains(x)), "{q:?}");
+    }
+    assert!(stopped);
+}
+
+#[test]
+fn bad_input_gets_typed_errors() {
+    let robot = catalog::ur5();
+    let q = [0.3, -1.1, 0.9, 0.4, 1.1, 0.2];
+    let mut servo = Servo::new(&robot, ServoOptions::default()).unwrap();
+    let nan = [f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0];
+    assert!(matches!(servo.step(&q, &nan, DT), Err(Error::NonFinite { .. })));
+    assert!(matches!(servo.step(&q, &[0.0; 5], DT), Err(Error::Shape { .. })));
+    assert!(matches!(
+        servo.step(&q, &[0.0; 6], 0.0),
+        Err(Error::InvalidParameter { .. })
+    ));
+    assert!(matches!(
+        servo.step(&q, &[0.0; 6], -1.0),
+        Err(Error::InvalidParameter { .. })
+    ));
+    assert!(matches!(
+        servo.step(&[0.0; 5], &[0.0; 6], DT),
+        Err(Error::Shape { .. })
+    ));
+    let bad = |options: ServoOptions| Servo::new(&robot, options).err();
+    assert!(matches!(
+        bad(ServoOptions {
+            max_joint_speed: Some(vec![-1.0; 6]),
+            ..ServoOptions::default()
+        }),
+        Some(Error::InvalidParameter { .. })
+    ));
+    assert!(matches!(
+        bad(ServoOptions {
+            max_joint_acceleration: Some(vec![1.0; 5]),
+            ..ServoOptions::default()
+        }),
+        Some(Error::Shape { .. })
+    ));
+    assert!(matches!(
+        bad(ServoOptions {
+            band: 1.5,
+            ..ServoOptions::default()
+        }),
+        Some(Error::InvalidParameter { .. })
+    ));
+    assert!(matches!(
+        bad(ServoOptions {
+            ramp_time: 0.0,
+            ..ServoOptions::default()
+        }),
+        Some(Error::InvalidParameter { .. })
+    ));
+}
