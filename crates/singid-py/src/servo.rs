@@ -1,20 +1,14 @@
 //! `singid.Servo` and `singid.ServoStep`: glue over `singid::servo`.
 
-use nalgebra::DVector;
-use numpy::ndarray::Array1;
-use numpy::{IntoPyArray, PyArray1};
+use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use singid::servo::{Servo, ServoOptions, ServoStatus};
 
-use crate::analysis::extract_task;
+use crate::analysis::{extract_task, vector};
 use crate::arrays::extract_vector;
 use crate::errors::guard;
 use crate::robot::PyRobot;
-
-fn vector<'py>(py: Python<'py>, v: &DVector<f64>) -> Bound<'py, PyArray1<f64>> {
-    Array1::from_iter(v.iter().copied()).into_pyarray(py)
-}
 
 /// A singularity-aware velocity servo (see the stub file for the Python documentation).
 #[pyclass(module = "singid", name = "Servo")]

@@ -129,11 +129,7 @@ fn map_d(
     let q: Vec<f64> = (0..q0.len())
         .map(|i| q0[i] + s * a[i] + 0.5 * s * s * b[i])
         .collect();
-    let (p0, p) = (robot.fk(q0).unwrap(), robot.fk(&q).unwrap());
-    let dp = p.translation.vector - p0.translation.vector;
-    let phi = (p.rotation * p0.rotation.inverse()).scaled_axis();
-    let full = [dp.x, dp.y, dp.z, phi.x, phi.y, phi.z];
-    rows.iter().enumerate().map(|(i, &r)| u[i] * full[r]).sum()
+    u.dot(&map_value(robot, rows, q0, &q))
 }
 
 /// `d'''(0)` of the task map along `q₀ + sN + ½s²w` from the odd part of `d`, with the linear
