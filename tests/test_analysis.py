@@ -15,7 +15,7 @@ UR5_ELBOW = np.array([0.3, -1.0, 0.0, 0.4, 1.1, 0.2])
 UR5_WRIST = np.array([0.3, -1.0, 0.7, 0.4, 0.0, 0.2])
 UR5_REGULAR = np.array([0.1, -1.2, 1.3, 0.3, 0.9, -0.4])
 UR5_UPRIGHT = np.array([0.0, -np.pi / 2, 0.0, -np.pi / 2, 0.0, 0.0])
-THIRD_ORDER_KEYS = {"direction", "c", "T0", "w0", "kappa"}
+THIRD_ORDER_KEYS = {"direction", "c", "T0", "w0", "kappa", "kappa_tolerance"}
 
 
 @pytest.fixture(scope="module")
@@ -192,6 +192,7 @@ def test_wrist_escape_is_a_reconfiguration_with_the_tool_at_rest(ur5: singid.Rob
             "pose_drift",
             "qdot_after",
             "residual_alignment",
+            "tangent",
         }
         q_end = moved["q"]
         np.testing.assert_allclose(moved["joint_travel"], q_end - UR5_WRIST, rtol=0, atol=1e-12)

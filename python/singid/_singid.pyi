@@ -23,6 +23,8 @@ __all__ = [
     "NotSingularError",
     "ReachableCone",
     "Robot",
+    "Servo",
+    "ServoStep",
     "ShapeError",
     "SingidError",
     "SingularPartitionError",
@@ -224,7 +226,8 @@ class Escape:
         ``"arc_length"`` (joint-space length), ``"pose_drift"`` (largest change of the task
         map on the way, rounding only), ``"qdot_after"`` (joint rate at the end that moves the
         tool along the unit direction at unit speed, every row exact, (n,)),
-        ``"residual_alignment"`` (``|u.v|`` at the end)``}``; ``None`` otherwise."""
+        ``"residual_alignment"`` (``|u.v|`` at the end), ``"tangent"`` (the unit joint direction it
+        starts along)``}``; ``None`` otherwise."""
 
 @final
 class ReachableCone:
@@ -324,8 +327,8 @@ class Servo:
     (6,)
     """
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         robot: Robot,
         *,
         task: str | Sequence[int] | None = None,
@@ -335,7 +338,7 @@ class Servo:
         ramp_time: float = 0.1,
         reconfiguration_speed: float = 3.0,
         position_limits: bool = True,
-    ) -> None: ...
+    ) -> Servo: ...
     @property
     def robot(self) -> Robot:
         """The robot."""
