@@ -59,12 +59,17 @@ impl<'a> TaskMap<'a> {
         })
     }
 
-    /// Six rows `[p(q) − p(q₀); φ(q)]` and the rotation vector `φ`.
-    fn full(&self, q: &[f64]) -> Result<([f64; 6], Vector3<f64>)> {
-        let pose = self.robot.fk(q)?;
+    /// Six rows `[p(q) − p(q₀); φ(q)]` and the rotation vector `φ` for the tool pose `pose`.
+    fn full_at(&self, pose: &Isometry3<f64>) -> ([f64; 6], Vector3<f64>) {
         let dp = pose.translation.vector - self.reference.translation.vector;
         let phi = (pose.rotation * self.reference.rotation.inverse()).scaled_axis();
-        Ok(([dp.x, dp.y, dp.z, phi.x, phi.y, phi.z], phi))
+        ([dp.x, dp.y, dp.z, phi.x, phi.y, phi.z], phi)
+    }
+
+    /// `f` over the task rows for the tool pose `pose`.
+    fn rows_of(&self, pose: &Isometry3<f64>) -> DVector<f64> {
+        let (full, _) = self.full_at(pose);
+        DVector::from_iterator(self.rows.len(), self.rows.iter().map(|&r| full[r]))
     }
 
     /// `f(q)` (length m).
@@ -72,11 +77,7 @@ impl<'a> TaskMap<'a> {
     /// # Errors
     /// The errors of [`Robot::fk`].
     pub fn value(&self, q: &[f64]) -> Result<DVector<f64>> {
-        let (full, _) = self.full(q)?;
-        Ok(DVector::from_iterator(
-            self.rows.len(),
-            self.rows.iter().map(|&r| full[r]),
-        ))
+        Ok(self.rows_of(&self.robot.fk(q)?))
     }
 
     /// `f(q)` and `Df(q)` (m × n): the geometric Jacobian's rows, the angular ones turned by
@@ -85,8 +86,10 @@ impl<'a> TaskMap<'a> {
     /// # Errors
     /// The errors of [`Robot::fk`] and [`Robot::jacobian`].
     pub fn value_and_jacobian(&self, q: &[f64]) -> Result<(DVector<f64>, DMatrix<f64>)> {
-        let (full, phi) = self.full(q)?;
-        let mut j6 = self.robot.jacobian(q, Frame::Base)?;
+        // One pass down the chain for both.
+        let state = self.robot.chain_state(q)?;
+        let (full, phi) = self.full_at(&state.tool);
+        let mut j6 = crate::kinematics::base_jacobian(self.robot, &state);
         let turned = inverse_left_jacobian(&phi) * j6.fixed_rows::<3>(3);
         j6.fixed_rows_mut::<3>(3).copy_from(&turned);
         let value = DVector::from_iterator(self.rows.len(), self.rows.iter().map(|&r| full[r]));
@@ -144,9 +147,15 @@ impl<'a> Fibre<'a> {
     /// manifold there, or the offset is too large).
     #[must_use]
     pub fn point(&self, offset: &DVector<f64>) -> Option<DVector<f64>> {
+        self.point_from(offset, None)
+    }
+
+    /// [`Fibre::point`] with Newton's method started at `start` (default `q₀ + C·offset`).
+    #[must_use]
+    pub fn point_from(&self, offset: &DVector<f64>, start: Option<DVector<f64>>) -> Option<DVector<f64>> {
         let n = self.q0.len();
         let r = self.held.nrows();
-        let mut q = &self.q0 + &self.coordinates * offset;
+        let mut q = start.unwrap_or_else(|| &self.q0 + &self.coordinates * offset);
         let mut system = DMatrix::zeros(n, n);
         system.rows_mut(r, n - r).copy_from(&self.coordinates.transpose());
         let floor = NEWTON_RTOL * self.scale.max(f64::MIN_POSITIVE);
@@ -178,9 +187,10 @@ impl<'a> Fibre<'a> {
     }
 }
 
-/// Offsets along the fibre at which the self-motion test of `analyze` reads `d` and `σ_min` (joint units:
-/// radians, metres), the same as the fibre checks of THEORY.md §6.
-pub const SELF_MOTION_OFFSETS: [f64; 4] = [-2e-2, -5e-3, 5e-3, 2e-2];
+/// Offsets along the fibre at which the self-motion test of `analyze` reads `d` and `σ_min`
+/// (joint units: radians, metres): the outer ones of the fibre checks of THEORY.md §6, where a
+/// higher-order term that is not a self-motion is largest against the tolerances.
+pub const SELF_MOTION_OFFSETS: [f64; 2] = [-2e-2, 2e-2];
 
 /// What the fibre of the regular rows does along one null direction at a singularity with
 /// `A = 0` and `κ = 0`.
@@ -213,20 +223,27 @@ pub(crate) fn stays_singular(
     let fibre = Fibre::new(map, u_r.transpose(), null_basis.clone(), q0, sigma_max);
     let slope = (u.transpose() * jacobian * dir)[0];
     let coordinates = null_basis.transpose() * dir;
+    // Outward on each side, each point's Newton started from the previous one.
+    let mut previous: Option<(f64, DVector<f64>)> = None;
     for s in SELF_MOTION_OFFSETS {
-        let Some(q) = fibre.point(&(&coordinates * s)) else {
+        let start = match &previous {
+            Some((p, q)) if p.signum() == s.signum() => Some(q + null_basis * (&coordinates * (s - p))),
+            _ => None,
+        };
+        let Some(q) = fibre.point_from(&(&coordinates * s), start) else {
             return Ok(FibreReading {
                 stays_singular: false,
             });
         };
-        let d = u.dot(&fibre.map().value(q.as_slice())?);
-        let jac = Svd::new(
-            &crate::kinematics::Task::Rows(rows.to_vec())
-                .select(&robot.jacobian(q.as_slice(), Frame::Base)?)?,
-        )?;
+        let state = robot.chain_state(q.as_slice())?;
+        let d = u.dot(&fibre.map().rows_of(&state.tool));
+        let j6 = crate::kinematics::base_jacobian(robot, &state);
+        let jac = DMatrix::from_fn(rows.len(), j6.ncols(), |i, c| j6[(rows[i], c)]);
+        let smallest = jac.singular_values().min();
         let drift = (d - s * slope).abs();
         let flat = drift <= (zero_tolerance * s * s).max(rounding);
-        let singular = jac.sigma_min() <= 2.0 * sigma_min + (zero_tolerance * s.abs()).max(rounding);
+        let singular = smallest <= 2.0 * sigma_min + (zero_tolerance * s.abs()).max(rounding);
+        previous = Some((s, q));
         if !(flat && singular) {
             return Ok(FibreReading {
                 stays_singular: false,
