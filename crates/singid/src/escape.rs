@@ -277,6 +277,12 @@ fn escape_motion(robot: &Robot, analysis: &Analysis, direction: &[f64], magnitud
         reconfiguration: None,
         reason,
     };
+    // No motion starts the tool that way (order 2: the second-order terms say so).
+    let infeasible = |reason: String| Escape {
+        feasibility: Feasibility::Infeasible,
+        order: 2,
+        ..undecided(reason)
+    };
     // Components along the lost directions below this are treated as absent.
     let negligible = 1e-9;
     if along.amax() <= negligible {
@@ -316,21 +322,11 @@ fn escape_motion(robot: &Robot, analysis: &Analysis, direction: &[f64], magnitud
                     ),
                 }
             }
-            ConeReach::Outside { best_cosine } => Escape {
-                feasibility: Feasibility::Infeasible,
-                order: 2,
-                qdot: zero.clone(),
-                qddot: zero,
-                qdddot: DVector::zeros(n),
-                predicted: 0.0,
-                direction: u0,
-                reconfiguration: None,
-                reason: format!(
-                    "corank {}: the lost part of the direction is outside the reachable cone (the \
-                     closest reachable direction is at cosine {best_cosine:.6})",
-                    analysis.corank
-                ),
-            },
+            ConeReach::Outside { best_cosine } => infeasible(format!(
+                "corank {}: the lost part of the direction is outside the reachable cone (the \
+                 closest reachable direction is at cosine {best_cosine:.6})",
+                analysis.corank
+            )),
             ConeReach::Undecided => undecided(format!(
                 "corank {}: the direction is on the boundary of the reachable cone, or the cone is \
                  {{0}} at second order",
@@ -369,18 +365,9 @@ fn escape_motion(robot: &Robot, analysis: &Analysis, direction: &[f64], magnitud
         });
     }
     match &analysis.classification {
-        Classification::Fold { .. } => Ok(Escape {
-            feasibility: Feasibility::Infeasible,
-            order: 2,
-            qdot: zero.clone(),
-            qddot: zero,
-            qdddot: DVector::zeros(n),
-            predicted: 0.0,
-            direction: u,
-            reconfiguration: None,
-            reason: "fold: the requested side is the far side; the tool can only leave toward sign(A)·u"
-                .into(),
-        }),
+        Classification::Fold { .. } => Ok(infeasible(
+            "fold: the requested side is the far side; the tool can only leave toward sign(A)·u".into(),
+        )),
         Classification::TwoSided { .. } => {
             let third = terms
                 .third_order
