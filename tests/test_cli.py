@@ -592,7 +592,7 @@ def test_map_without_matplotlib(capsys, monkeypatch, tmp_path):
     [
         (["--joints", "2,2"], "--joints must name two different joints numbered 1 to 6"),
         (["--joints", "0,3"], "numbered 1 to 6, got '0,3'"),
-        (["--joints", "2,3", "--q", "1,2"], "q has shape (2,), expected (6,)"),
+        (["--joints", "2,3", "--q", "1,2"], "--q has 2 value(s), expected 6"),
     ],
 )
 def test_bad_map_arguments(capsys, tmp_path, argv, message):
@@ -610,10 +610,11 @@ def test_bad_map_arguments(capsys, tmp_path, argv, message):
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
-        (["--robot", "r2d2"], "unknown catalog robot 'r2d2'"),
-        (["--q", "1,2"], "q has shape (2,), expected (6,)"),
-        (["--q", "nan 0 0 0 0 0"], "q must be finite"),
-        (["--param", "b=1"], "invalid b"),
+        (["--robot", "r2d2"], "--robot r2d2: unknown catalog robot 'r2d2'"),
+        (["--q", "1,2"], "--q has 2 value(s), expected 6 (one per joint of 'paper')"),
+        (["--q", "nan 0 0 0 0 0"], "--q must be finite, but entry 1 is nan"),
+        (["--q", "[0, 0, 0, 0, 0, inf]"], "--q must be finite, but entry 6 is inf"),
+        (["--param", "b=1"], "--param b=1: invalid b"),
         (["--urdf", "/nonexistent/arm.urdf"], "cannot read"),
         (["--dh", "/nonexistent/arm.dh"], "cannot read DH file /nonexistent/arm.dh"),
         (["--tip", "x"], "--base and --tip apply to --urdf only"),
@@ -702,3 +703,93 @@ def test_module_entry_point():
     )
     assert "Robot 'paper'" in report.stdout
     assert "theta3 = -π/2 or π/2" in report.stdout
+
+
+# --- vectors and flags in messages -----------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["--q", "-1.57,0,0,0,0,0"],
+        ["--q", "-1.57 0 0 0 0 0"],
+        ["--q", "[-1.57, 0, 0, 0, 0, 0]"],
+        ["--q=-1.57,0,0,0,0,0"],
+        ["--q", "[ -1.57 0 0 0 0 0 ]"],
+    ],
+)
+@pytest.mark.parametrize("command", ["report", "summary"])
+def test_vectors_may_start_negative_and_be_bracketed(capsys, command, argv):
+    assert main([command, "--robot", "ur5", *argv]) == 0
+    out = capsys.readouterr().out
+    assert ("joint1 -1.5700" if command == "report" else "q = [-1.5700, 0.0000") in out
+
+
+def test_report_with_a_negative_first_value_analyses_that_configuration(capsys):
+    document = run_json(capsys, ["report", "--robot", "ur5", "--q", "-1.57,0,0,0,0,0"])
+    q = document["configuration"]["q"]
+    assert q == [-1.57, 0.0, 0.0, 0.0, 0.0, 0.0]
+    analysis = singid.Robot.catalog("ur5").analyze(np.array(q))
+    assert document["configuration"]["class"] == analysis.classification
+
+
+def test_map_range_may_start_negative(capsys, tmp_path):
+    pytest.importorskip("matplotlib")
+    out = tmp_path / "m.png"
+    argv = ["map", "--robot", "planar2r", "--joints", "1,2", "--out", str(out)]
+    assert main([*argv, "--resolution", "20", "--range", "-1,1", "--q", "-0.5,0.5"]) == 0
+    assert out.exists()
+    assert main([*argv, "--range", "[-1, 1]", "--resolution", "20"]) == 0
+
+
+@pytest.mark.parametrize("text", ["[]", "[1, 2", "1,,x", ""])
+def test_bad_vectors_are_usage_errors(capsys, text):
+    with pytest.raises(SystemExit) as info:
+        main(["report", "--q", text])
+    assert info.value.code == 2
+    assert "argument --q: not a list of numbers" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--robot", "ur5", "--threshold", "1e-5"], "--threshold 1e-05: invalid"),
+        (["--robot", "ur5", "--q", "0 0 0 0 0 0", "--threshold", "1e-5"], "--threshold 1e-05"),
+        (["--robot", "planar2r", "--task", "full"], "--task full: invalid task"),
+        (["--robot", "planar2r", "--q", "0.1 0.2", "--task", "full"], "--task full: invalid"),
+    ],
+)
+def test_analysis_option_errors_name_the_flags(capsys, argv, message):
+    assert main(["report", *argv]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    assert message in captured.err
+
+
+def _two_leaf_urdf(path: Path) -> Path:
+    path.write_text(
+        '<robot name="fork"><link name="a"/><link name="b"/><link name="c"/>'
+        '<joint name="j" type="continuous"><parent link="a"/><child link="b"/>'
+        '<axis xyz="0 0 1"/></joint>'
+        '<joint name="k" type="continuous"><parent link="a"/><child link="c"/>'
+        '<axis xyz="0 0 1"/></joint></robot>'
+    )
+    return path
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        ([], "the URDF has several leaves (b, c); choose one with --tip LINK"),
+        (["--tip", "zz"], "--tip zz: link 'zz' is not in the URDF"),
+        (["--base", "zz", "--tip", "b"], "--base zz: link 'zz' is not in the URDF"),
+        (["--base", "b", "--tip", "c"], "--base b, --tip c: no kinematic path"),
+    ],
+)
+def test_urdf_errors_name_the_flags(capsys, tmp_path, extra, message):
+    urdf = _two_leaf_urdf(tmp_path / "fork.urdf")
+    assert main(["summary", "--urdf", str(urdf), *extra]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("singid: error: ")
+    assert message in err
+    assert "`tip`" not in err

@@ -26,12 +26,17 @@ import numpy.typing as npt
 
 from ._singid import (
     CLASS_NAMES,
+    AmbiguousTipError,
     Analysis,
     Escape,
     Family,
+    InvalidParameterError,
+    NoPathError,
     ReachableCone,
     Robot,
     SingidError,
+    UnknownLinkError,
+    UnknownRobotError,
     __version__,
     catalog_names,
 )
@@ -70,12 +75,47 @@ class CliError(Exception):
 # --------------------------------------------------------------------------------------------
 
 
+#: Options whose value is a list of numbers, which may start with a minus sign.
+VECTOR_OPTIONS = ("--q", "--range")
+
+
 def _floats(text: str) -> list[float]:
-    """Parse ``"0.1, 0.2 0.3"`` into floats (commas and/or spaces)."""
+    """Parse ``"0.1, 0.2 0.3"`` or ``"[-0.1, 0.2, 0.3]"`` into floats (commas and/or spaces,
+    optionally in square brackets)."""
+    body = text.strip()
+    if body.startswith("[") and body.endswith("]"):
+        body = body[1:-1]
     try:
-        return [float(part) for part in text.replace(",", " ").split()]
+        values = [float(part) for part in body.replace(",", " ").split()]
     except ValueError:
         raise argparse.ArgumentTypeError(f"not a list of numbers: {text!r}") from None
+    if not values:
+        raise argparse.ArgumentTypeError(f"not a list of numbers: {text!r}")
+    return values
+
+
+def _attach_vector_values(argv: Sequence[str]) -> list[str]:
+    """``argv`` with ``--q -1.5,0`` written as ``--q=-1.5,0``.
+
+    argparse takes a separate value that starts with ``-`` for an option unless it is a single
+    number; joining it to its option keeps vectors with a negative first entry.
+    """
+    out: list[str] = []
+    k = 0
+    while k < len(argv):
+        token = argv[k]
+        if token in VECTOR_OPTIONS and k + 1 < len(argv) and argv[k + 1].startswith("-"):
+            try:
+                _floats(argv[k + 1])
+            except argparse.ArgumentTypeError:
+                pass
+            else:
+                out.append(f"{token}={argv[k + 1]}")
+                k += 2
+                continue
+        out.append(token)
+        k += 1
+    return out
 
 
 def _param(text: str) -> tuple[str, float]:
@@ -234,7 +274,8 @@ def _build_report(commands: Any) -> None:
         "--q",
         type=_floats,
         metavar="Q",
-        help="analyse this configuration (n numbers, commas or spaces) instead of searching",
+        help="analyse this configuration instead of searching: n numbers separated by commas or "
+        "spaces, optionally in brackets, e.g. '[-1.57, 0, 0, 0, 0, 0]'",
     )
     report.add_argument(
         "--samples", type=_positive_int, default=200, help="sampled configurations (default 200)"
@@ -334,7 +375,8 @@ def _build_summary(commands: Any) -> None:
         "--q",
         type=_floats,
         metavar="Q",
-        help="configuration, n numbers separated by commas or spaces (default: a sample one)",
+        help="configuration, n numbers separated by commas or spaces, optionally in brackets "
+        "(default: a sample one)",
     )
     summary.add_argument(
         "--frame",
@@ -597,17 +639,72 @@ def load_dh(path: str) -> Robot:
     )
 
 
-def load_robot(args: argparse.Namespace) -> Robot:
-    """The robot that the options name."""
-    if (args.urdf is not None or args.dh is not None) and args.param:
-        raise SingidError("--param applies to catalog robots, not to --urdf or --dh")
-    if args.urdf is None and (args.base is not None or args.tip is not None):
-        raise SingidError("--base and --tip apply to --urdf only")
-    if args.urdf is not None:
+def _load_urdf(args: argparse.Namespace) -> Robot:
+    """``Robot.from_urdf`` with its errors told in terms of ``--urdf``, ``--base`` and ``--tip``."""
+    try:
         return Robot.from_urdf(args.urdf, base=args.base, tip=args.tip)
+    except AmbiguousTipError as err:
+        message = str(err).replace("choose one with `tip`", "choose one with --tip LINK")
+        raise CliError(f"{args.urdf}: {message}") from None
+    except UnknownLinkError as err:
+        named = [f"{flag} {link}" for flag, link in _link_flags(args) if f"'{link}'" in str(err)]
+        raise CliError(f"{', '.join(named) or '--urdf'}: {err} {args.urdf}") from None
+    except NoPathError as err:
+        flags = ", ".join(f"{flag} {link}" for flag, link in _link_flags(args)) or "--urdf"
+        raise CliError(f"{flags}: {err} in {args.urdf}") from None
+
+
+def _link_flags(args: argparse.Namespace) -> list[tuple[str, str]]:
+    """The ``--base`` and ``--tip`` options given, with their links."""
+    return [(flag, link) for flag, link in (("--base", args.base), ("--tip", args.tip)) if link]
+
+
+def load_robot(args: argparse.Namespace) -> Robot:
+    """The robot that the options name; errors name the options."""
+    if (args.urdf is not None or args.dh is not None) and args.param:
+        raise CliError("--param applies to catalog robots, not to --urdf or --dh")
+    if args.urdf is None and (args.base is not None or args.tip is not None):
+        raise CliError("--base and --tip apply to --urdf only")
+    if args.urdf is not None:
+        return _load_urdf(args)
     if args.dh is not None:
         return load_dh(args.dh)
-    return Robot.catalog(args.robot or "paper", **dict(args.param))
+    name = args.robot or "paper"
+    try:
+        return Robot.catalog(name, **dict(args.param))
+    except UnknownRobotError as err:
+        raise CliError(f"--robot {name}: {err}") from None
+    except InvalidParameterError as err:
+        given = " ".join(f"--param {key}={value:g}" for key, value in args.param)
+        raise CliError(f"{given}: {err}") from None
+
+
+def configuration(robot: Robot, values: Sequence[float], flag: str) -> FloatArray:
+    """The joint values given with ``flag``, checked against ``robot``."""
+    q = np.asarray(values, dtype=np.float64)
+    if q.shape != (robot.dof,):
+        raise CliError(
+            f"{flag} has {q.size} value(s), expected {robot.dof} (one per joint of '{robot.name}')"
+        )
+    bad = np.flatnonzero(~np.isfinite(q))
+    if bad.size:
+        raise CliError(f"{flag} must be finite, but entry {bad[0] + 1} is {q[bad[0]]}")
+    return q
+
+
+def checked_options(robot: Robot, args: argparse.Namespace) -> dict[str, Any]:
+    """The analysis options of ``--task`` and ``--threshold``, checked against ``robot``."""
+    options = _options(args)
+    try:
+        robot.analyze(sample_configuration(robot), **options)
+    except InvalidParameterError as err:
+        message = str(err)
+        if message.startswith("invalid task"):
+            raise CliError(f"--task {args.task}: {message}") from None
+        if "threshold" in message:
+            raise CliError(f"--threshold {args.threshold:g}: {message}") from None
+        raise
+    return options
 
 
 def sample_configuration(robot: Robot) -> FloatArray:
@@ -1134,9 +1231,9 @@ def _header(robot: Robot, rows: Sequence[str], out: TextIO) -> None:
 def run_report(args: argparse.Namespace, out: TextIO) -> int:
     """The ``report`` command."""
     robot = load_robot(args)
-    options = _options(args)
+    options = checked_options(robot, args)
     if args.q is not None:
-        analysis = robot.analyze(np.asarray(args.q, dtype=float), **options)
+        analysis = robot.analyze(configuration(robot, args.q, "--q"), **options)
         rows = [ROWS[r] for r in analysis.task_rows]
         entry = describe(robot, analysis, options)
         if args.json:
@@ -1328,10 +1425,9 @@ def run_map(args: argparse.Namespace, out: TextIO) -> int:
         )
         return 2
     robot = load_robot(args)
-    options = _options(args)
+    options = checked_options(robot, args)
     i, j = _parse_joints(args.joints, robot.dof)
-    base = sample_configuration(robot) if args.q is None else np.asarray(args.q, dtype=float)
-    robot.fk(base)  # checks the length and finiteness of --q
+    base = sample_configuration(robot) if args.q is None else configuration(robot, args.q, "--q")
     (xlo, xhi) = args.range or _axis_range(robot, i)
     (ylo, yhi) = args.range or _axis_range(robot, j)
     res = args.resolution
@@ -1831,7 +1927,7 @@ def trajectory_events(
 def run_check_trajectory(args: argparse.Namespace, out: TextIO) -> int:
     """The ``check-trajectory`` command."""
     robot = load_robot(args)
-    options = _options(args)
+    options = checked_options(robot, args)
     trajectory = load_trajectory(args.file, robot, args.time_column)
     threshold = args.threshold or NEAR_SINGULAR
     events = trajectory_events(robot, trajectory, options, threshold)
@@ -1941,7 +2037,7 @@ def print_summary(robot: Robot, q: FloatArray, args: argparse.Namespace, out: Te
 def run_summary(args: argparse.Namespace, out: TextIO) -> int:
     """The ``summary`` command."""
     robot = load_robot(args)
-    q = sample_configuration(robot) if args.q is None else np.asarray(args.q, dtype=float)
+    q = sample_configuration(robot) if args.q is None else configuration(robot, args.q, "--q")
     print_summary(robot, q, args, out)
     return 0
 
@@ -1960,7 +2056,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         args_list[0] not in COMMANDS and args_list[0] not in ("-h", "--help", "--version")
     ):
         args_list.insert(0, "report")
-    args = build_parser().parse_args(args_list)
+    args = build_parser().parse_args(_attach_vector_values(args_list))
     run: Runner = args.run
     try:
         status = run(args, sys.stdout)
