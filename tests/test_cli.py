@@ -615,7 +615,7 @@ def test_bad_map_arguments(capsys, tmp_path, argv, message):
         (["--q", "nan 0 0 0 0 0"], "--q must be finite, but entry 1 is nan"),
         (["--q", "[0, 0, 0, 0, 0, inf]"], "--q must be finite, but entry 6 is inf"),
         (["--param", "b=1"], "--param b=1: invalid b"),
-        (["--urdf", "/nonexistent/arm.urdf"], "cannot read"),
+        (["--urdf", "/nonexistent/arm.urdf"], "--urdf /nonexistent/arm.urdf: "),
         (["--dh", "/nonexistent/arm.dh"], "cannot read DH file /nonexistent/arm.dh"),
         (["--tip", "x"], "--base and --tip apply to --urdf only"),
     ],
@@ -778,18 +778,19 @@ def _two_leaf_urdf(path: Path) -> Path:
 
 
 @pytest.mark.parametrize(
-    ("extra", "message"),
+    ("extra", "fragments"),
     [
-        ([], "the URDF has several leaves (b, c); choose one with --tip LINK"),
-        (["--tip", "zz"], "--tip zz: link 'zz' is not in the URDF"),
-        (["--base", "zz", "--tip", "b"], "--base zz: link 'zz' is not in the URDF"),
-        (["--base", "b", "--tip", "c"], "--base b, --tip c: no kinematic path"),
+        ([], ("the URDF has several leaves (b, c)", "choose one with --tip LINK")),
+        (["--tip", "zz"], ("--tip zz (", "link 'zz' is not in the URDF")),
+        (["--base", "zz", "--tip", "b"], ("--base zz (", "link 'zz' is not")),
+        (["--base", "b", "--tip", "c"], ("--base b, --tip c (", "no kinematic path")),
     ],
 )
-def test_urdf_errors_name_the_flags(capsys, tmp_path, extra, message):
+def test_urdf_errors_name_the_flags(capsys, tmp_path, extra, fragments):
     urdf = _two_leaf_urdf(tmp_path / "fork.urdf")
     assert main(["summary", "--urdf", str(urdf), *extra]) == 2
     err = capsys.readouterr().err
     assert err.startswith("singid: error: ")
-    assert message in err
+    for fragment in fragments:
+        assert fragment in err
     assert "`tip`" not in err

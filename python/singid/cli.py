@@ -644,14 +644,16 @@ def _load_urdf(args: argparse.Namespace) -> Robot:
     try:
         return Robot.from_urdf(args.urdf, base=args.base, tip=args.tip)
     except AmbiguousTipError as err:
-        message = str(err).replace("choose one with `tip`", "choose one with --tip LINK")
+        message = str(err).replace("`tip`", "--tip LINK")
         raise CliError(f"{args.urdf}: {message}") from None
     except UnknownLinkError as err:
         named = [f"{flag} {link}" for flag, link in _link_flags(args) if f"'{link}'" in str(err)]
-        raise CliError(f"{', '.join(named) or '--urdf'}: {err} {args.urdf}") from None
+        raise CliError(f"{', '.join(named) or '--urdf'} ({args.urdf}): {err}") from None
     except NoPathError as err:
         flags = ", ".join(f"{flag} {link}" for flag, link in _link_flags(args)) or "--urdf"
-        raise CliError(f"{flags}: {err} in {args.urdf}") from None
+        raise CliError(f"{flags} ({args.urdf}): {err}") from None
+    except SingidError as err:
+        raise CliError(f"--urdf {args.urdf}: {err}") from None
 
 
 def _link_flags(args: argparse.Namespace) -> list[tuple[str, str]]:
