@@ -25,7 +25,6 @@ import numpy as np
 import numpy.typing as npt
 
 from ._singid import (
-    CLASS_NAMES,
     AmbiguousTipError,
     Analysis,
     Escape,
@@ -39,6 +38,13 @@ from ._singid import (
     UnknownRobotError,
     __version__,
     catalog_names,
+)
+from .slices import (
+    UNRESOLVED,
+    SliceCurve,
+    SliceEscape,
+    determinant,
+    slice_singularities,
 )
 
 COMMANDS = ("report", "map", "check-trajectory", "summary")
@@ -320,6 +326,14 @@ def _build_map(commands: Any) -> None:
         "--resolution", type=_positive_int, default=200, help="grid points per axis (default 200)"
     )
     map_.add_argument(
+        "--samples",
+        type=_positive_int,
+        default=200,
+        help="sampled configurations of the singularity search that finds the one-joint "
+        "singular sets (default 200)",
+    )
+    map_.add_argument("--seed", type=_seed, default=0, help="seed of that search (default 0)")
+    map_.add_argument(
         "--range",
         type=_range,
         metavar="LO,HI",
@@ -448,17 +462,28 @@ JSON (--json), schema "singid-report/2" ("singid-report/1" had per-basis "verdic
 
 MAP_HELP = """\
 The picture: sigma_min of the task Jacobian (grey scale, from Robot.classify) over the grid of
-the two joints. For a square task the singular curves are the zero set of det J, refined onto
-it by Newton steps and coloured by the class there (fold red, two-sided blue, degenerate
-orange, higher corank purple, self-motion green, grey where the refinement did not reach the
-rank tolerance). At points sampled along them the black segments show the escaping joint
-motion qdot = N qs_dot of Robot.escape restricted to the two plotted joints (toward f for a
-fold, toward +u for a two-sided singularity; drawn without heads since -qdot works too at
-order 2 and leaves toward -u at order 3). A self-motion has no local escape (the robot first
-reconfigures along it with the tool at rest), so no segments are drawn on it. A non-square
-task has no det J: the dashed contour sigma_min/sigma_1 = threshold and the singular grid
-points, coloured by class, are drawn instead. Joints are numbered from 1, like the catalog's
-joint1 ... joint6.
+the two joints, and the singular curves of the slice, coloured by the class there (fold red,
+two-sided blue, degenerate orange, higher corank purple, self-motion green, grey where det J
+= 0 but the point is not singular to the rank tolerance). The curves come from three places:
+  lines     q_k = value of the one-joint singular sets that the singularity search finds
+            (--samples, --seed: sampling and Newton projection onto sigma_min = 0, as in
+            'report'), for k one of the plotted joints. Where two singular sets meet, det J
+            has a double root and keeps its sign; the search still finds each set
+  det J     for a square task, its zero contour where it changes sign between grid points,
+            refined onto det J = 0 by Newton steps
+  valleys   local minima of sigma_min along a grid line at near-singular points with the same
+            sign of det J on both sides (two roots within a cell, or a touch): the cell is
+            sampled finely, with det J divided by the known lines' factors so that a curve
+            next to a line still shows a sign change, and each change is refined as above
+            (dots). A valley where nothing is located is marked x
+Arrows: at points sampled along each curve, the escaping joint motion qdot = N qs_dot of
+Robot.escape restricted to the two plotted joints, toward f = sign(A)*u at a fold (toward +u
+at a two-sided singularity). At order 2 qdot and -qdot both start the tool toward f, so two
+arrows leave the point; at order 3 (a cusp) only qdot does. A self-motion has no local escape
+(the robot first reconfigures along it with the tool at rest), so no arrows are drawn on it.
+A non-square task has no det J: the lines, the dashed contour sigma_min/sigma_1 = threshold
+and the singular grid points are drawn. Joints are numbered from 1, like the catalog's joint1
+... joint6.
 """
 
 CHECK_HELP = """\
@@ -1369,45 +1394,61 @@ def _axis_range(robot: Robot, k: int) -> tuple[float, float]:
     return lower, upper
 
 
-def _configurations(base: FloatArray, i: int, j: int, xs: FloatArray, ys: FloatArray) -> FloatArray:
-    q = np.tile(base, (len(xs), 1))
-    q[:, i] = xs
-    q[:, j] = ys
-    return q
-
-
 def _det(robot: Robot, q: FloatArray, rows: Sequence[int]) -> FloatArray:
-    jacobian = robot.jacobian(q)[:, list(rows), :]
-    return np.asarray(np.linalg.det(jacobian), dtype=np.float64)
+    return determinant(robot, q, rows)
 
 
-def _refine(
-    robot: Robot,
-    base: FloatArray,
-    i: int,
-    j: int,
-    rows: Sequence[int],
-    points: FloatArray,
-    spacing: float,
-) -> FloatArray:
-    """Newton steps on det J within the slice, each at most one grid spacing long."""
-    p = points.copy()
-    h = 1e-7
-    for _ in range(6):
-        q = _configurations(base, i, j, p[:, 0], p[:, 1])
-        d0 = _det(robot, q, rows)
-        dx = (_det(robot, _configurations(base, i, j, p[:, 0] + h, p[:, 1]), rows) - d0) / h
-        dy = (_det(robot, _configurations(base, i, j, p[:, 0], p[:, 1] + h), rows) - d0) / h
-        g2 = dx * dx + dy * dy
-        safe = g2 > 0
-        step = np.zeros_like(p)
-        step[safe, 0] = d0[safe] * dx[safe] / g2[safe]
-        step[safe, 1] = d0[safe] * dy[safe] / g2[safe]
-        length = np.linalg.norm(step, axis=1)
-        too_long = length > spacing
-        step[too_long] *= (spacing / length[too_long])[:, None]
-        p -= step
-    return p
+def _draw_curve(ax: Any, curve: SliceCurve) -> None:
+    """A singular curve, coloured by class: a polyline in runs of one class, or points."""
+    colours = [CLASS_COLOURS[name] for name in curve.classes]
+    if not curve.connected:
+        ax.scatter(curve.points[:, 0], curve.points[:, 1], s=4, c=colours, zorder=2)
+        return
+    start = 0
+    count = len(curve.classes)
+    for k in range(1, count + 1):
+        if k == count or curve.classes[k] != curve.classes[start]:
+            segment = curve.points[start : k + 1] if k < count else curve.points[start:k]
+            if len(segment) >= 2:
+                ax.plot(segment[:, 0], segment[:, 1], color=colours[start], linewidth=2.0)
+            start = k
+
+
+def _draw_escapes(
+    ax: Any, escapes: list[SliceEscape], i: int, j: int, length: float
+) -> list[tuple[float, float, float, float]]:
+    """Arrows from each escape point along the plotted part of its joint rate: ``qdot`` and
+    ``-qdot`` at order 2 (both leave toward the escape direction), ``qdot`` alone at order 3.
+    Returns the arrows drawn as ``(x, y, dx, dy)``."""
+    arrows: list[tuple[float, float, float, float]] = []
+    for escape in escapes:
+        planar = np.array([escape.qdot[i], escape.qdot[j]])
+        norm = float(np.linalg.norm(planar))
+        if norm <= 1e-9 * max(float(np.linalg.norm(escape.qdot)), 1e-300):
+            continue  # the escape moves only the fixed joints
+        planar *= length / norm
+        signs = (1.0, -1.0) if escape.order == 2 else (1.0,)
+        for sign in signs:
+            arrows.append((escape.point[0], escape.point[1], sign * planar[0], sign * planar[1]))
+    if arrows:
+        a = np.array(arrows)
+        ax.quiver(
+            a[:, 0],
+            a[:, 1],
+            a[:, 2],
+            a[:, 3],
+            angles="xy",
+            scale_units="xy",
+            scale=1.0,
+            pivot="tail",
+            width=0.004,
+            headwidth=4,
+            headlength=5,
+            headaxislength=4.5,
+            color="black",
+            zorder=3,
+        )
+    return arrows
 
 
 def run_map(args: argparse.Namespace, out: TextIO) -> int:
@@ -1417,7 +1458,6 @@ def run_map(args: argparse.Namespace, out: TextIO) -> int:
 
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
-        from contourpy import contour_generator
         from matplotlib.lines import Line2D
     except ImportError:
         print(
@@ -1433,25 +1473,27 @@ def run_map(args: argparse.Namespace, out: TextIO) -> int:
     (xlo, xhi) = args.range or _axis_range(robot, i)
     (ylo, yhi) = args.range or _axis_range(robot, j)
     res = args.resolution
-    if res < 2:
-        raise CliError("--resolution must be at least 2")
+    if res < 3:
+        raise CliError("--resolution must be at least 3")
     xs, ys = np.linspace(xlo, xhi, res), np.linspace(ylo, yhi, res)
-    gx, gy = np.meshgrid(xs, ys)
-    q = _configurations(base, i, j, gx.ravel(), gy.ravel())
-    result = robot.classify(q, threshold=args.threshold, task=args.task)
-    sigma = np.asarray(result["sigma_min"], dtype=np.float64).reshape(res, res)
-    task_rows = robot.analyze(base, **options).task_rows
-    names = robot.joint_names
-    square = len(task_rows) == robot.dof
-    jac = robot.jacobian(q)[:, task_rows, :]
-    sigma1 = np.linalg.norm(jac, ord=2, axis=(1, 2)).reshape(res, res)
-    ratio = sigma / np.maximum(sigma1, 1e-300)
     threshold = args.threshold or NEAR_SINGULAR
-    slice_singular = bool(np.all(ratio <= RANK_RTOL))
+    found = slice_singularities(
+        robot,
+        base,
+        i,
+        j,
+        xs,
+        ys,
+        options,
+        samples=args.samples,
+        seed=args.seed,
+    )
+    names = robot.joint_names
+    square = len(robot.analyze(base, **options).task_rows) == robot.dof
 
     fig, ax = plt.subplots(figsize=(6.4, 5.0), dpi=100)
     image = ax.imshow(
-        sigma,
+        found.sigma_min,
         origin="lower",
         extent=(xlo, xhi, ylo, yhi),
         aspect="auto",
@@ -1460,53 +1502,7 @@ def run_map(args: argparse.Namespace, out: TextIO) -> int:
     )
     fig.colorbar(image, ax=ax, label=r"$\sigma_{\min}$ of the task Jacobian")
     legend: list[Any] = []
-    counts: dict[str, int] = {}
-    arrows: list[tuple[float, float, float, float]] = []
-    spacing = min((xhi - xlo), (yhi - ylo)) / (res - 1)
-    if square and not slice_singular:
-        det = np.linalg.det(jac).reshape(res, res)
-        lines = contour_generator(xs, ys, det).lines(0.0)
-        polylines = [np.asarray(line, dtype=np.float64) for line in lines if len(line) >= 2]
-        for line in polylines:
-            refined = _refine(robot, base, i, j, task_rows, line, spacing)
-            refined[:, 0] = np.clip(refined[:, 0], xlo, xhi)
-            refined[:, 1] = np.clip(refined[:, 1], ylo, yhi)
-            qs = _configurations(base, i, j, refined[:, 0], refined[:, 1])
-            codes = robot.classify(qs, threshold=args.threshold, task=args.task)["class"]
-            classes = [CLASS_NAMES[c] if c >= 2 else "unresolved" for c in codes.tolist()]
-            start = 0
-            for k in range(1, len(classes) + 1):
-                if k == len(classes) or classes[k] != classes[start]:
-                    segment = refined[start : k + 1] if k < len(classes) else refined[start:k]
-                    if len(segment) >= 2:
-                        ax.plot(
-                            segment[:, 0],
-                            segment[:, 1],
-                            color=CLASS_COLOURS[classes[start]],
-                            linewidth=2.0,
-                        )
-                    counts[classes[start]] = counts.get(classes[start], 0) + (k - start)
-                    start = k
-            stride = max(1, len(refined) // 6)
-            for k in range(stride // 2, len(refined), stride):
-                cls = classes[k]
-                if cls not in ("fold", "two_sided"):
-                    continue
-                analysis = robot.analyze(qs[k], **options)
-                f = analysis.feasible_direction
-                direction = f if f is not None else analysis.direction
-                try:
-                    qdot = robot.escape(qs[k], direction, **options).qdot
-                except SingidError:
-                    continue
-                planar = np.array([qdot[i], qdot[j]])
-                length = float(np.linalg.norm(planar))
-                if length <= 1e-9 * max(float(np.linalg.norm(qdot)), 1e-300):
-                    continue
-                planar *= 0.08 * min(xhi - xlo, yhi - ylo) / length
-                arrows.append((refined[k, 0], refined[k, 1], planar[0], planar[1]))
-        note = "singular curves: det J = 0, coloured by class"
-    elif square:
+    if found.whole_slice_singular:
         note = (
             "the whole slice is singular (sigma_min/sigma_1 <= 1e-4 everywhere, from the fixed "
             "joints): choose another --q"
@@ -1521,8 +1517,10 @@ def run_map(args: argparse.Namespace, out: TextIO) -> int:
             color="white",
             fontsize=9,
         )
+    elif square:
+        note = "singular curves, coloured by class"
     else:
-        ax.contour(xs, ys, ratio, levels=[threshold], colors="#7f7f7f", linestyles="dashed")
+        ax.contour(xs, ys, found.ratio, levels=[threshold], colors="#7f7f7f", linestyles="dashed")
         legend.append(
             Line2D(
                 [],
@@ -1532,47 +1530,55 @@ def run_map(args: argparse.Namespace, out: TextIO) -> int:
                 label=rf"$\sigma_{{\min}}/\sigma_1$ = {threshold:g}",
             )
         )
-        codes = np.asarray(result["class"]).reshape(res, res)
-        for code in range(2, len(CLASS_NAMES)):
-            mask = codes == code
-            if mask.any():
-                name = CLASS_NAMES[code]
-                ax.scatter(gx[mask], gy[mask], s=6, color=CLASS_COLOURS[name])
-                counts[name] = int(mask.sum())
-        note = "non-square task: no det J; near-singular contour and singular grid points"
-    if arrows:
-        a = np.array(arrows)
-        ax.quiver(
-            a[:, 0],
-            a[:, 1],
-            a[:, 2],
-            a[:, 3],
-            angles="xy",
-            scale_units="xy",
-            scale=1.0,
-            pivot="middle",
-            headwidth=1,
-            headlength=0,
-            headaxislength=0,
-            width=0.005,
-            color="black",
-            zorder=3,
+        note = (
+            "non-square task: no det J; family lines, near-singular contour, singular grid points"
+        )
+    for curve in found.curves:
+        _draw_curve(ax, curve)
+    if len(found.not_located):
+        ax.scatter(
+            found.not_located[:, 0],
+            found.not_located[:, 1],
+            s=10,
+            marker="x",
+            color=CLASS_COLOURS[UNRESOLVED],
+            zorder=2,
         )
         legend.append(
             Line2D(
                 [],
                 [],
-                color="black",
-                linewidth=1.5,
-                label=rf"escape $\pm\dot q = N\dot q_s$ on ({names[i]}, {names[j]})",
+                color=CLASS_COLOURS[UNRESOLVED],
+                marker="x",
+                linestyle="none",
+                label=r"$\sigma_{\min}$ valley, not located",
             )
         )
-    for name in ("fold", "two_sided", "degenerate", "higher_corank", "self_motion", "unresolved"):
+    arrows = _draw_escapes(ax, found.escapes, i, j, 0.06 * min(xhi - xlo, yhi - ylo))
+    if arrows:
+        legend.append(
+            Line2D(
+                [],
+                [],
+                color="black",
+                marker=r"$\rightarrow$",
+                markersize=10,
+                linestyle="none",
+                label=r"escape toward $f=\mathrm{sign}(A)\,u$: $\pm\dot q = N\dot q_s$ "
+                + f"on ({names[i]}, {names[j]})",
+            )
+        )
+    counts = found.counts()
+    for name in reversed(
+        ("fold", "two_sided", "degenerate", "higher_corank", "self_motion", UNRESOLVED)
+    ):
         if name in counts:
-            label = name if name != "unresolved" else "det J = 0, not resolved"
+            label = name if name != UNRESOLVED else "det J = 0, not resolved"
             legend.insert(0, Line2D([], [], color=CLASS_COLOURS[name], linewidth=2, label=label))
     if legend:
         ax.legend(handles=legend, loc="upper right", fontsize=7, framealpha=0.85)
+    ax.set_xlim(xlo, xhi)
+    ax.set_ylim(ylo, yhi)
     ax.set_xlabel(f"{names[i]} (joint {i + 1})")
     ax.set_ylabel(f"{names[j]} (joint {j + 1})")
     fixed = ", ".join(f"{names[k]}={base[k]:.2f}" for k in range(robot.dof) if k not in (i, j))
@@ -1583,11 +1589,21 @@ def run_map(args: argparse.Namespace, out: TextIO) -> int:
     try:
         fig.savefig(args.out)
     except (OSError, ValueError) as err:
-        raise CliError(f"cannot write {args.out}: {err}") from None
+        raise CliError(f"--out {args.out}: cannot write it: {err}") from None
     finally:
         plt.close(fig)
     summary = ", ".join(f"{name} {count}" for name, count in sorted(counts.items()))
     print(f"wrote {args.out}: {note}" + (f" (points: {summary})" if summary else ""), file=out)
+    for curve in found.curves:
+        if curve.joint is not None and curve.value is not None:
+            kinds = sorted(set(curve.classes) - {UNRESOLVED})
+            revolute = robot.joint_types[curve.joint] == "revolute"
+            value = _angle(curve.value) if revolute else f"{curve.value:.6g}"
+            print(
+                f"  line {names[curve.joint]} = {value} (singularity search): "
+                f"{', '.join(kinds) or 'not singular here'}",
+                file=out,
+            )
     return 0
 
 
