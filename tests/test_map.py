@@ -164,3 +164,19 @@ def test_map_draws_both_curves_with_arrowheads(tmp_path, monkeypatch, capsys):
     assert quivers[0].N >= 12  # two arrows per fold point
     close(figure)
     assert out.stat().st_size > 10_000
+
+
+def test_a_redundant_arm_has_no_det_and_gets_the_ratio_grid():
+    robot = singid.Robot.catalog("panda")
+    base = np.array([0.3, 0.4, 0.5, -1.57, 0.7, 0.8, 0.9])
+    xs = np.linspace(-2.5, -0.1, 25)
+    ys = np.linspace(0.1, 3.0, 20)
+    found = slices.slice_singularities(robot, base, 3, 5, xs, ys, {})
+    assert found.ratio.shape == (len(ys), len(xs))
+    gx, gy = np.meshgrid(xs, ys)
+    q = slices.configurations(base, 3, 5, gx.ravel(), gy.ravel())
+    sigma = np.linalg.svd(robot.jacobian(q), compute_uv=False)
+    np.testing.assert_allclose(
+        found.ratio.ravel(), sigma[:, -1] / sigma[:, 0], rtol=1e-9, atol=1e-14
+    )
+    assert all(c.source in ("family", "grid") for c in found.curves)

@@ -1565,7 +1565,12 @@ def run_map(args: argparse.Namespace, out: TextIO) -> int:
                 markersize=10,
                 linestyle="none",
                 label=r"escape toward $f=\mathrm{sign}(A)\,u$: $\pm\dot q = N\dot q_s$ "
-                + f"on ({names[i]}, {names[j]})",
+                + f"on ({names[i]}, {names[j]})"
+                + (
+                    " (+u at two-sided)"
+                    if any(e.classification == "two_sided" for e in found.escapes)
+                    else ""
+                ),
             )
         )
     counts = found.counts()
