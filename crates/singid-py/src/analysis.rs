@@ -24,7 +24,8 @@ pub(crate) fn extract_task(task: Option<&Bound<'_, PyAny>>) -> PyResult<Option<T
         return Ok(None);
     }
     let parsed = if let Ok(text) = task.cast::<PyString>() {
-        guard(|| Task::parse(text.to_str().unwrap_or_default()))?
+        let text = text.to_cow()?;
+        guard(|| Task::parse(&text))?
     } else {
         let rows: Vec<i64> = task.extract().map_err(|_| {
             invalid(
@@ -64,7 +65,8 @@ fn extract_partition(
     let mut joints = Vec::with_capacity(items.len());
     for item in items {
         if let Ok(name) = item.cast::<PyString>() {
-            joints.push(guard(|| robot.joint_index(name.to_str().unwrap_or_default()))?);
+            let name = name.to_cow()?;
+            joints.push(guard(|| robot.joint_index(&name))?);
         } else if let Ok(index) = item.extract::<i64>() {
             let index = usize::try_from(index)
                 .ok()

@@ -53,7 +53,7 @@ fn parse_joint_type(text: &str, index: usize) -> PyResult<JointKind> {
 /// Joint kinds from a string such as `"PRRRRR"` or a sequence of `"revolute"`/`"prismatic"`.
 fn extract_joint_types(obj: &Bound<'_, PyAny>, dof: usize) -> PyResult<Vec<JointKind>> {
     let kinds = if let Ok(text) = obj.cast::<PyString>() {
-        let text = text.to_str()?;
+        let text = text.to_cow()?;
         text.chars()
             .enumerate()
             .map(|(i, c)| parse_joint_type(&c.to_string(), i))
@@ -161,7 +161,7 @@ impl PyRobot {
         tip: Option<&str>,
     ) -> PyResult<Self> {
         let text = match path_or_text.cast::<PyString>() {
-            Ok(s) => Some(s.to_str()?.to_owned()),
+            Ok(s) => Some(s.to_cow()?.into_owned()),
             Err(_) => None,
         };
         let robot = match text {
