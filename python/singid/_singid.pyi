@@ -39,6 +39,7 @@ __all__ = [
 ]
 
 __version__: str
+"""The version of singid."""
 
 _FrameName: TypeAlias = Literal["base", "tool", "spatial", "local_world_aligned", "local", "world"]
 _ConventionName: TypeAlias = Literal["standard", "modified", "distal", "proximal", "craig"]

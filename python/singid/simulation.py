@@ -29,7 +29,9 @@ class Resolver(Protocol):
     robot: Robot
     task_rows: list[int]
 
-    def step(self, q: Any, twist: Any, dt: float) -> Any: ...
+    def step(self, q: Any, twist: Any, dt: float) -> Any:
+        """The resolver's answer at ``q`` for ``twist`` over ``dt``: an object with ``qdot``
+        (n,) and ``status`` (str)."""
 
 
 @dataclass(frozen=True)

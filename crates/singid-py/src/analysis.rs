@@ -123,7 +123,10 @@ fn stack<'py>(py: Python<'py>, ms: &[DMatrix<f64>]) -> Bound<'py, PyArray3<f64>>
     Array3::from_shape_fn((ms.len(), r, c), |(k, i, j)| ms[k][(i, j)]).into_pyarray(py)
 }
 
-/// The analysis of one configuration (see the stub file for the Python documentation).
+/// The analysis of one configuration (:meth:`Robot.analyze`).
+///
+/// Directions are task-space vectors over the task rows, in the base frame; matrices follow
+/// THEORY.md's symbols. Attributes that exist only at a singularity are ``None`` elsewhere.
 #[pyclass(frozen, module = "singid", name = "Analysis")]
 pub struct PyAnalysis {
     inner: singid::Analysis,
@@ -156,93 +159,113 @@ impl PyAnalysis {
 
 #[pymethods]
 impl PyAnalysis {
+    /// ``"regular"``, ``"near_singular"``, ``"fold"``, ``"two_sided"``, ``"degenerate"``,
+    /// ``"higher_corank"`` or ``"self_motion"``.
     #[getter]
     fn classification(&self) -> &'static str {
         self.inner.classification.name()
     }
 
+    /// Index of :attr:`classification` in :data:`CLASS_NAMES`.
     #[getter]
     fn class_code(&self) -> u8 {
         self.inner.classification.code()
     }
 
+    /// Whether the rank is below the task's row count.
     #[getter]
     fn is_singular(&self) -> bool {
         self.inner.classification.is_singular()
     }
 
+    /// The configuration.
     #[getter]
     fn q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         vector(py, &self.inner.q)
     }
 
+    /// Rows of ``[v; w]`` in the task.
     #[getter]
     fn task_rows(&self) -> Vec<usize> {
         self.inner.task_rows.clone()
     }
 
+    /// Task Jacobian (m, n), base frame, tool point.
     #[getter]
     fn jacobian<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         matrix(py, &self.inner.jacobian)
     }
 
+    /// ``sigma_1 >= ... >= sigma_m``.
     #[getter]
     fn singular_values<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         vector(py, &self.inner.svd.sigma)
     }
 
+    /// Smallest singular value.
     #[getter]
     fn sigma_min(&self) -> f64 {
         self.inner.sigma_min()
     }
 
+    /// Left singular vectors (m, m).
     #[getter]
     #[allow(non_snake_case)]
     fn U<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         matrix(py, &self.inner.svd.u)
     }
 
+    /// Right singular vectors (n, n).
     #[getter]
     #[allow(non_snake_case)]
     fn V<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         matrix(py, &self.inner.svd.v)
     }
 
+    /// Rank under :attr:`rank_tolerance`.
     #[getter]
     fn rank(&self) -> usize {
         self.inner.rank
     }
 
+    /// ``m - rank``.
     #[getter]
     fn corank(&self) -> usize {
         self.inner.corank
     }
 
+    /// Absolute rank tolerance ``rank_rtol * sigma_1``.
     #[getter]
     fn rank_tolerance(&self) -> f64 {
         self.inner.rank_tolerance
     }
 
+    /// Absolute near-singular threshold ``threshold * sigma_1``.
     #[getter]
     fn near_singular_threshold(&self) -> f64 {
         self.inner.near_singular_threshold
     }
 
+    /// Lost directions ``u`` (m, corank), canonical signs; the one being lost when near
+    /// singular.
     #[getter]
     fn singular_directions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         matrix(py, &self.inner.singular_directions)
     }
 
+    /// The first singular direction ``u`` (m,).
     #[getter]
     fn direction<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         vector(py, &self.inner.singular_directions.column(0).into_owned())
     }
 
+    /// Null-space basis of J: the last ``n - rank`` columns of V.
     #[getter]
     fn null_space<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         matrix(py, &self.inner.null_space)
     }
 
+    /// ``sign(A) u`` for a fold: the only side the tool can leave toward.
     #[getter]
     fn feasible_direction<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
         match &self.inner.classification {
@@ -251,52 +274,61 @@ impl PyAnalysis {
         }
     }
 
+    /// Regular rows of ``U^T J`` (r, n).
     #[getter]
     #[allow(non_snake_case)]
     fn K<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
         self.terms().map(|t| matrix(py, &t.k))
     }
 
+    /// Lost rows ``u^T J`` (corank, n).
     #[getter]
     #[allow(non_snake_case)]
     fn L<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
         self.terms().map(|t| matrix(py, &t.l))
     }
 
+    /// Primary columns of K (r, r).
     #[getter]
     #[allow(non_snake_case)]
     fn K_p<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
         self.terms().map(|t| matrix(py, &t.partition.k_p))
     }
 
+    /// Secondary columns of K (r, n - r).
     #[getter]
     #[allow(non_snake_case)]
     fn K_s<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
         self.terms().map(|t| matrix(py, &t.partition.k_s))
     }
 
+    /// ``P [K_p^-1; 0]`` (n, r).
     #[getter]
     #[allow(non_snake_case)]
     fn M<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
         self.terms().map(|t| matrix(py, &t.partition.m))
     }
 
+    /// ``P [-K_p^-1 K_s; I]`` (n, n - r).
     #[getter]
     #[allow(non_snake_case)]
     fn N<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
         self.terms().map(|t| matrix(py, &t.partition.n))
     }
 
+    /// Indices of ``q_p``.
     #[getter]
     fn primary_joints(&self) -> Option<Vec<usize>> {
         self.terms().map(|t| t.partition.primary.clone())
     }
 
+    /// Indices of ``q_s``.
     #[getter]
     fn secondary_joints(&self) -> Option<Vec<usize>> {
         self.terms().map(|t| t.partition.secondary.clone())
     }
 
+    /// Names of the secondary joints ``q_s``.
     #[getter]
     fn partition(&self) -> Option<Vec<String>> {
         self.terms().map(|t| {
@@ -308,12 +340,15 @@ impl PyAnalysis {
         })
     }
 
+    /// ``Theta[k, j] = u^T dJ_j/dq_k`` per singular direction (corank, n, n).
     #[getter]
     #[allow(non_snake_case)]
     fn Theta<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray3<f64>>> {
         self.terms().map(|t| stack(py, &t.theta))
     }
 
+    /// ``A = N^T Theta N`` for the chosen partition: a float when corank 1 and n = m, else
+    /// (n - r, n - r), or (corank, n - r, n - r) for corank >= 2.
     #[getter]
     #[allow(non_snake_case)]
     fn A(&self, py: Python<'_>) -> PyResult<Option<Py<PyAny>>> {
@@ -323,6 +358,7 @@ impl PyAnalysis {
         }
     }
 
+    /// ``A`` for an orthonormal null basis (``A / |N|^2`` when n = m); shapes as :attr:`A`.
     #[getter]
     #[allow(non_snake_case)]
     fn A_unit(&self, py: Python<'_>) -> PyResult<Option<Py<PyAny>>> {
@@ -332,6 +368,7 @@ impl PyAnalysis {
         }
     }
 
+    /// Eigenvalues of each ``A_unit``, ascending (corank, n - r).
     #[getter]
     #[allow(non_snake_case)]
     fn A_eigenvalues<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
@@ -341,11 +378,18 @@ impl PyAnalysis {
         })
     }
 
+    /// Absolute tolerance under which ``A``, ``c`` and ``T0`` count as zero (``kappa``:
+    /// under ``zero_tolerance * (1 + 3 |w0|)``).
     #[getter]
     fn zero_tolerance(&self) -> Option<f64> {
         self.terms().map(|t| t.zero_tolerance)
     }
 
+    /// Where ``A`` vanishes, the fibre ``q0 + sN + s^2 w0 / 2`` of the regular rows
+    /// (THEORY.md §6): ``"direction"`` (unit null direction, (n,)), ``"c"`` (``Theta_sym N``,
+    /// (n,)), ``"T0"`` (float), ``"w0"`` (the curvature that holds the regular rows, (n,)) and
+    /// ``"kappa"`` (``T0 + 3 c.w0``, the cubic coefficient of ``d``: ``d ~ kappa s^3 / 6``) and
+    /// ``"kappa_tolerance"`` (under which ``kappa`` counts as zero).
     #[getter]
     fn third_order<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
         let Some(third) = self.terms().and_then(|t| t.third_order.as_ref()) else {
@@ -363,6 +407,8 @@ impl PyAnalysis {
         Ok(Some(out))
     }
 
+    /// ``"indefinite_A"`` (redundant arms) or ``"cusp"`` (``A = 0``, ``kappa != 0``) for a
+    /// two-sided singularity.
     #[getter]
     fn two_sided_cause(&self) -> Option<&'static str> {
         match &self.inner.classification {
@@ -374,6 +420,7 @@ impl PyAnalysis {
         }
     }
 
+    /// Which terms vanish, for a degenerate singularity.
     #[getter]
     fn degenerate_terms(&self) -> Option<String> {
         match &self.inner.classification {
@@ -382,6 +429,8 @@ impl PyAnalysis {
         }
     }
 
+    /// For a self-motion, the unit null direction (n,) the curve of singular configurations
+    /// with one tool pose starts along.
     #[getter]
     fn self_motion_tangent<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
         match &self.inner.classification {
@@ -390,6 +439,7 @@ impl PyAnalysis {
         }
     }
 
+    /// Corank >= 2: the cone of lost directions reachable at second order (THEORY.md §7).
     #[getter]
     fn cone(&self) -> Option<PyCone> {
         match &self.inner.classification {
@@ -398,7 +448,7 @@ impl PyAnalysis {
         }
     }
 
-    /// `B` and `C` for the regular task rates `ydot`, one pair per singular direction.
+    /// ``(B, C)`` per singular direction for regular task rates ``ydot`` (length r).
     fn coefficients<'py>(
         &self,
         py: Python<'py>,
@@ -420,7 +470,7 @@ impl PyAnalysis {
     }
 }
 
-/// The motion out of a singularity (see the stub file for the Python documentation).
+/// Joint motion out of a singularity (:meth:`Robot.escape`).
 #[pyclass(frozen, module = "singid", name = "Escape")]
 pub struct PyEscape {
     inner: singid::Escape,
@@ -434,6 +484,9 @@ impl From<singid::Escape> for PyEscape {
 
 #[pymethods]
 impl PyEscape {
+    /// ``"feasible"``, ``"infeasible"``, ``"undecided"`` or ``"after_reconfiguration"``
+    /// (a self-motion: not reachable locally with the regular rows held, but from the end of
+    /// :attr:`reconfiguration`, reached with the tool at rest).
     #[getter]
     fn feasibility(&self) -> &'static str {
         match self.inner.feasibility {
@@ -444,46 +497,65 @@ impl PyEscape {
         }
     }
 
+    /// Whether the direction can be taken from ``q`` itself (``feasibility == "feasible"``).
     #[getter]
     fn feasible(&self) -> bool {
         self.inner.feasibility == singid::Feasibility::Feasible
     }
 
+    /// 1 (ordinary motion, also after a reconfiguration), 2 (second order) or 3 (the cusp's
+    /// cubic of THEORY.md §6); 0 when undecided.
     #[getter]
     fn order(&self) -> u8 {
         self.inner.order
     }
 
+    /// Joint rate (n,).
     #[getter]
     fn qdot<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         vector(py, &self.inner.qdot)
     }
 
+    /// Joint acceleration (n,); after a reconfiguration, at its end ``reconfiguration["q"]``.
     #[getter]
     fn qddot<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         vector(py, &self.inner.qddot)
     }
 
+    /// Joint jerk (n,) of the order-3 cusp path (holds the regular rows at third order);
+    /// zero otherwise.
     #[getter]
     fn qdddot<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         vector(py, &self.inner.qdddot)
     }
 
+    /// Predicted second (order 2) or third (order 3) derivative of ``d`` along
+    /// :attr:`direction`; 0 at order 1 (also after a reconfiguration) and when not feasible.
     #[getter]
     fn predicted(&self) -> f64 {
         self.inner.predicted
     }
 
+    /// The singular direction ``u`` the prediction refers to (m,); at corank >= 2 inside
+    /// the cone, the unit lost part of the requested direction.
     #[getter]
     fn direction<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         vector(py, &self.inner.direction)
     }
 
+    /// What was decided, in words.
     #[getter]
     fn reason(&self) -> String {
         self.inner.reason.clone()
     }
 
+    /// For ``"after_reconfiguration"``: the walk along the self-motion with the tool at rest,
+    /// ``{"q"`` (end configuration, (n,)), ``"joint_travel"`` (``q - q0``, (n,)),
+    /// ``"arc_length"`` (joint-space length), ``"pose_drift"`` (largest change of the task
+    /// map on the way, rounding only), ``"qdot_after"`` (joint rate at the end that moves the
+    /// tool along the unit direction at unit speed, every row exact, (n,)),
+    /// ``"residual_alignment"`` (``|u.v|`` at the end), ``"tangent"`` (the unit joint direction it
+    /// starts along)``}``; ``None`` otherwise.
     #[getter]
     fn reconfiguration<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
         let Some(r) = &self.inner.reconfiguration else {
@@ -510,7 +582,7 @@ impl PyEscape {
     }
 }
 
-/// Real roots of the quadratic of THEORY.md §4 (see the stub file for the Python documentation).
+/// Real roots of the quadratic of THEORY.md §4 (:meth:`Robot.feasible_acceleration`).
 #[pyclass(frozen, module = "singid", name = "AccelerationRoots")]
 pub struct PyAccelerationRoots {
     inner: singid::AccelerationRoots,
@@ -525,22 +597,26 @@ impl PyAccelerationRoots {
 
 #[pymethods]
 impl PyAccelerationRoots {
+    /// Real roots ``qs_dot`` (0, 1 or 2), ascending.
     #[getter]
     fn roots<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         Array1::from(self.inner.roots.clone()).into_pyarray(py)
     }
 
+    /// ``qdot = M Y_dot + N qs_dot`` per root (k, n).
     #[getter]
     fn joint_rates<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         let rates = &self.inner.joint_rates;
         Array2::from_shape_fn((rates.len(), self.dof), |(k, j)| rates[k][j]).into_pyarray(py)
     }
 
+    /// ``(A, B, C)``.
     #[getter]
     fn coefficients(&self) -> (f64, f64, f64) {
         self.inner.coefficients
     }
 
+    /// Whether a real root exists.
     #[getter]
     fn feasible(&self) -> bool {
         !self.inner.roots.is_empty()
@@ -608,8 +684,12 @@ pub(crate) fn classify<'py>(
     Ok(out)
 }
 
-/// The reachable cone of a corank ≥ 2 singularity (see the stub file for the Python
-/// documentation).
+/// The cone of lost directions reachable at second order at a corank >= 2 singularity,
+/// the regular rows held (THEORY.md §7; :attr:`Analysis.cone`).
+///
+/// The tool starts along ``U_l Q(x)``, ``Q(x) = (x^T A_1 x, ..., x^T A_k x)`` for unit null
+/// coordinates ``x``. The basis ``U_l`` of the lost subspace is arbitrary (any rotation of it
+/// is an equally valid SVD); the cone does not depend on it.
 #[pyclass(frozen, module = "singid", name = "ReachableCone")]
 pub struct PyCone {
     inner: singid::ReachableCone,
@@ -617,34 +697,62 @@ pub struct PyCone {
 
 #[pymethods]
 impl PyCone {
+    /// The lost directions ``U_l`` (m, k), canonical signs: the basis of :attr:`forms`.
     #[getter]
     fn lost_directions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         matrix(py, &self.inner.lost_directions)
     }
 
+    /// Orthonormal null basis (n, p) that the null coordinates ``x`` refer to.
     #[getter]
     fn null_basis<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         matrix(py, &self.inner.null_basis)
     }
 
+    /// ``A_i = Q^T Theta_sym(u_i) Q`` per lost direction (k, p, p).
     #[getter]
     fn forms<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
         stack(py, &self.inner.forms)
     }
 
-    /// `(margin, axis)` of the half-space that best contains the cone.
+    /// The half-space that best contains the cone.
+    ///
+    /// Returns
+    /// -------
+    /// margin : float
+    ///     ``max over unit v of lambda_min(sum_i v_i A_i)`` (units of ``A``): positive when
+    ///     the cone lies strictly inside the half-space ``axis . y > 0``.
+    /// axis : ndarray, shape (m,)
+    ///     The task-space direction ``U_l v`` of the best ``v``.
     fn half_space<'py>(&self, py: Python<'py>) -> (f64, Bound<'py, PyArray1<f64>>) {
         let h = py.detach(|| self.inner.half_space());
         (h.margin, vector(py, &h.axis))
     }
 
+    /// Whether every form vanishes (the cone is ``{0}`` at second order, nothing decided).
     #[getter]
     fn is_degenerate(&self) -> bool {
         self.inner.is_degenerate()
     }
 
-    /// Where the task direction stands: `("inside", null_rate)`, `("outside", None)` or
-    /// `("undecided", None)`.
+    /// Whether the tool can start along a task direction with the regular rows held.
+    ///
+    /// Parameters
+    /// ----------
+    /// direction : array_like, shape (m,)
+    ///     Task-space direction; only its component in the lost subspace counts.
+    ///
+    /// Returns
+    /// -------
+    /// tuple
+    ///     ``("inside", null_rate)`` with the unit joint rate (n,) that starts the tool along
+    ///     it, ``("outside", None)``, or ``("undecided", None)`` on the cone's boundary (or
+    ///     for a degenerate cone, or a direction with no lost component).
+    ///
+    /// Raises
+    /// ------
+    /// ShapeError, NonFiniteError
+    ///     For a bad ``direction``.
     fn reach<'py>(
         &self,
         py: Python<'py>,
@@ -661,7 +769,8 @@ impl PyCone {
         })
     }
 
-    /// Fraction of the lost directions inside the cone, from `samples` deterministic draws.
+    /// Fraction of the lost directions (uniform on the unit sphere of the lost subspace)
+    /// inside the cone, from ``samples`` deterministic draws; 0 for a degenerate cone.
     #[pyo3(signature = (samples = 400))]
     fn coverage(&self, py: Python<'_>, samples: usize) -> f64 {
         py.detach(|| self.inner.coverage(samples))

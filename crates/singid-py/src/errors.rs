@@ -14,7 +14,7 @@ create_exception!(
     singid,
     SingidError,
     PyValueError,
-    "Base class of every error singid raises (a ValueError)."
+    "Base class of every error singid raises (a ``ValueError``)."
 );
 create_exception!(
     singid,

@@ -13,7 +13,18 @@ mod servo;
 
 use pyo3::prelude::*;
 
-/// The extension module; the package `singid` re-exports everything in it.
+/// The compiled core of singid: kinematic singularity identification for serial robot arms.
+///
+/// The package ``singid`` re-exports everything here. Each class and function carries its
+/// numpy-style docstring (``help(singid.Robot)``); ``_singid.pyi`` holds the same text with the
+/// types.
+///
+/// Data
+/// ----
+/// __version__ : str
+///     The version of singid.
+/// CLASS_NAMES : tuple[str, ...]
+///     Class names by integer code, as :meth:`Robot.classify` returns them.
 #[pymodule]
 fn _singid(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

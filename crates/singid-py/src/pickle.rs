@@ -179,7 +179,12 @@ pub(crate) fn reduce<'py>(
     Ok((constructor, (RobotState::from(robot),)))
 }
 
-/// Rebuilds a robot from the state that `Robot.__reduce__` wrote (the unpickling constructor).
+/// Rebuild a robot from the state written by :meth:`Robot.__reduce__` (used by pickle).
+///
+/// Raises
+/// ------
+/// InvalidParameterError
+///     For a state of another layout or format version, or with a non-unit axis or rotation.
 #[pyfunction]
 #[pyo3(name = "_robot_from_state")]
 pub fn robot_from_state(state: &Bound<'_, PyAny>) -> PyResult<PyRobot> {

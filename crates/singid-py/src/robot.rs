@@ -18,10 +18,16 @@ use crate::search::{self, PyFamily};
 
 /// A serial robot arm: base transform, revolute and prismatic joints, tool transform.
 ///
-/// Immutable. Build one with `Robot.from_dh`, `Robot.from_urdf` or `Robot.catalog`. Methods
-/// taking `q` accept one configuration of length n or a batch of shape (N, n); poses and
-/// Jacobians are in the base frame unless a frame is named. Full documentation: the type stub
-/// `singid/_singid.pyi`.
+/// Poses and Jacobians are expressed in the *base frame* (the world frame of a URDF). The
+/// tool frame is ``base · Π(origin_i · motion_i(q_i)) · flange · tool``; its origin is the
+/// *tool point* at which Jacobians are taken. Lengths are in metres, angles in radians.
+///
+/// Robots are immutable: ``with_base`` and ``with_tool`` return new robots. Build one with
+/// :meth:`from_dh`, :meth:`from_urdf` or :meth:`catalog`.
+///
+/// Every method taking ``q`` accepts one configuration (1-D, length ``n``) or a batch of
+/// shape ``(N, n)``; for a batch the result gains a leading axis of length ``N``. Any
+/// array-like that converts to ``float64`` is accepted, in any memory layout.
 #[pyclass(frozen, eq, module = "singid", name = "Robot")]
 #[derive(Clone, PartialEq)]
 pub struct PyRobot {
@@ -99,7 +105,41 @@ impl PyRobot {
 
 #[pymethods]
 impl PyRobot {
-    /// Builds a robot from a DH table.
+    /// Build a robot from a Denavit–Hartenberg table, base to tip.
+    ///
+    /// Parameters
+    /// ----------
+    /// a, alpha, d, theta : array_like, shape (n,)
+    ///     The DH columns. For a revolute joint ``theta`` is the offset added to ``q``; for
+    ///     a prismatic joint ``d`` is. In the modified convention row ``i`` holds
+    ///     ``a_{i-1}`` and ``alpha_{i-1}``.
+    /// joint_types : str or list of str, optional
+    ///     ``"PRRRRR"``-style string, or a list of ``"revolute"``/``"prismatic"``.
+    ///     All revolute by default.
+    /// convention : {"standard", "modified"}
+    ///     Standard (distal) DH, ``Rz(θ) Tz(d) Tx(a) Rx(α)``, or modified (Craig)
+    ///     ``Rx(α) Tx(a) Rz(θ) Tz(d)``.
+    /// names : list of str, optional
+    ///     Unique joint names; ``joint1``, ``joint2``, ... by default.
+    /// limits : array_like, shape (n, 2), optional
+    ///     Lower and upper bound per joint; a row ``(-inf, inf)`` means unlimited.
+    /// name : str
+    ///     The robot's name.
+    ///
+    /// Returns
+    /// -------
+    /// Robot
+    ///     The end link is the last DH frame; base and tool transforms are the identity.
+    ///
+    /// Raises
+    /// ------
+    /// ShapeError
+    ///     If the columns, ``joint_types``, ``names`` or ``limits`` do not have ``n`` rows.
+    /// NonFiniteError
+    ///     If a DH entry is NaN or infinite, or a limit NaN.
+    /// InvalidParameterError
+    ///     For an empty table, an unknown joint type or convention, duplicate names, or a
+    ///     lower limit above the upper one.
     #[staticmethod]
     #[pyo3(signature = (
         a, alpha, d, theta, joint_types=None, convention="standard", names=None, limits=None,
@@ -151,7 +191,29 @@ impl PyRobot {
         guard(|| singid::Robot::from_dh(name, convention, &rows)).map(Self::from)
     }
 
-    /// Loads the serial chain from `base` to `tip` of a URDF file or text.
+    /// Load the serial chain from ``base`` to ``tip`` of a URDF description.
+    ///
+    /// Parameters
+    /// ----------
+    /// path_or_text : str or os.PathLike
+    ///     URDF text (a string starting with ``<`` after whitespace) or the path of a file.
+    /// base : str, optional
+    ///     Base link; the root of the URDF tree by default.
+    /// tip : str, optional
+    ///     Tip link; the tree's only leaf by default.
+    ///
+    /// Returns
+    /// -------
+    /// Robot
+    ///     Revolute, continuous and prismatic joints of the chain become joints; fixed ones
+    ///     are folded into the transforms. Base and tool transforms are the identity.
+    ///
+    /// Raises
+    /// ------
+    /// UrdfError
+    ///     Or one of its subclasses: ``UrdfParseError`` (malformed text, unreadable file),
+    ///     ``UnsupportedJointError``, ``MimicJointError``, ``UnknownLinkError``,
+    ///     ``NotATreeError``, ``NoPathError``, ``AmbiguousTipError``.
     #[staticmethod]
     #[pyo3(signature = (path_or_text, base=None, tip=None))]
     fn from_urdf(
@@ -177,7 +239,26 @@ impl PyRobot {
         Ok(robot.into())
     }
 
-    /// A robot of the built-in catalog, with optional numeric parameters.
+    /// Build a robot of the built-in catalog.
+    ///
+    /// Parameters
+    /// ----------
+    /// name : str
+    ///     One of :func:`catalog_names` (case-insensitive).
+    /// **params : float
+    ///     Numeric parameters: ``paper`` takes ``a1``, ``a2``, ``d4``; ``planar2r`` takes
+    ///     ``l1``, ``l2``; ``planar3r`` takes ``l1``, ``l2``, ``l3``.
+    ///
+    /// Returns
+    /// -------
+    /// Robot
+    ///
+    /// Raises
+    /// ------
+    /// UnknownRobotError
+    ///     For a name that is not in the catalog.
+    /// InvalidParameterError
+    ///     For a parameter the robot does not take or a value it rejects.
     #[staticmethod]
     #[pyo3(signature = (name, **params))]
     fn catalog(name: &str, params: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
@@ -192,7 +273,7 @@ impl PyRobot {
         guard(|| singid::catalog::by_name(name, &params)).map(Self::from)
     }
 
-    /// Number of joints.
+    /// Number of joints ``n``.
     #[getter]
     fn dof(&self) -> usize {
         self.inner.dof()
@@ -210,13 +291,13 @@ impl PyRobot {
         self.inner.joints().iter().map(|j| j.name.clone()).collect()
     }
 
-    /// Joint types, `"revolute"` or `"prismatic"`.
+    /// Joint types, base to tip: ``"revolute"`` or ``"prismatic"``.
     #[getter]
     fn joint_types(&self) -> Vec<&'static str> {
         self.inner.joints().iter().map(|j| j.kind.as_str()).collect()
     }
 
-    /// Joint limits, shape `(n, 2)`, `±inf` for an unlimited joint.
+    /// Joint limits, shape ``(n, 2)`` (lower, upper); ``±inf`` for an unlimited joint.
     #[getter]
     fn limits<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         let joints = self.inner.joints();
@@ -229,37 +310,87 @@ impl PyRobot {
         .into_pyarray(py)
     }
 
-    /// Base transform, 4×4.
+    /// Base transform, 4×4 homogeneous: placement of the first joint's parent frame.
     #[getter]
     fn base<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
         homogeneous(self.inner.base()).into_pyarray(py)
     }
 
-    /// Tool transform in the end link, 4×4.
+    /// Tool transform in the end link, 4×4 homogeneous.
     #[getter]
     fn tool<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
         homogeneous(self.inner.tool()).into_pyarray(py)
     }
 
-    /// Fixed transform from the last joint frame to the end link, 4×4.
+    /// Fixed transform from the last joint frame to the end link, 4×4 homogeneous.
     #[getter]
     fn flange<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
         homogeneous(self.inner.flange()).into_pyarray(py)
     }
 
-    /// The same robot with another base transform.
+    /// Return the same robot with another base transform.
+    ///
+    /// Parameters
+    /// ----------
+    /// transform : array_like, shape (4, 4)
+    ///     Homogeneous rigid transform: last row ``[0, 0, 0, 1]``, rotation block
+    ///     orthonormal with determinant +1 (to 1e-6; it is re-normalised).
+    ///
+    /// Returns
+    /// -------
+    /// Robot
+    ///
+    /// Raises
+    /// ------
+    /// ShapeError
+    ///     Unless the shape is ``(4, 4)``.
+    /// NonFiniteError
+    ///     For a NaN or infinite entry.
+    /// InvalidParameterError
+    ///     If the matrix is not a rigid transform.
     fn with_base(&self, transform: &Bound<'_, PyAny>) -> PyResult<Self> {
         let base = extract_transform(transform, "base transform")?;
         guard(|| self.inner.clone().with_base(base)).map(Self::from)
     }
 
-    /// The same robot with another tool transform.
+    /// Return the same robot with another tool transform (tool frame in the end link).
+    ///
+    /// Parameters
+    /// ----------
+    /// transform : array_like, shape (4, 4)
+    ///     Homogeneous rigid transform, checked as in :meth:`with_base`.
+    ///
+    /// Returns
+    /// -------
+    /// Robot
+    ///
+    /// Raises
+    /// ------
+    /// ShapeError, NonFiniteError, InvalidParameterError
+    ///     As :meth:`with_base`.
     fn with_tool(&self, transform: &Bound<'_, PyAny>) -> PyResult<Self> {
         let tool = extract_transform(transform, "tool transform")?;
         guard(|| self.inner.clone().with_tool(tool)).map(Self::from)
     }
 
-    /// Tool pose in the base frame, 4×4 (`(N, 4, 4)` for a batch).
+    /// Forward kinematics: the tool pose in the base frame.
+    ///
+    /// Parameters
+    /// ----------
+    /// q : array_like, shape (n,) or (N, n)
+    ///     Joint values (radians, metres).
+    ///
+    /// Returns
+    /// -------
+    /// ndarray, shape (4, 4) or (N, 4, 4)
+    ///     Homogeneous transform ``T`` with ``T @ p_tool = p_base``.
+    ///
+    /// Raises
+    /// ------
+    /// ShapeError
+    ///     If ``q`` has another shape.
+    /// NonFiniteError
+    ///     If ``q`` has a NaN or infinite entry.
     fn fk<'py>(&self, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         self.evaluate(q, &[4, 4], |robot, qi, mut slot| {
             write_homogeneous(&robot.fk(qi)?, &mut slot);
@@ -267,7 +398,20 @@ impl PyRobot {
         })
     }
 
-    /// Pose of every joint frame after its motion, `(n, 4, 4)` (`(N, n, 4, 4)` for a batch).
+    /// Pose of every joint frame in the base frame, after its motion.
+    ///
+    /// Parameters
+    /// ----------
+    /// q : array_like, shape (n,) or (N, n)
+    ///
+    /// Returns
+    /// -------
+    /// ndarray, shape (n, 4, 4) or (N, n, 4, 4)
+    ///
+    /// Raises
+    /// ------
+    /// ShapeError, NonFiniteError
+    ///     As :meth:`fk`.
     fn joint_frames<'py>(&self, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let n = self.inner.dof();
         self.evaluate(q, &[n, 4, 4], |robot, qi, mut slot| {
@@ -279,7 +423,27 @@ impl PyRobot {
         })
     }
 
-    /// Geometric Jacobian, 6×n (`(N, 6, n)` for a batch).
+    /// Geometric Jacobian: column ``j`` is the twist ``[v; ω]`` of a unit rate of joint ``j``.
+    ///
+    /// Parameters
+    /// ----------
+    /// q : array_like, shape (n,) or (N, n)
+    /// frame : {"base", "tool", "spatial"}
+    ///     ``"base"``: velocity of the tool point, both vectors in the base frame
+    ///     (Pinocchio's ``LOCAL_WORLD_ALIGNED``). ``"tool"``: the same in the tool frame
+    ///     (``LOCAL``). ``"spatial"``: velocity of the point at the base origin and angular
+    ///     velocity, in the base frame (``WORLD``).
+    ///
+    /// Returns
+    /// -------
+    /// ndarray, shape (6, n) or (N, 6, n)
+    ///
+    /// Raises
+    /// ------
+    /// ShapeError, NonFiniteError
+    ///     As :meth:`fk`.
+    /// InvalidParameterError
+    ///     For an unknown ``frame``.
     #[pyo3(signature = (q, frame="base"))]
     fn jacobian<'py>(&self, q: &Bound<'py, PyAny>, frame: &str) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let frame = parse_frame(frame)?;
@@ -290,7 +454,23 @@ impl PyRobot {
         })
     }
 
-    /// Kinematic Hessian `H[k] = ∂J/∂q_k`, `(n, 6, n)` (`(N, n, 6, n)` for a batch).
+    /// Kinematic Hessian: ``H[k] = ∂J/∂q_k`` of the Jacobian in ``frame``.
+    ///
+    /// Parameters
+    /// ----------
+    /// q : array_like, shape (n,) or (N, n)
+    /// frame : {"base", "tool", "spatial"}
+    ///     As :meth:`jacobian`.
+    ///
+    /// Returns
+    /// -------
+    /// ndarray, shape (n, 6, n) or (N, n, 6, n)
+    ///     ``H[k, r, j] = ∂J[r, j] / ∂q_k``.
+    ///
+    /// Raises
+    /// ------
+    /// ShapeError, NonFiniteError, InvalidParameterError
+    ///     As :meth:`jacobian`.
     #[pyo3(signature = (q, frame="base"))]
     fn hessian<'py>(&self, q: &Bound<'py, PyAny>, frame: &str) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let frame = parse_frame(frame)?;
@@ -303,7 +483,36 @@ impl PyRobot {
         })
     }
 
-    /// The identification algorithm at one configuration (THEORY.md §2–§7).
+    /// Identify the configuration ``q``: rank, singular directions and, at a singularity,
+    /// the partition, ``A`` and the class with its feasible direction (THEORY.md §2–§7).
+    ///
+    /// Parameters
+    /// ----------
+    /// q : array_like, shape (n,)
+    ///     One configuration (radians, metres).
+    /// task : {"full", "position", "orientation"} or sequence of int, optional
+    ///     Rows of the twist ``[vx, vy, vz, wx, wy, wz]`` (base frame, tool point); default the
+    ///     robot's task (all six rows; the planar rows for planar arms).
+    /// threshold : float, optional
+    ///     Near-singular threshold relative to ``sigma_1`` (default ``1e-2``).
+    /// partition : sequence of int or str, optional
+    ///     The secondary joints ``q_s`` (indices or names); default column pivoting.
+    /// rank_rtol : float, optional
+    ///     Relative rank tolerance (default ``1e-4``): ``sigma_i <= rank_rtol * sigma_1``
+    ///     counts as zero.
+    ///
+    /// Returns
+    /// -------
+    /// Analysis
+    ///
+    /// Raises
+    /// ------
+    /// ShapeError, NonFiniteError
+    ///     For a bad ``q``.
+    /// InvalidParameterError
+    ///     For tolerances out of range, a bad task or a forced partition of the wrong size.
+    /// SingularPartitionError
+    ///     When the forced partition makes ``K_p`` singular.
     #[pyo3(signature = (q, task=None, threshold=None, partition=None, rank_rtol=None))]
     fn analyze(
         &self,
@@ -321,7 +530,31 @@ impl PyRobot {
         Ok(PyAnalysis::new(result, robot))
     }
 
-    /// Joint rate and acceleration that start the tool along `direction` from a singular `q`.
+    /// Joint motion that starts the tool along ``direction`` from the singular ``q``.
+    ///
+    /// Parameters
+    /// ----------
+    /// q : array_like, shape (n,)
+    /// direction : array_like, shape (m,)
+    ///     Task-space direction (base frame), normalised here.
+    /// magnitude : float
+    ///     Requested tool acceleration (orders 1 and 2) or jerk (order 3) along it, > 0.
+    /// task, threshold, partition, rank_rtol
+    ///     As :meth:`analyze`.
+    ///
+    /// Returns
+    /// -------
+    /// Escape
+    ///     Follow ``q(t) = q + qdot t + qddot t**2 / 2 + qdddot t**3 / 6`` for small ``t``;
+    ///     for ``"after_reconfiguration"`` first walk to ``reconfiguration["q"]`` (tool at
+    ///     rest), then start from there.
+    ///
+    /// Raises
+    /// ------
+    /// NotSingularError
+    ///     When ``q`` is not singular.
+    /// ShapeError, NonFiniteError, InvalidParameterError
+    ///     For a bad ``q``, ``direction`` or ``magnitude``.
     #[pyo3(signature = (q, direction, magnitude=1.0, task=None, threshold=None, partition=None, rank_rtol=None))]
     #[allow(clippy::too_many_arguments)]
     fn escape(
@@ -343,7 +576,31 @@ impl PyRobot {
         Ok(result.into())
     }
 
-    /// Real roots of `A q̇_s² + B q̇_s + (C − d̈*) = 0` for regular task rates `ydot`.
+    /// Solve ``A qs_dot**2 + B qs_dot + (C - dddot) = 0`` at the singular ``q``
+    /// (THEORY.md §4).
+    ///
+    /// Parameters
+    /// ----------
+    /// q : array_like, shape (n,)
+    /// ydot : array_like, shape (m - 1,)
+    ///     Regular task rates ``Y_dot``.
+    /// dddot : float
+    ///     Requested acceleration along the singular direction ``u``.
+    /// task, threshold, partition, rank_rtol
+    ///     As :meth:`analyze`.
+    ///
+    /// Returns
+    /// -------
+    /// AccelerationRoots
+    ///
+    /// Raises
+    /// ------
+    /// NotSingularError
+    ///     When ``q`` is not singular.
+    /// InvalidParameterError
+    ///     For a redundant or corank >= 2 configuration.
+    /// ShapeError, NonFiniteError
+    ///     For bad input.
     #[pyo3(signature = (q, ydot, dddot, task=None, threshold=None, partition=None, rank_rtol=None))]
     #[allow(clippy::too_many_arguments)]
     fn feasible_acceleration(
@@ -365,7 +622,29 @@ impl PyRobot {
         Ok(PyAccelerationRoots::new(result, robot.dof()))
     }
 
-    /// Classifies every row of `Q` (N, n) in parallel with the GIL released.
+    /// Classify every row of ``q`` in parallel, with the GIL released.
+    ///
+    /// Parameters
+    /// ----------
+    /// q : array_like, shape (N, n)
+    ///     Configurations, C or Fortran order.
+    /// threshold, task, rank_rtol
+    ///     As :meth:`analyze`.
+    /// threads : int, optional
+    ///     Worker threads (default: all cores).
+    ///
+    /// Returns
+    /// -------
+    /// dict
+    ///     ``"class"`` (uint8, index into :data:`CLASS_NAMES`), ``"sigma_min"`` (float64),
+    ///     ``"corank"`` (uint8), ``"feasible_direction"`` ((N, m) float64, zeros unless fold),
+    ///     ``"a_unit"`` (float64: for corank 1 the eigenvalue of ``A_unit`` of smallest
+    ///     magnitude, NaN otherwise).
+    ///
+    /// Raises
+    /// ------
+    /// ShapeError, NonFiniteError, InvalidParameterError
+    ///     For bad input; the message names the first bad row.
     #[pyo3(signature = (q, threshold=None, threads=None, task=None, rank_rtol=None))]
     fn classify<'py>(
         &self,
@@ -379,7 +658,15 @@ impl PyRobot {
         analysis::classify(&self.inner, q, &options, threads)
     }
 
-    /// Pickle support: the robot's description as plain values (see `pickle.rs`).
+    /// Pickle support: the robot's description travels, not a pointer.
+    ///
+    /// Returns
+    /// -------
+    /// tuple
+    ///     ``(_robot_from_state, (state,))``; ``state`` is a dict of built-in values (name,
+    ///     joints with kind, origin, axis and limits, flange, base, tool, default task).
+    ///     Transforms are stored as translation and unit quaternion, exactly as held, so the
+    ///     unpickled robot gives bit-identical results.
     fn __reduce__<'py>(
         &self,
         py: Python<'py>,
@@ -387,7 +674,43 @@ impl PyRobot {
         crate::pickle::reduce(py, &self.inner)
     }
 
-    /// Singular sets of the robot: seeded sampling, Newton projection, families (see the stub).
+    /// Find the robot's singular sets: sample the joint space, project every sample onto
+    /// ``sigma_min = 0`` by Newton steps and group the singular configurations found into
+    /// families.
+    ///
+    /// Samples are uniform within the joint limits (an unlimited side is clamped to ±π);
+    /// each comes from its own stream derived from ``seed`` and its index, so the result
+    /// depends on the seed only, not on the number of threads. The GIL is released during
+    /// the search.
+    ///
+    /// Parameters
+    /// ----------
+    /// samples : int
+    ///     Number of sampled configurations, at least 1.
+    /// seed : int
+    ///     Seed of the sampling (0 to 2**64 - 1).
+    /// max_newton_steps : int
+    ///     Newton steps allowed per sample, at least 1; a sample that does not converge is
+    ///     discarded.
+    /// task, threshold, rank_rtol
+    ///     As :meth:`analyze`, for the analysis of each configuration found.
+    /// progress : callable, optional
+    ///     Called as ``progress(done, total)`` on the calling thread after every batch of
+    ///     samples (at most about 100 calls; the last has ``done == total``). An exception
+    ///     it raises stops the search and propagates; so does ``KeyboardInterrupt``.
+    ///
+    /// Returns
+    /// -------
+    /// list of Family
+    ///     Sorted by defining joints, then by class code.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidParameterError
+    ///     For ``samples`` or ``max_newton_steps`` of 0, tolerances out of range, or a task
+    ///     with more rows than joints.
+    /// TypeError
+    ///     If ``progress`` is not callable.
     #[pyo3(signature = (
         samples=200, seed=0, max_newton_steps=50, task=None, threshold=None, rank_rtol=None,
         progress=None
@@ -434,7 +757,11 @@ impl PyRobot {
     }
 }
 
-/// Names of the built-in catalog robots.
+/// Names accepted by :meth:`Robot.catalog`, in catalog order.
+///
+/// Returns
+/// -------
+/// list of str
 #[pyfunction]
 pub fn catalog_names() -> Vec<&'static str> {
     singid::catalog::NAMES.to_vec()

@@ -9,7 +9,10 @@ use pyo3::prelude::*;
 use crate::analysis::PyAnalysis;
 use crate::errors::guard;
 
-/// A family of singular configurations (see the stub file for the Python documentation).
+/// A family of singular configurations found by :meth:`Robot.find_singularities`.
+///
+/// One singular set, or several with the same defining joints and class. Its class is the
+/// class of :attr:`analysis`, the analysis at :attr:`representative`.
 #[pyclass(frozen, module = "singid", name = "Family")]
 pub struct PyFamily {
     inner: singid::Family,
@@ -35,46 +38,60 @@ impl PyFamily {
 
 #[pymethods]
 impl PyFamily {
+    /// The joints (0-based indices, ascending) whose values define the set near the
+    /// configurations found: the support of the set's normal. Empty when ``sigma_min`` has
+    /// no first-order normal there.
     #[getter]
     fn joints(&self) -> Vec<usize> {
         self.inner.joints.clone()
     }
 
+    /// Names of :attr:`joints`.
     #[getter]
     fn joint_names(&self) -> Vec<String> {
         self.joint_names.clone()
     }
 
+    /// For a one-joint family, the distinct values of that joint on the set, ascending
+    /// (revolute: modulo 2π in ``(-π, π]``, radians; prismatic: metres); empty otherwise.
     #[getter]
     fn values(&self) -> Vec<f64> {
         self.inner.values.clone()
     }
 
+    /// The defining condition in words: ``"joint3 = 0 or π"``,
+    /// ``"f(joint2, joint3, joint4) = 0"``; ``" (corank 2)"`` is appended for crossings.
     #[getter]
     fn condition(&self) -> &str {
         &self.inner.condition
     }
 
+    /// The first configuration, in sample order, that landed in the family (n,).
     #[getter]
     fn representative<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         Array1::from(self.inner.representative.clone()).into_pyarray(py)
     }
 
+    /// How many samples landed in the family.
     #[getter]
     fn count(&self) -> usize {
         self.inner.count
     }
 
+    /// ``"fold"``, ``"two_sided"``, ``"degenerate"``, ``"higher_corank"`` or
+    /// ``"self_motion"``.
     #[getter]
     fn classification(&self) -> &'static str {
         self.inner.class_name()
     }
 
+    /// Corank of the representative.
     #[getter]
     fn corank(&self) -> usize {
         self.inner.corank()
     }
 
+    /// :meth:`Robot.analyze` at :attr:`representative`, with the search's options.
     #[getter]
     fn analysis(&self, py: Python<'_>) -> Py<PyAnalysis> {
         self.analysis.clone_ref(py)

@@ -10,7 +10,38 @@ use crate::arrays::extract_vector;
 use crate::errors::guard;
 use crate::robot::PyRobot;
 
-/// A singularity-aware velocity servo (see the stub file for the Python documentation).
+/// A singularity-aware velocity servo: task twist in, joint rate out, every cycle
+/// (THEORY.md §11).
+///
+/// Outside the band ``sigma_min <= band * sigma_1`` it is the exact inverse (``J^-1 v``, or the
+/// minimum-norm rate for redundant arms). Inside it the command's regular part is tracked
+/// exactly, and its component along a lost direction is realised the way the singularity
+/// allows: at a fold toward ``f = sign(A) u`` by the second-order null motion (the component
+/// toward ``-f`` is not amplified: ``"blocked"``), at a self-motion by reconfiguring along it
+/// with the tool at rest until the command lies in the range of J, at corank >= 2 through the
+/// reachable cone. The rate is continuous across the band's edge; speed and acceleration limits
+/// scale the whole rate; no joint is commanded past a position limit.
+///
+/// Parameters
+/// ----------
+/// robot : Robot
+/// task : the task rows (``"full"``, ``"position"``, ``"orientation"`` or row indices); by
+///     default the robot's.
+/// max_joint_speed, max_joint_acceleration : float or (n,) positive limits, or None.
+/// band : float in (0, 1), the singular band relative to ``sigma_1`` (default 1e-2).
+/// ramp_time : seconds in which the second-order motion builds the commanded speed along a
+///     lost direction (default 0.1).
+/// reconfiguration_speed : joint-space speed of a self-motion reconfiguration (default 3.0).
+/// position_limits : whether the robot's joint limits are respected (default True).
+///
+/// Examples
+/// --------
+/// >>> import singid
+/// >>> robot = singid.Robot.catalog("ur5")
+/// >>> servo = singid.Servo(robot, max_joint_speed=3.0)
+/// >>> step = servo.step([0.3, -1.0, 0.0, 0.4, 1.1, 0.2], [0.0, 0.0, 0.05, 0.0, 0.0, 0.0], 0.002)
+/// >>> step.qdot.shape
+/// (6,)
 #[pyclass(module = "singid", name = "Servo")]
 pub struct PyServo {
     inner: Servo,
@@ -64,20 +95,25 @@ impl PyServo {
         })
     }
 
+    /// The robot.
     #[getter]
     fn robot(&self) -> PyRobot {
         self.robot.clone()
     }
 
+    /// The rows of ``[vx, vy, vz, wx, wy, wz]`` the twist is given in.
     #[getter]
     fn task_rows(&self) -> Vec<usize> {
         self.inner.task_rows().to_vec()
     }
 
+    /// Forget the previous rate and the null motion's sign (a new motion from rest).
     fn reset(&mut self) {
         self.inner.reset();
     }
 
+    /// The joint rate for the task twist ``twist`` (m,), base frame, at ``q`` (n,), for a
+    /// cycle of ``dt`` seconds.
     fn step(
         &mut self,
         py: Python<'_>,
@@ -97,7 +133,7 @@ impl PyServo {
     }
 }
 
-/// The result of one `Servo.step` (see the stub file for the Python documentation).
+/// The result of one :meth:`Servo.step`.
 #[pyclass(frozen, module = "singid", name = "ServoStep")]
 pub struct PyServoStep {
     inner: singid::ServoStep,
@@ -105,26 +141,34 @@ pub struct PyServoStep {
 
 #[pymethods]
 impl PyServoStep {
+    /// Joint rate (n,).
     #[getter]
     fn qdot<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         vector(py, &self.inner.qdot)
     }
 
+    /// ``"tracking"``, ``"near_singular"``, ``"escaping"``, ``"reconfiguring"``,
+    /// ``"blocked"`` or ``"fallback"``.
     #[getter]
     fn status(&self) -> &'static str {
         self.inner.status.name()
     }
 
+    /// The factor (<= 1) by which the speed and acceleration limits scaled the rate.
     #[getter]
     fn limit_scale(&self) -> f64 {
         self.inner.limit_scale
     }
 
+    /// The joint whose position limit stopped the rate, if one did.
     #[getter]
     fn joint_limit(&self) -> Option<usize> {
         self.inner.joint_limit
     }
 
+    /// The status's values: ``sigma_ratio``, ``direction`` and ``order`` (escaping),
+    /// ``direction`` (blocked: the one that cannot be taken), ``alignment`` (reconfiguring:
+    /// ``|u . v|/|v|``), ``reason`` (fallback).
     #[getter]
     fn details<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let out = PyDict::new(py);
