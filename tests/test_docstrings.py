@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import ast
 import inspect
+import sys
 from pathlib import Path
 from types import ModuleType
 
@@ -16,7 +17,6 @@ import pytest
 
 import singid
 import singid._singid as ext
-import singid.simulation
 
 STUB = Path(ext.__file__).with_name("_singid.pyi")
 SYNC_HINT = "edit python/singid/_singid.pyi, then run scripts/sync_docstrings.py and rebuild"
@@ -80,7 +80,9 @@ def public_api() -> list[tuple[str, object]]:
     """Every public item: the names of ``singid.__all__`` and of the pure-Python modules it
     re-exports from, and the public members (plus documented dunders) of each class."""
     items: dict[str, object] = {}
-    modules: list[ModuleType] = [singid, singid.simulation]
+    sources = {getattr(getattr(singid, name), "__module__", None) for name in singid.__all__}
+    pure = sorted(m for m in sources if m and m.startswith("singid.") and m != ext.__name__)
+    modules: list[ModuleType] = [singid, *(sys.modules[m] for m in pure)]
     for module in modules:
         names = getattr(module, "__all__", [])
         for name in names:
