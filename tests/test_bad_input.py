@@ -147,7 +147,7 @@ def test_non_finite_cone_directions_are_named(ur5, bad):
 def test_bad_models(tmp_path):
     with pytest.raises(singid.UrdfParseError):
         singid.Robot.from_urdf("<robot name='x'><link name='a'></robot>")
-    with pytest.raises(singid.UrdfParseError, match=r"missing\.urdf"):
+    with pytest.raises(singid.MissingFileError, match=r"missing\.urdf"):
         singid.Robot.from_urdf(tmp_path / "missing.urdf")
     with pytest.raises(singid.UnknownRobotError, match="ur6"):
         singid.Robot.catalog("ur6")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import errno
 import os
 import pathlib
 import re
@@ -336,6 +337,10 @@ def test_exception_hierarchy():
         singid.AmbiguousTipError,
     ):
         assert issubclass(cls, singid.UrdfError)
+    # A missing file is a SingidError (so a ValueError) and a FileNotFoundError.
+    assert issubclass(singid.MissingFileError, singid.SingidError)
+    assert issubclass(singid.MissingFileError, FileNotFoundError)
+    assert singid.MissingFileError.__module__ == "singid"
 
 
 @pytest.mark.parametrize(
@@ -456,7 +461,7 @@ def test_transform_errors():
         robot.with_base(projective)
 
 
-def urdf(joints: str, links: str = "abc") -> str:
+def urdf(joints: str, links: str | list[str] = "abc") -> str:
     """A URDF with the given joint elements and one-letter links."""
     return f'<robot name="t">{"".join(f"<link name={link!r}/>" for link in links)}{joints}</robot>'
 
@@ -507,10 +512,43 @@ def test_urdf_errors(text, kwargs, error, words):
         assert word in str(info.value)
 
 
-def test_missing_urdf_file_is_a_parse_error(tmp_path):
+@pytest.mark.parametrize("kwargs", [{"tip": "zz"}, {"base": "nowhere", "tip": "c"}])
+def test_unknown_links_carry_the_links_to_choose_from(kwargs):
+    with pytest.raises(singid.UnknownLinkError) as info:
+        Robot.from_urdf(CHAIN, **kwargs)
+    err = info.value
+    assert (err.link, err.candidates, err.omitted) == (next(iter(kwargs.values())), list("abc"), 0)
+    assert str(err).endswith("is not in the URDF; its links are a, b, c")
+
+
+def test_an_ambiguous_tip_carries_the_leaves():
+    fork = urdf(joint("j1", "a", "b") + joint("j2", "a", "c"))
+    with pytest.raises(singid.AmbiguousTipError) as info:
+        Robot.from_urdf(fork)
+    assert (info.value.candidates, info.value.omitted) == (["b", "c"], 0)
+    # A star of 30 leaves: the first MAX_LISTED are listed, the others counted.
+    leaves = [f"l{i:02}" for i in range(30)]
+    star = urdf("".join(joint(f"j{leaf}", "r", leaf) for leaf in leaves), ["r", *leaves])
+    with pytest.raises(singid.AmbiguousTipError) as info:
+        Robot.from_urdf(star)
+    listed = singid.MAX_LISTED
+    assert (info.value.candidates, info.value.omitted) == (leaves[:listed], 30 - listed)
+    assert f"{leaves[listed - 1]}, and {30 - listed} more); choose one" in str(info.value)
+
+
+@pytest.mark.parametrize("as_text", [False, True])
+def test_a_missing_urdf_file_is_a_missing_file_error(tmp_path, as_text):
     missing = tmp_path / "missing.urdf"
-    with pytest.raises(singid.UrdfParseError, match="cannot read"):
-        Robot.from_urdf(missing)
+    with pytest.raises(singid.MissingFileError) as info:
+        Robot.from_urdf(str(missing) if as_text else missing)
+    err = info.value
+    assert isinstance(err, FileNotFoundError)
+    assert isinstance(err, singid.SingidError)
+    assert (err.errno, err.filename) == (errno.ENOENT, str(missing))
+    assert str(err) == f"[Errno {errno.ENOENT}] {os.strerror(errno.ENOENT)}: '{missing}'"
+    # A path that exists but is not a readable file stays a parse error.
+    with pytest.raises(singid.UrdfParseError, match=f"cannot read '{re.escape(str(tmp_path))}'"):
+        Robot.from_urdf(tmp_path)
     with pytest.raises(TypeError):
         Robot.from_urdf(42)  # type: ignore[arg-type]
     assert isinstance(missing, pathlib.Path)

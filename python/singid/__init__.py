@@ -13,6 +13,7 @@ Examples
 
 from ._singid import (
     CLASS_NAMES,
+    MAX_LISTED,
     AccelerationRoots,
     AmbiguousTipError,
     Analysis,
@@ -20,6 +21,7 @@ from ._singid import (
     Family,
     InvalidParameterError,
     MimicJointError,
+    MissingFileError,
     NonFiniteError,
     NoPathError,
     NotATreeError,
@@ -44,6 +46,7 @@ from .simulation import simulate
 
 __all__ = [
     "CLASS_NAMES",
+    "MAX_LISTED",
     "AccelerationRoots",
     "AmbiguousTipError",
     "Analysis",
@@ -51,6 +54,7 @@ __all__ = [
     "Family",
     "InvalidParameterError",
     "MimicJointError",
+    "MissingFileError",
     "NoPathError",
     "NonFiniteError",
     "NotATreeError",

@@ -10,6 +10,7 @@ from typing_extensions import TypeAlias
 
 __all__ = [
     "CLASS_NAMES",
+    "MAX_LISTED",
     "AccelerationRoots",
     "AmbiguousTipError",
     "Analysis",
@@ -17,6 +18,7 @@ __all__ = [
     "Family",
     "InvalidParameterError",
     "MimicJointError",
+    "MissingFileError",
     "NoPathError",
     "NonFiniteError",
     "NotATreeError",
@@ -46,6 +48,10 @@ _ConventionName: TypeAlias = Literal["standard", "modified", "distal", "proximal
 
 CLASS_NAMES: tuple[str, ...]
 """Class names by integer code, as :meth:`Robot.classify` returns them."""
+
+MAX_LISTED: int
+"""Most names an error lists to choose from (``candidates`` of :class:`UnknownLinkError` and
+:class:`AmbiguousTipError`); ``omitted`` counts the others."""
 
 _Task: TypeAlias = str | Sequence[int] | None
 _Partition: TypeAlias = Sequence[int | str] | str | None
@@ -449,16 +455,37 @@ class UrdfError(SingidError):
     """A URDF description cannot be turned into a serial chain."""
 
 class UrdfParseError(UrdfError):
-    """The URDF text is malformed, or the file cannot be read."""
+    """The URDF text is malformed, or an existing file cannot be read."""
+
+class MissingFileError(FileNotFoundError, SingidError):
+    """A file to read does not exist (a FileNotFoundError and a SingidError).
+
+    ``errno``, ``strerror`` and ``filename`` are set as for the ``FileNotFoundError`` of
+    ``open``.
+    """
 
 class UnsupportedJointError(UrdfError):
-    """A URDF joint type that a serial chain cannot hold (floating, planar)."""
+    """A joint type that a serial chain cannot hold (floating, planar, spherical, ...)."""
 
 class MimicJointError(UrdfError):
     """A URDF joint on the chain mimics another joint."""
 
 class UnknownLinkError(UrdfError):
-    """A link name that the URDF does not define."""
+    """A link (or Pinocchio frame) that the model does not define.
+
+    Attributes
+    ----------
+    link : str
+        The requested name.
+    candidates : list of str
+        The model's links (frames) in file (model) order, at most :data:`MAX_LISTED`.
+    omitted : int
+        How many more the model has.
+    """
+
+    link: str
+    candidates: list[str]
+    omitted: int
 
 class NotATreeError(UrdfError):
     """The URDF's links do not form a tree."""
@@ -467,7 +494,18 @@ class NoPathError(UrdfError):
     """No kinematic path leads from the base link down to the tip link."""
 
 class AmbiguousTipError(UrdfError):
-    """The tip link was not given and the URDF tree has several leaves."""
+    """The tip link was not given and the URDF tree has several leaves.
+
+    Attributes
+    ----------
+    candidates : list of str
+        The leaves below the base link in file order, at most :data:`MAX_LISTED`.
+    omitted : int
+        How many more leaves there are.
+    """
+
+    candidates: list[str]
+    omitted: int
 
 class UnknownRobotError(SingidError):
     """A catalog name that singid does not know."""

@@ -7,8 +7,10 @@ use std::any::Any;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use pyo3::create_exception;
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyBaseException, PyFileNotFoundError, PyValueError};
 use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyDict, PyList, PyTuple, PyType};
 
 create_exception!(
     singid,
@@ -44,13 +46,13 @@ create_exception!(
     singid,
     UrdfParseError,
     UrdfError,
-    "The URDF text is malformed, or the file cannot be read."
+    "The URDF text is malformed, or an existing file cannot be read."
 );
 create_exception!(
     singid,
     UnsupportedJointError,
     UrdfError,
-    "A URDF joint type that a serial chain cannot hold (floating, planar)."
+    "A joint type that a serial chain cannot hold (floating, planar, spherical, ...)."
 );
 create_exception!(
     singid,
@@ -62,7 +64,7 @@ create_exception!(
     singid,
     UnknownLinkError,
     UrdfError,
-    "A link name that the URDF does not define."
+    "A link (or Pinocchio frame) that the model does not define.\n\nAttributes\n----------\nlink : str\n    The requested name.\ncandidates : list of str\n    The model's links (frames) in file (model) order, at most :data:`MAX_LISTED`.\nomitted : int\n    How many more the model has."
 );
 create_exception!(
     singid,
@@ -80,7 +82,7 @@ create_exception!(
     singid,
     AmbiguousTipError,
     UrdfError,
-    "The tip link was not given and the URDF tree has several leaves."
+    "The tip link was not given and the URDF tree has several leaves.\n\nAttributes\n----------\ncandidates : list of str\n    The leaves below the base link in file order, at most :data:`MAX_LISTED`.\nomitted : int\n    How many more leaves there are."
 );
 create_exception!(
     singid,
@@ -107,13 +109,63 @@ create_exception!(
     "The chosen partition makes K_p singular."
 );
 
+/// `singid.MissingFileError`, both a `FileNotFoundError` and a `SingidError`. A class of two
+/// bases cannot come from `create_exception!`: it is made once by calling `type`.
+/// `FileNotFoundError` comes first so that `OSError`'s constructor sets `errno`, `strerror`
+/// and `filename`.
+static MISSING_FILE_ERROR: PyOnceLock<Py<PyType>> = PyOnceLock::new();
+
+/// The class `singid.MissingFileError`.
+pub(crate) fn missing_file_error(py: Python<'_>) -> PyResult<&Bound<'_, PyType>> {
+    MISSING_FILE_ERROR
+        .get_or_try_init(py, || {
+            let bases = PyTuple::new(
+                py,
+                [py.get_type::<PyFileNotFoundError>(), py.get_type::<SingidError>()],
+            )?;
+            let namespace = PyDict::new(py);
+            namespace.set_item("__module__", "singid")?;
+            // The stub's docstring, as `inspect.cleandoc` leaves it.
+            namespace.set_item(
+                "__doc__",
+                "A file to read does not exist (a FileNotFoundError and a SingidError).\n\n\
+                 ``errno``, ``strerror`` and ``filename`` are set as for the \
+                 ``FileNotFoundError`` of\n``open``.",
+            )?;
+            let class = py
+                .get_type::<PyType>()
+                .call1(("MissingFileError", bases, namespace))?;
+            Ok(class.cast_into::<PyType>()?.unbind())
+        })
+        .map(|class| class.bind(py))
+}
+
+/// `MissingFileError(ENOENT, strerror, path)`, like the `FileNotFoundError` of `open`.
+fn missing_file(py: Python<'_>, path: &std::path::Path) -> PyResult<PyErr> {
+    let errno = py.import("errno")?.getattr("ENOENT")?;
+    let strerror = py.import("os")?.getattr("strerror")?.call1((&errno,))?;
+    let value = missing_file_error(py)?.call1((errno, strerror, path.as_os_str()))?;
+    Ok(PyErr::from_value(value))
+}
+
+/// `err` with attributes set on its exception value (the error's data, beside its message).
+fn with_data(err: PyErr, set: impl FnOnce(&Bound<'_, PyBaseException>) -> PyResult<()>) -> PyErr {
+    Python::attach(|py| match set(err.value(py)) {
+        Ok(()) => err,
+        Err(failed) => failed,
+    })
+}
+
 /// A core error on its way to Python.
 pub(crate) struct CoreError(pub(crate) singid::Error);
 
 impl From<CoreError> for PyErr {
-    /// Converts a core error into the Python exception of its kind, with the core's message.
+    /// Converts a core error into the Python exception of its kind, with the core's message
+    /// (a missing file gets `FileNotFoundError`'s `errno`, `strerror` and `filename` instead)
+    /// and, for unknown links and ambiguous tips, the candidate names as attributes.
     ///
-    /// This is the only place that knows which class a variant maps to.
+    /// This is the only place that knows which class a variant maps to. Taking the GIL for
+    /// the errors with data is safe inside `py.detach`.
     fn from(CoreError(err): CoreError) -> Self {
         use singid::Error as E;
         let message = err.to_string();
@@ -124,10 +176,24 @@ impl From<CoreError> for PyErr {
             E::UrdfParse(_) => UrdfParseError::new_err(message),
             E::UnsupportedJoint { .. } => UnsupportedJointError::new_err(message),
             E::MimicJoint { .. } => MimicJointError::new_err(message),
-            E::UnknownLink(_) => UnknownLinkError::new_err(message),
+            E::FileNotFound { path } => Python::attach(|py| missing_file(py, &path).unwrap_or_else(|e| e)),
+            E::UnknownLink {
+                link,
+                candidates,
+                omitted,
+            } => with_data(UnknownLinkError::new_err(message), |value| {
+                value.setattr("link", link)?;
+                value.setattr("candidates", PyList::new(value.py(), candidates)?)?;
+                value.setattr("omitted", omitted)
+            }),
             E::NotATree(_) => NotATreeError::new_err(message),
             E::NoPath { .. } => NoPathError::new_err(message),
-            E::AmbiguousTip { .. } => AmbiguousTipError::new_err(message),
+            E::AmbiguousTip { candidates, omitted } => {
+                with_data(AmbiguousTipError::new_err(message), |value| {
+                    value.setattr("candidates", PyList::new(value.py(), candidates)?)?;
+                    value.setattr("omitted", omitted)
+                })
+            }
             E::UnknownRobot { .. } => UnknownRobotError::new_err(message),
             E::UnknownJoint(_) => UnknownJointError::new_err(message),
             E::NotSingular { .. } => NotSingularError::new_err(message),
@@ -174,6 +240,8 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("InvalidParameterError", py.get_type::<InvalidParameterError>())?;
     m.add("UrdfError", py.get_type::<UrdfError>())?;
     m.add("UrdfParseError", py.get_type::<UrdfParseError>())?;
+    m.add("MissingFileError", missing_file_error(py)?)?;
+    m.add("MAX_LISTED", singid::error::MAX_LISTED)?;
     m.add("UnsupportedJointError", py.get_type::<UnsupportedJointError>())?;
     m.add("MimicJointError", py.get_type::<MimicJointError>())?;
     m.add("UnknownLinkError", py.get_type::<UnknownLinkError>())?;
@@ -214,11 +282,27 @@ mod tests {
             assert!(shape.is_instance_of::<ShapeError>(py));
             assert!(shape.is_instance_of::<PyValueError>(py));
             let tip = to_py_err(singid::Error::AmbiguousTip {
-                candidates: "a, b".into(),
+                candidates: vec!["a".into(), "b".into()],
+                omitted: 3,
             });
             assert!(tip.is_instance_of::<AmbiguousTipError>(py));
             assert!(tip.is_instance_of::<UrdfError>(py));
             assert!(tip.is_instance_of::<SingidError>(py));
+            let value = tip.value(py);
+            let candidates: Vec<String> = value.getattr("candidates").unwrap().extract().unwrap();
+            assert_eq!(candidates, ["a", "b"]);
+            assert_eq!(value.getattr("omitted").unwrap().extract::<usize>().unwrap(), 3);
+            assert!(value.to_string().contains("(a, b, and 3 more)"), "{value}");
+            let missing = to_py_err(singid::Error::FileNotFound {
+                path: "/no/such.urdf".into(),
+            });
+            assert!(missing.is_instance_of::<SingidError>(py));
+            assert!(missing.is_instance_of::<PyFileNotFoundError>(py));
+            let value = missing.value(py);
+            assert_eq!(
+                value.getattr("filename").unwrap().extract::<String>().unwrap(),
+                "/no/such.urdf"
+            );
         });
     }
 }

@@ -25,6 +25,9 @@ use pyo3::prelude::*;
 ///     The version of singid.
 /// CLASS_NAMES : tuple[str, ...]
 ///     Class names by integer code, as :meth:`Robot.classify` returns them.
+/// MAX_LISTED : int
+///     Most names an error lists to choose from (``candidates`` of :class:`UnknownLinkError` and
+///     :class:`AmbiguousTipError`); ``omitted`` counts the others.
 #[pymodule]
 fn _singid(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

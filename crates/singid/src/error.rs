@@ -1,6 +1,12 @@
 //! The one error type of singid.
 
+use std::path::PathBuf;
+
 use thiserror::Error;
+
+/// Errors that list names to choose from (candidate links, root links, the joints of a cycle)
+/// list at most this many and count the others, so that a huge file cannot make a huge message.
+pub const MAX_LISTED: usize = 20;
 
 /// Everything that can go wrong in singid, with the offending values.
 ///
@@ -40,6 +46,12 @@ pub enum Error {
     /// The URDF text could not be parsed.
     #[error("malformed URDF: {0}")]
     UrdfParse(String),
+    /// A file to read does not exist.
+    #[error("no such file: '{}'", path.display())]
+    FileNotFound {
+        /// The path as given.
+        path: PathBuf,
+    },
     /// A URDF joint type that a serial chain of singid cannot hold.
     #[error("joint '{joint}' has type '{kind}', which singid does not support (revolute, continuous, prismatic and fixed are)")]
     UnsupportedJoint {
@@ -57,8 +69,15 @@ pub enum Error {
         mimicked: String,
     },
     /// A link name that the URDF does not define.
-    #[error("link '{0}' is not in the URDF")]
-    UnknownLink(String),
+    #[error("link '{link}' is not in the URDF; its links are {}", listed(candidates, *omitted))]
+    UnknownLink {
+        /// The requested name.
+        link: String,
+        /// The URDF's links in file order, at most [`MAX_LISTED`].
+        candidates: Vec<String>,
+        /// How many more links the URDF has.
+        omitted: usize,
+    },
     /// The URDF's links do not form a tree (a cycle, a link with two parents, several roots).
     #[error("the URDF is not a tree: {0}")]
     NotATree(String),
@@ -71,10 +90,15 @@ pub enum Error {
         tip: String,
     },
     /// The tip link was not given and the tree has more than one leaf.
-    #[error("the tip link is ambiguous: the URDF has several leaves ({candidates}); choose one with `tip`")]
+    #[error(
+        "the tip link is ambiguous: the URDF has several leaves ({}); choose one with `tip`",
+        listed(candidates, *omitted)
+    )]
     AmbiguousTip {
-        /// The leaf links, comma-separated (the first ten, then how many more).
-        candidates: String,
+        /// The leaves below the base link in file order, at most [`MAX_LISTED`].
+        candidates: Vec<String>,
+        /// How many more leaves there are.
+        omitted: usize,
     },
     /// A catalog name that singid does not know.
     #[error("unknown catalog robot '{name}'; known: {known}")]
@@ -105,6 +129,25 @@ pub enum Error {
         /// Reciprocal condition number of the chosen `K_p`.
         rcond: f64,
     },
+}
+
+/// `names` joined by commas, then how many were omitted.
+fn listed(names: &[String], omitted: usize) -> String {
+    if omitted == 0 {
+        names.join(", ")
+    } else {
+        format!("{}, and {omitted} more", names.join(", "))
+    }
+}
+
+/// The first [`MAX_LISTED`] of `names` and how many more there are: the data of an error that
+/// lists names to choose from.
+#[must_use]
+pub fn candidates(names: impl ExactSizeIterator<Item = String>) -> (Vec<String>, usize) {
+    let total = names.len();
+    let listed: Vec<String> = names.take(MAX_LISTED).collect();
+    let omitted = total - listed.len();
+    (listed, omitted)
 }
 
 /// `Result` with singid's [`Error`](enum@Error).

@@ -143,6 +143,54 @@ pub struct Joint {
     pub limits: Option<Limits>,
 }
 
+/// Axes shorter than this are rejected as zero (a joint axis is a direction).
+pub const MIN_AXIS_NORM: f64 = 1e-12;
+
+impl Joint {
+    /// A joint moving about or along `axis`, given in its own frame at any non-zero length (it
+    /// is normalised), whose frame sits at `origin` in the parent frame at `q = 0`.
+    ///
+    /// ```
+    /// use nalgebra::{Isometry3, Vector3};
+    /// use singid::{Joint, JointKind};
+    /// let joint = Joint::new("slide", JointKind::Prismatic, Isometry3::identity(), Vector3::new(0.0, 0.0, 2.0), None)?;
+    /// assert_eq!(joint.axis.into_inner(), Vector3::z());
+    /// # Ok::<(), singid::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] for a non-finite entry of `axis` or `origin`,
+    /// [`Error::InvalidParameter`] for an axis shorter than [`MIN_AXIS_NORM`].
+    pub fn new(
+        name: impl Into<String>,
+        kind: JointKind,
+        origin: Isometry3<f64>,
+        axis: Vector3<f64>,
+        limits: Option<Limits>,
+    ) -> Result<Self> {
+        let name = name.into();
+        check_isometry(&format!("origin of joint '{name}'"), &origin)?;
+        check_finite(&format!("axis of joint '{name}'"), axis.as_slice())?;
+        let axis = Unit::try_new(axis, MIN_AXIS_NORM).ok_or_else(|| Error::InvalidParameter {
+            name: format!("axis of joint '{name}'"),
+            reason: format!(
+                "[{}, {}, {}] is a zero vector; a {} joint needs a direction",
+                axis.x,
+                axis.y,
+                axis.z,
+                kind.as_str()
+            ),
+        })?;
+        Ok(Self {
+            name,
+            kind,
+            origin,
+            axis,
+            limits,
+        })
+    }
+}
+
 /// A serial manipulator: base transform, joints, and the fixed transforms to the tool point.
 ///
 /// Poses and Jacobians are expressed in the *base frame*: the reference frame in which
@@ -399,5 +447,40 @@ mod tests {
             err.to_string().contains("'spherical', expected 'R'/'revolute'"),
             "{err}"
         );
+    }
+
+    #[test]
+    fn joints_normalise_their_axis_and_reject_zero_or_non_finite_ones() {
+        let origin = Isometry3::translation(0.1, 0.2, 0.3);
+        let joint = Joint::new(
+            "j",
+            JointKind::Revolute,
+            origin,
+            Vector3::new(3.0, 0.0, 4.0),
+            None,
+        )
+        .unwrap();
+        assert!((joint.axis.into_inner() - Vector3::new(0.6, 0.0, 0.8)).amax() < 1e-16);
+        assert_eq!((joint.name.as_str(), joint.origin), ("j", origin));
+        let err = Joint::new("j", JointKind::Prismatic, origin, Vector3::zeros(), None).unwrap_err();
+        assert!(matches!(err, Error::InvalidParameter { .. }), "{err:?}");
+        assert!(
+            err.to_string()
+                .contains("axis of joint 'j': [0, 0, 0] is a zero vector; a prismatic joint"),
+            "{err}"
+        );
+        let err = Joint::new(
+            "j",
+            JointKind::Revolute,
+            origin,
+            Vector3::new(0.0, f64::NAN, 1.0),
+            None,
+        )
+        .unwrap_err();
+        assert!(matches!(err, Error::NonFinite { index: 1, .. }), "{err:?}");
+        let mut shifted = origin;
+        shifted.translation.x = f64::INFINITY;
+        let err = Joint::new("j", JointKind::Revolute, shifted, Vector3::z(), None).unwrap_err();
+        assert!(err.to_string().contains("origin of joint 'j'"), "{err}");
     }
 }

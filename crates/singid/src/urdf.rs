@@ -21,20 +21,13 @@ use std::path::Path;
 use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
 use urdf_rs::{JointLimit, JointType};
 
-use crate::error::{check_finite, Error, Result};
-use crate::model::{Joint, JointKind, Limits, Robot};
+use crate::error::{self, check_finite, Error, Result, MAX_LISTED};
+use crate::model::{Joint, JointKind, Limits, Robot, MIN_AXIS_NORM};
 
 /// Deepest XML element nesting accepted. urdf-rs's XML stack recurses once per level (1 to 2 KB
 /// of stack each), so deeper input could overflow a thread's stack and abort the process; real
 /// URDFs nest fewer than ten levels (robot, link, visual, geometry, mesh).
 pub const MAX_XML_DEPTH: usize = 64;
-
-/// Error messages list at most this many links or joints and count the others, so that a huge
-/// file cannot make a huge message.
-const MAX_LISTED: usize = 10;
-
-/// Axes shorter than this are rejected as zero (URDF axes are directions, usually unit vectors).
-const MIN_AXIS_NORM: f64 = 1e-12;
 
 impl Robot {
     /// Builds the serial chain from link `base` to link `tip` of a URDF given as text.
@@ -70,8 +63,10 @@ impl Robot {
     /// - [`Error::UrdfParse`]: malformed XML or URDF, or a URDF without links;
     /// - [`Error::NotATree`]: duplicate link or joint names, a joint whose parent or child link
     ///   is not defined, a link with two parent joints, a cycle, several root links;
-    /// - [`Error::UnknownLink`]: `base` or `tip` is not a link of the URDF;
-    /// - [`Error::AmbiguousTip`]: `tip` not given and several leaves below `base`;
+    /// - [`Error::UnknownLink`]: `base` or `tip` is not a link of the URDF (the error lists the
+    ///   links);
+    /// - [`Error::AmbiguousTip`]: `tip` not given and several leaves below `base` (the error
+    ///   lists them);
     /// - [`Error::NoPath`]: `tip` does not lie below `base`;
     /// - [`Error::UnsupportedJoint`]: a floating, planar or spherical joint on the chain;
     /// - [`Error::MimicJoint`]: a movable joint on the chain that mimics another;
@@ -96,11 +91,17 @@ impl Robot {
     /// Builds the serial chain from `base` to `tip` of a URDF file.
     ///
     /// # Errors
-    /// As [`Robot::from_urdf_str`], and [`Error::UrdfParse`] when the file cannot be read.
+    /// As [`Robot::from_urdf_str`], [`Error::FileNotFound`] when `path` does not exist, and
+    /// [`Error::UrdfParse`] when the file cannot be read otherwise (a directory, no permission,
+    /// not UTF-8).
     pub fn from_urdf_file(path: impl AsRef<Path>, base: Option<&str>, tip: Option<&str>) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| Error::UrdfParse(format!("cannot read '{}': {e}", path.display())))?;
+        let text = std::fs::read_to_string(path).map_err(|e| match e.kind() {
+            std::io::ErrorKind::NotFound => Error::FileNotFound {
+                path: path.to_path_buf(),
+            },
+            _ => Error::UrdfParse(format!("cannot read '{}': {e}", path.display())),
+        })?;
         Self::from_urdf_str(&text, base, tip)
     }
 }
@@ -329,15 +330,16 @@ impl<'a> Tree<'a> {
         ))
     }
 
-    fn names(&self, links: &[usize]) -> String {
-        listing(links.iter().map(|&l| self.urdf.links[l].name.clone()), ", ")
-    }
-
+    /// The link called `name`; the error lists the URDF's links.
     fn link(&self, name: &str) -> Result<usize> {
-        self.links
-            .get(name)
-            .copied()
-            .ok_or_else(|| Error::UnknownLink(name.to_owned()))
+        self.links.get(name).copied().ok_or_else(|| {
+            let (candidates, omitted) = error::candidates(self.urdf.links.iter().map(|l| l.name.clone()));
+            Error::UnknownLink {
+                link: name.to_owned(),
+                candidates,
+                omitted,
+            }
+        })
     }
 
     /// The only leaf in the subtree of `base` (`base` itself when it has no children).
@@ -352,12 +354,12 @@ impl<'a> Tree<'a> {
             stack.extend(children.iter().map(|&j| self.ends[j].1));
         }
         leaves.sort_unstable();
-        match leaves.as_slice() {
-            [leaf] => Ok(*leaf),
-            _ => Err(Error::AmbiguousTip {
-                candidates: self.names(&leaves),
-            }),
+        if let [leaf] = leaves.as_slice() {
+            return Ok(*leaf);
         }
+        let (candidates, omitted) =
+            error::candidates(leaves.iter().map(|&l| self.urdf.links[l].name.clone()));
+        Err(Error::AmbiguousTip { candidates, omitted })
     }
 
     /// The joints from `base` down to `tip`, in chain order.

@@ -1209,13 +1209,13 @@ fn malformed_urdfs() {
     rejects!(
         tried,
         Robot::from_urdf_str(&good, Some("ghost"), None),
-        Error::UnknownLink(_),
+        Error::UnknownLink { .. },
         ["'ghost'"]
     );
     rejects!(
         tried,
         Robot::from_urdf_str(&good, None, Some("ghost")),
-        Error::UnknownLink(_),
+        Error::UnknownLink { .. },
         ["'ghost'"]
     );
     rejects!(
@@ -1357,8 +1357,14 @@ fn malformed_urdfs() {
     rejects!(
         tried,
         Robot::from_urdf_file("/nonexistent/robot.urdf", None, None),
+        Error::FileNotFound { .. },
+        ["no such file: '/nonexistent/robot.urdf'"]
+    );
+    rejects!(
+        tried,
+        Robot::from_urdf_file(std::env::temp_dir(), None, None),
         Error::UrdfParse(_),
-        ["cannot read '/nonexistent/robot.urdf'"]
+        ["cannot read '"]
     );
     report("malformed URDFs", tried);
 }
@@ -1390,10 +1396,33 @@ fn absurd_urdf_sizes() {
         tried += 1;
         let e = Robot::from_urdf_str(&text, None, None).unwrap_err();
         let message = e.to_string();
-        assert!(message.contains("and 1990 more"), "{message}");
+        assert!(message.contains("and 1980 more"), "{message}");
         assert!(message.len() < 500, "a message of {} bytes", message.len());
         if ok {
-            assert!(matches!(e, Error::AmbiguousTip { .. }), "{e:?}");
+            // The leaves l0 .. l1999, the first twenty listed.
+            let Error::AmbiguousTip { candidates, omitted } = &e else {
+                panic!("expected AmbiguousTip, got {e:?}");
+            };
+            let first: Vec<String> = (0..20).map(|i| format!("l{i}")).collect();
+            assert_eq!((candidates, *omitted), (&first, 1980));
+            // An unknown tip lists the first twenty links of 2 001 (root, l0 .. l18).
+            tried += 1;
+            let unknown = Robot::from_urdf_str(&text, None, Some("l2000")).unwrap_err();
+            let Error::UnknownLink {
+                link,
+                candidates,
+                omitted,
+            } = &unknown
+            else {
+                panic!("expected UnknownLink, got {unknown:?}");
+            };
+            let first: Vec<String> = std::iter::once("root".to_owned())
+                .chain((0..19).map(|i| format!("l{i}")))
+                .collect();
+            assert_eq!((link.as_str(), candidates, *omitted), ("l2000", &first, 1981));
+            let message = unknown.to_string();
+            assert!(message.ends_with("l18, and 1981 more"), "{message}");
+            assert!(message.len() < 500, "a message of {} bytes", message.len());
             // With a tip, the star is a one-joint robot.
             tried += 1;
             assert_eq!(Robot::from_urdf_str(&text, None, Some("l1999")).unwrap().dof(), 1);

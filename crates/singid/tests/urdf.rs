@@ -214,12 +214,16 @@ fn default_tip_is_the_only_leaf() {
 #[test]
 fn several_leaves_make_the_tip_ambiguous() {
     let err = ur5(None, None).unwrap_err();
-    match &err {
-        Error::AmbiguousTip { candidates } => assert_eq!(candidates, "tool0, base"),
-        other => panic!("expected AmbiguousTip, got {other:?}"),
-    }
+    assert_eq!(
+        err,
+        Error::AmbiguousTip {
+            candidates: vec!["tool0".into(), "base".into()],
+            omitted: 0
+        }
+    );
     let message = err.to_string();
-    assert!(message.contains("tool0") && message.contains("base"), "{message}");
+    assert!(message.contains("(tool0, base)"), "{message}");
+    assert!(!message.contains("more"), "{message}");
 }
 
 #[test]
@@ -414,10 +418,25 @@ fn malformed_xml_is_a_parse_error() {
 }
 
 #[test]
-fn a_missing_file_is_a_parse_error_naming_it() {
-    let err = Robot::from_urdf_file(data("no_such_robot.urdf"), None, None).unwrap_err();
-    assert!(matches!(err, Error::UrdfParse(_)), "{err:?}");
-    assert!(err.to_string().contains("no_such_robot.urdf"), "{err}");
+fn a_missing_file_is_its_own_error_naming_it() {
+    let path = data("no_such_robot.urdf");
+    let err = Robot::from_urdf_file(&path, None, None).unwrap_err();
+    assert_eq!(err, Error::FileNotFound { path: path.clone() });
+    assert_eq!(err.to_string(), format!("no such file: '{}'", path.display()));
+}
+
+#[test]
+fn a_file_that_exists_but_cannot_be_read_is_a_parse_error() {
+    // A directory exists, so it is not "not found"; reading it fails.
+    let dir = data("");
+    let err = Robot::from_urdf_file(&dir, None, None).unwrap_err();
+    let Error::UrdfParse(message) = &err else {
+        panic!("expected UrdfParse, got {err:?}");
+    };
+    assert!(
+        message.starts_with(&format!("cannot read '{}'", dir.display())),
+        "{message}"
+    );
 }
 
 #[test]
@@ -466,14 +485,42 @@ fn mimic_joints_on_the_chain_are_rejected() {
     assert_eq!(Robot::from_urdf_str(&text, None, Some("b")).unwrap().dof(), 1);
 }
 
+/// The names of the `<link name="...">` elements of a URDF file, in file order, read with a
+/// plain text scan (not with the loader under test).
+fn link_names_in(path: &std::path::Path) -> Vec<String> {
+    let text = std::fs::read_to_string(path).unwrap();
+    text.split("<link name=\"")
+        .skip(1)
+        .map(|rest| rest[..rest.find('"').unwrap()].to_owned())
+        .collect()
+}
+
 #[test]
-fn unknown_base_or_tip_links_are_named() {
-    let err = ur5(Some("pedestal"), Some("tool0")).unwrap_err();
-    assert_eq!(err, Error::UnknownLink("pedestal".into()));
-    assert_names(&err, &["pedestal"]);
-    let err = ur5(None, Some("gripper")).unwrap_err();
-    assert_eq!(err, Error::UnknownLink("gripper".into()));
-    assert_names(&err, &["gripper"]);
+fn unknown_base_or_tip_links_are_named_with_the_links_to_choose_from() {
+    let links = link_names_in(&data("ur5.urdf"));
+    assert_eq!(links.len(), 12);
+    assert_eq!((links[0].as_str(), links[11].as_str()), ("world", "base"));
+    for (base, tip, unknown) in [
+        (Some("pedestal"), Some("tool0"), "pedestal"),
+        (None, Some("gripper"), "gripper"),
+    ] {
+        let err = ur5(base, tip).unwrap_err();
+        assert_eq!(
+            err,
+            Error::UnknownLink {
+                link: unknown.into(),
+                candidates: links.clone(),
+                omitted: 0
+            }
+        );
+        assert_eq!(
+            err.to_string(),
+            format!(
+                "link '{unknown}' is not in the URDF; its links are {}",
+                links.join(", ")
+            )
+        );
+    }
 }
 
 #[test]
