@@ -149,6 +149,8 @@ def test_bad_models(tmp_path):
         singid.Robot.from_urdf("<robot name='x'><link name='a'></robot>")
     with pytest.raises(singid.MissingFileError, match=r"missing\.urdf"):
         singid.Robot.from_urdf(tmp_path / "missing.urdf")
+    with pytest.raises(FileNotFoundError, match=r"missing\.urdf\.xacro"):
+        singid.Robot.from_urdf(tmp_path / "missing.urdf.xacro")
     with pytest.raises(singid.UnknownRobotError, match="ur6"):
         singid.Robot.catalog("ur6")
     with pytest.raises(singid.InvalidParameterError, match="a2"):
@@ -166,6 +168,54 @@ def test_bad_models(tmp_path):
         robot.with_base(np.full((4, 4), np.nan))
     with pytest.raises(singid.ShapeError):
         robot.with_tool(np.eye(3))
+
+
+def test_from_joints_bad_arrays():
+    z = [0.0, 0.0, 1.0]
+    for bad in (np.nan, np.inf, -np.inf):
+        origin = np.eye(4)
+        origin[1, 3] = bad
+        with pytest.raises(singid.NonFiniteError, match=r"origins\[0\] must be finite"):
+            singid.Robot.from_joints([origin], [z])
+        with pytest.raises(singid.NonFiniteError, match="axis of joint 'joint1'"):
+            singid.Robot.from_joints([np.eye(4)], [[0.0, bad, 1.0]])
+        with pytest.raises(singid.NonFiniteError, match="flange must be finite"):
+            singid.Robot.from_joints([np.eye(4)], [z], flange=origin)
+    with pytest.raises(ValueError, match="could not convert"):
+        singid.Robot.from_joints([np.full((4, 4), "a")], [z])
+    with pytest.raises(TypeError):
+        singid.Robot.from_joints("RR", [z, z])  # type: ignore[arg-type]
+    with pytest.raises(
+        singid.ShapeError, match=r"origins\[0\] has shape \(4,\), expected \(4, 4\)"
+    ):
+        singid.Robot.from_joints(np.eye(4), [z] * 4)
+
+
+def test_from_joints_reads_any_memory_layout():
+    rng = np.random.default_rng(3)
+    origins = np.tile(np.eye(4), (3, 1, 1))
+    origins[:, :3, 3] = rng.uniform(-1, 1, (3, 3))
+    axes = rng.normal(size=(3, 3))
+    reference = singid.Robot.from_joints(list(origins), list(axes))
+    wide = np.zeros((3, 6))
+    wide[:, ::2] = axes
+    layouts = [
+        (np.asfortranarray(origins), axes[::-1][::-1]),
+        ([np.asfortranarray(o) for o in origins], list(wide[:, ::2])),
+        (origins.transpose(0, 2, 1).copy().transpose(0, 2, 1), np.asfortranarray(axes)),
+    ]
+    for layout_origins, layout_axes in layouts:
+        assert singid.Robot.from_joints(layout_origins, layout_axes) == reference
+
+
+def test_from_pinocchio_bad_input():
+    pin = pytest.importorskip("pinocchio")
+    with pytest.raises(TypeError, match=r"expected a pinocchio.Model, not dict"):
+        singid.Robot.from_pinocchio({}, "tool0")
+    with pytest.raises(TypeError, match="frame name"):
+        singid.Robot.from_pinocchio(pin.Model(), None)  # type: ignore[arg-type]
+    with pytest.raises(singid.UnknownLinkError, match="frame id 7 is not in the Pinocchio model"):
+        singid.Robot.from_pinocchio(pin.Model(), 7)
 
 
 def test_nan_outputs_are_documented_not_applicable(ur5):

@@ -6,6 +6,7 @@ import errno
 import os
 import pathlib
 import re
+import sys
 
 import numpy as np
 import pytest
@@ -15,6 +16,8 @@ from hypothesis import strategies as st
 import singid
 from conftest import random_q
 from singid import Robot
+
+REPO_DATA = pathlib.Path(__file__).parent / "data"
 
 CATALOG_DOF = {
     "paper": 6,
@@ -552,6 +555,161 @@ def test_a_missing_urdf_file_is_a_missing_file_error(tmp_path, as_text):
     with pytest.raises(TypeError):
         Robot.from_urdf(42)  # type: ignore[arg-type]
     assert isinstance(missing, pathlib.Path)
+
+
+# --- xacro --------------------------------------------------------------------------------------
+
+XACRO = pathlib.Path(__file__).parent / "data" / "two_link.urdf.xacro"
+
+
+def test_xacro_files_load_like_the_urdf_they_expand_to():
+    pytest.importorskip("xacro")
+    assert Robot.from_urdf(XACRO) == Robot.from_urdf(TWO_LINK_URDF)
+    assert Robot.from_urdf(str(XACRO), tip="fore") == Robot.from_urdf(TWO_LINK_URDF, tip="fore")
+    # An argument changes the expansion.
+    longer = Robot.from_urdf(XACRO, xacro_args={"forearm": "0.75"})
+    assert longer == Robot.from_urdf(TWO_LINK_URDF.replace('xyz="0.4 0 0"', 'xyz="0.75 0 0"'))
+    assert longer != Robot.from_urdf(XACRO)
+
+
+def test_xacro_errors(tmp_path):
+    pytest.importorskip("xacro")
+    with pytest.raises(singid.MissingFileError) as info:
+        Robot.from_urdf(tmp_path / "absent.urdf.xacro")
+    assert info.value.filename == str(tmp_path / "absent.urdf.xacro")
+    broken = tmp_path / "broken.xacro"
+    broken.write_text(
+        '<robot name="r" xmlns:xacro="http://www.ros.org/wiki/xacro"><xacro:nowhere/></robot>'
+    )
+    with pytest.raises(singid.UrdfParseError, match=r"xacro cannot expand '.*broken\.xacro'"):
+        Robot.from_urdf(broken)
+    with pytest.raises(singid.InvalidParameterError, match=r"xacro_args.*URDF text"):
+        Robot.from_urdf(TWO_LINK_URDF, xacro_args={"a": "1"})
+    with pytest.raises(singid.InvalidParameterError, match=r"xacro_args.*a URDF file"):
+        Robot.from_urdf(REPO_DATA / "ur5.urdf", xacro_args={"a": "1"})
+    with pytest.raises(TypeError, match="xacro_args must map str to str"):
+        Robot.from_urdf(XACRO, xacro_args={"forearm": 0.75})  # type: ignore[dict-item]
+
+
+def test_xacro_without_the_xacro_package_names_it(monkeypatch):
+    monkeypatch.setitem(sys.modules, "xacro", None)  # makes `import xacro` fail
+    with pytest.raises(ModuleNotFoundError, match=r"needs the 'xacro' package.*pip install xacro"):
+        Robot.from_urdf(XACRO)
+
+
+def test_from_pinocchio_without_pinocchio_says_how_to_install_it(monkeypatch):
+    monkeypatch.setitem(sys.modules, "pinocchio", None)
+    with pytest.raises(ModuleNotFoundError, match=r"needs Pinocchio.*pip install pin") as info:
+        Robot.from_pinocchio(object(), "tool0")
+    assert info.value.name == "pinocchio"
+
+
+# --- Robot.from_joints --------------------------------------------------------------------------
+
+
+def rotation_about(axis: np.ndarray, angle: float) -> np.ndarray:
+    """Rodrigues' formula."""
+    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * k @ k
+
+
+def random_placement(rng: np.random.Generator) -> np.ndarray:
+    t = np.eye(4)
+    axis = rng.normal(size=3)
+    t[:3, :3] = rotation_about(axis / np.linalg.norm(axis), rng.uniform(-np.pi, np.pi))
+    t[:3, 3] = rng.uniform(-0.5, 0.5, 3)
+    return t
+
+
+def chain_fk(origins, axes, kinds, flange, q) -> np.ndarray:
+    """``Π(origin_i · motion_i(q_i)) · flange``, with numpy."""
+    pose = np.eye(4)
+    for origin, axis, kind, qi in zip(origins, axes, kinds, q):
+        motion = np.eye(4)
+        unit = np.asarray(axis) / np.linalg.norm(axis)
+        if kind == "R":
+            motion[:3, :3] = rotation_about(unit, qi)
+        else:
+            motion[:3, 3] = qi * unit
+        pose = pose @ origin @ motion
+    return pose @ flange
+
+
+def test_from_joints_builds_the_chain_it_is_given(rng):
+    kinds = "RPRRPRR"
+    origins = [random_placement(rng) for _ in kinds]
+    axes = [rng.normal(size=3) * rng.uniform(0.1, 3.0) for _ in kinds]  # any length
+    flange = random_placement(rng)
+    robot = Robot.from_joints(
+        np.array(origins),  # one (n, 4, 4) array works as well as a list
+        axes,
+        joint_types=kinds,
+        names=[f"n{i}" for i in range(7)],
+        limits=[[-1.0, 1.0]] * 6 + [[-np.inf, np.inf]],
+        flange=flange,
+        name="general",
+    )
+    assert (robot.name, robot.dof, robot.joint_names[2]) == ("general", 7, "n2")
+    assert robot.joint_types == ["prismatic" if k == "P" else "revolute" for k in kinds]
+    np.testing.assert_array_equal(robot.limits[6], [-np.inf, np.inf])
+    np.testing.assert_allclose(robot.flange, flange, atol=1e-15)
+    for q in rng.uniform(-np.pi, np.pi, (5, 7)):
+        np.testing.assert_allclose(
+            robot.fk(q), chain_fk(origins, axes, kinds, flange, q), rtol=0, atol=1e-13
+        )
+        np.testing.assert_allclose(robot.jacobian(q), fd_jacobian(robot, q), atol=1e-8)
+    default = Robot.from_joints(origins[:2], axes[:2])
+    assert (default.name, default.joint_names) == ("chain", ["joint1", "joint2"])
+    assert default.joint_types == ["revolute", "revolute"]
+    np.testing.assert_array_equal(default.flange, np.eye(4))
+
+
+def test_from_joints_reproduces_a_urdf_chain():
+    # TWO_LINK_URDF written out: shoulder at z = 0.3 about z, elbow 0.5 along x turned by a
+    # quarter turn about x, tool 0.4 along x.
+    shoulder, elbow, flange = np.eye(4), np.eye(4), np.eye(4)
+    shoulder[2, 3] = 0.3
+    elbow[:3, :3] = rotation_about(np.array([1.0, 0.0, 0.0]), np.pi / 2)
+    elbow[0, 3] = 0.5
+    flange[0, 3] = 0.4
+    robot = Robot.from_joints(
+        [shoulder, elbow],
+        [[0, 0, 1], [0, 0, 1]],
+        names=["shoulder", "elbow"],
+        limits=[[-2, 2], [-np.inf, np.inf]],
+        flange=flange,
+    )
+    urdf_robot = Robot.from_urdf(TWO_LINK_URDF)
+    for q in ([0.0, 0.0], [0.7, -1.9], [2.0, 3.0]):
+        np.testing.assert_allclose(robot.fk(q), urdf_robot.fk(q), rtol=0, atol=1e-15)
+        np.testing.assert_allclose(robot.jacobian(q), urdf_robot.jacobian(q), rtol=0, atol=1e-15)
+    np.testing.assert_array_equal(robot.limits, urdf_robot.limits)
+
+
+def test_from_joints_errors():
+    eye = np.eye(4)
+    z = [0.0, 0.0, 1.0]
+    cases = [
+        (([eye, np.eye(3)], [z, z]), {}, singid.ShapeError, "origins[1] has shape (3, 3)"),
+        (([eye], [z, z]), {}, singid.ShapeError, "axes has shape 2 rows, expected (1, 3)"),
+        (([eye], [[0.0, 1.0]]), {}, singid.ShapeError, "axes[0] has shape (2,), expected (3,)"),
+        (([eye], [z]), {"joint_types": "RP"}, singid.ShapeError, "joint_types has shape (2,)"),
+        (([eye], [z]), {"names": ["a", "b"]}, singid.ShapeError, "names has shape (2,)"),
+        (([eye], [z]), {"limits": [1.0, 2.0]}, singid.ShapeError, "limits has shape (2,)"),
+        (([eye], [z]), {"flange": np.eye(3)}, singid.ShapeError, "flange has shape (3, 3)"),
+        (([], []), {}, singid.InvalidParameterError, "at least one joint"),
+        (([eye], [[0, 0, 0]]), {}, singid.InvalidParameterError, "[0, 0, 0] is a zero vector"),
+        (([eye], [[0, np.nan, 1]]), {}, singid.NonFiniteError, "axis of joint 'joint1'"),
+        (([np.diag([2.0, 1, 1, 1])], [z]), {}, singid.InvalidParameterError, "not a rotation"),
+        (([eye], [z]), {"joint_types": "X"}, singid.InvalidParameterError, "entry 0 is 'X'"),
+        (([eye, eye], [z, z]), {"names": ["a", "a"]}, singid.InvalidParameterError, "'a' appears"),
+        (([eye], [z]), {"limits": [[1, -1]]}, singid.InvalidParameterError, "lower bound 1 is"),
+        (([eye], [z]), {"limits": [[np.nan, 1]]}, singid.NonFiniteError, "joint limits"),
+    ]
+    for args, kwargs, error, words in cases:
+        with pytest.raises(error) as info:
+            Robot.from_joints(*args, **kwargs)
+        assert words in str(info.value), (words, str(info.value))
 
 
 # --- derivatives against finite differences --------------------------------------------------

@@ -1,7 +1,7 @@
 """Typed interface of the extension module ``singid._singid`` (re-exported by ``singid``)."""
 
 import os
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any, Literal, final
 
 import numpy as np
@@ -528,7 +528,8 @@ class Robot:
     *tool point* at which Jacobians are taken. Lengths are in metres, angles in radians.
 
     Robots are immutable: ``with_base`` and ``with_tool`` return new robots. Build one with
-    :meth:`from_dh`, :meth:`from_urdf` or :meth:`catalog`.
+    :meth:`from_dh`, :meth:`from_urdf`, :meth:`from_pinocchio`, :meth:`from_joints` or
+    :meth:`catalog`.
 
     Every method taking ``q`` accepts one configuration (1-D, length ``n``) or a batch of
     shape ``(N, n)``; for a batch the result gains a leading axis of length ``N``. Any
@@ -601,17 +602,23 @@ class Robot:
         path_or_text: str | os.PathLike[str],
         base: str | None = None,
         tip: str | None = None,
+        xacro_args: Mapping[str, str] | None = None,
     ) -> Robot:
-        """Load the serial chain from ``base`` to ``tip`` of a URDF description.
+        """Load the serial chain from ``base`` to ``tip`` of a URDF or xacro description.
 
         Parameters
         ----------
         path_or_text : str or os.PathLike
             URDF text (a string starting with ``<`` after whitespace) or the path of a file.
+            A path ending in ``.xacro`` is expanded first by the ``xacro`` package
+            (``pip install xacro``). A ``pinocchio.Model`` is not accepted: use
+            :meth:`from_pinocchio`.
         base : str, optional
             Base link; the root of the URDF tree by default.
         tip : str, optional
             Tip link; the tree's only leaf by default.
+        xacro_args : mapping of str to str, optional
+            Values of a xacro file's ``<xacro:arg>`` arguments (xacro's ``name:=value``).
 
         Returns
         -------
@@ -621,10 +628,112 @@ class Robot:
 
         Raises
         ------
+        MissingFileError
+            If the file does not exist (also a ``FileNotFoundError``).
         UrdfError
-            Or one of its subclasses: ``UrdfParseError`` (malformed text, unreadable file),
-            ``UnsupportedJointError``, ``MimicJointError``, ``UnknownLinkError``,
-            ``NotATreeError``, ``NoPathError``, ``AmbiguousTipError``.
+            Or one of its subclasses: ``UrdfParseError`` (malformed text, a file that cannot
+            be read, a xacro file that xacro cannot expand), ``UnsupportedJointError``,
+            ``MimicJointError``, ``UnknownLinkError`` (its ``candidates`` lists the links),
+            ``NotATreeError``, ``NoPathError``, ``AmbiguousTipError`` (its ``candidates``
+            lists the leaves).
+        InvalidParameterError
+            If ``xacro_args`` is given for input that is not a xacro file.
+        ModuleNotFoundError
+            For a xacro file when the ``xacro`` package is not installed.
+        TypeError
+            If ``path_or_text`` is neither a str nor a path (the message names
+            :meth:`from_pinocchio` for a Pinocchio model).
+        """
+
+    @staticmethod
+    def from_pinocchio(model: Any, frame: str | int) -> Robot:
+        """Build the serial chain from the universe to ``frame`` of a Pinocchio model.
+
+        Pinocchio (``pip install pin``) is imported when this is called; the conversion is
+        :func:`singid.pinocchio.robot_from_model`, which lists the joint types it accepts.
+
+        Parameters
+        ----------
+        model : pinocchio.Model
+            The model, for example from ``pinocchio.buildModelFromUrdf``.
+        frame : str or int
+            Name or index of the frame at the chain's end.
+
+        Returns
+        -------
+        Robot
+            The joints from the universe to the frame's parent joint, with Pinocchio's
+            placements, axes, limits and names; the flange is the frame's placement. Poses
+            and Jacobians are in Pinocchio's world frame: ``jacobian(q, "base")`` equals
+            ``pinocchio.computeFrameJacobian(model, data, q, frame_id, LOCAL_WORLD_ALIGNED)``.
+            :func:`singid.pinocchio.chain_configuration` converts Pinocchio's ``q``.
+
+        Raises
+        ------
+        ModuleNotFoundError
+            If Pinocchio is not installed.
+        TypeError
+            If ``model`` is not a ``pinocchio.Model`` or ``frame`` neither a str nor an int.
+        UnknownLinkError
+            If the model has no such frame (``candidates`` lists the model's frames).
+        UnsupportedJointError
+            For a free-flyer, spherical, planar or other joint that is not revolute or
+            prismatic on the chain.
+        InvalidParameterError
+            If the frame is fixed to the universe.
+        """
+
+    @staticmethod
+    def from_joints(
+        origins: Sequence[npt.ArrayLike],
+        axes: Sequence[npt.ArrayLike],
+        joint_types: str | list[str] | None = None,
+        names: list[str] | None = None,
+        limits: npt.ArrayLike | None = None,
+        flange: npt.ArrayLike | None = None,
+        name: str = "chain",
+    ) -> Robot:
+        """Build a robot from its joints, base to tip.
+
+        Joint ``i``'s frame sits at ``origins[i]`` in the frame of joint ``i - 1`` after
+        that joint's motion (in the base frame for the first joint); the joint then turns
+        about, or slides along, ``axes[i]`` through its frame's origin. The tool frame is
+        ``Π(origin_i · motion_i(q_i)) · flange``.
+
+        Parameters
+        ----------
+        origins : sequence of array_like, each shape (4, 4)
+            Homogeneous rigid transforms (metres).
+        axes : sequence of array_like, each shape (3,)
+            Joint axes in the joint frames, any non-zero length (they are normalised).
+        joint_types : str or list of str, optional
+            ``"PRRRRR"``-style string, or a list of ``"revolute"``/``"prismatic"``.
+            All revolute by default.
+        names : list of str, optional
+            Unique joint names; ``joint1``, ``joint2``, ... by default.
+        limits : array_like, shape (n, 2), optional
+            Lower and upper bound per joint; a row ``(-inf, inf)`` means unlimited.
+        flange : array_like, shape (4, 4), optional
+            Fixed transform from the last joint frame to the end link; the identity by
+            default.
+        name : str
+            The robot's name.
+
+        Returns
+        -------
+        Robot
+            Base and tool transforms are the identity.
+
+        Raises
+        ------
+        ShapeError
+            If a transform is not 4×4, an axis not of length 3, or ``axes``,
+            ``joint_types``, ``names`` or ``limits`` do not have one entry per origin.
+        NonFiniteError
+            For a non-finite transform or axis entry, or a NaN limit.
+        InvalidParameterError
+            For no joints, a zero axis, a transform that is not rigid, an unknown joint type,
+            duplicate names, or a lower limit above the upper one.
         """
 
     @staticmethod

@@ -2,8 +2,10 @@
 
 use std::path::PathBuf;
 
+use nalgebra::{Isometry3, Vector3};
 use numpy::ndarray::{Array2, ArrayViewMutD, Axis};
 use numpy::{IntoPyArray, PyArray2, PyArrayDyn};
+use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 use singid::{DhConvention, DhRow, Frame, JointKind};
@@ -23,7 +25,8 @@ use crate::search::{self, PyFamily};
 /// *tool point* at which Jacobians are taken. Lengths are in metres, angles in radians.
 ///
 /// Robots are immutable: ``with_base`` and ``with_tool`` return new robots. Build one with
-/// :meth:`from_dh`, :meth:`from_urdf` or :meth:`catalog`.
+/// :meth:`from_dh`, :meth:`from_urdf`, :meth:`from_pinocchio`, :meth:`from_joints` or
+/// :meth:`catalog`.
 ///
 /// Every method taking ``q`` accepts one configuration (1-D, length ``n``) or a batch of
 /// shape ``(N, n)``; for a batch the result gains a leading axis of length ``N``. Any
@@ -75,6 +78,35 @@ fn extract_joint_types(obj: &Bound<'_, PyAny>, dof: usize) -> PyResult<Vec<Joint
         return Err(shape_error("joint_types", format!("({dof},)"), &[kinds.len()]));
     }
     Ok(kinds)
+}
+
+/// Rejects `xacro_args` for input that is not a xacro file.
+fn no_xacro_args(xacro_args: Option<&Bound<'_, PyAny>>, input: &str) -> PyResult<()> {
+    match xacro_args {
+        Some(_) => Err(invalid(
+            "xacro_args",
+            format!("they apply to .xacro files, and the input is {input}"),
+        )),
+        None => Ok(()),
+    }
+}
+
+/// The path in `obj` (a `str` or an `os.PathLike`). For a Pinocchio object the `TypeError` says
+/// to use `Robot.from_pinocchio`.
+fn extract_path(obj: &Bound<'_, PyAny>) -> PyResult<PathBuf> {
+    obj.extract().map_err(|err| {
+        let class = obj.get_type();
+        let module = class.module().map(|m| m.to_string()).unwrap_or_default();
+        if module.split('.').next() == Some("pinocchio") {
+            let name = class.name().map(|n| n.to_string()).unwrap_or_default();
+            PyTypeError::new_err(format!(
+                "Robot.from_urdf takes a URDF or xacro path or URDF text, not a pinocchio.{name}; \
+                 for a pinocchio.Model use Robot.from_pinocchio(model, frame)"
+            ))
+        } else {
+            err
+        }
+    })
 }
 
 fn parse_convention(text: &str) -> PyResult<DhConvention> {
@@ -191,16 +223,21 @@ impl PyRobot {
         guard(|| singid::Robot::from_dh(name, convention, &rows)).map(Self::from)
     }
 
-    /// Load the serial chain from ``base`` to ``tip`` of a URDF description.
+    /// Load the serial chain from ``base`` to ``tip`` of a URDF or xacro description.
     ///
     /// Parameters
     /// ----------
     /// path_or_text : str or os.PathLike
     ///     URDF text (a string starting with ``<`` after whitespace) or the path of a file.
+    ///     A path ending in ``.xacro`` is expanded first by the ``xacro`` package
+    ///     (``pip install xacro``). A ``pinocchio.Model`` is not accepted: use
+    ///     :meth:`from_pinocchio`.
     /// base : str, optional
     ///     Base link; the root of the URDF tree by default.
     /// tip : str, optional
     ///     Tip link; the tree's only leaf by default.
+    /// xacro_args : mapping of str to str, optional
+    ///     Values of a xacro file's ``<xacro:arg>`` arguments (xacro's ``name:=value``).
     ///
     /// Returns
     /// -------
@@ -210,32 +247,211 @@ impl PyRobot {
     ///
     /// Raises
     /// ------
+    /// MissingFileError
+    ///     If the file does not exist (also a ``FileNotFoundError``).
     /// UrdfError
-    ///     Or one of its subclasses: ``UrdfParseError`` (malformed text, unreadable file),
-    ///     ``UnsupportedJointError``, ``MimicJointError``, ``UnknownLinkError``,
-    ///     ``NotATreeError``, ``NoPathError``, ``AmbiguousTipError``.
+    ///     Or one of its subclasses: ``UrdfParseError`` (malformed text, a file that cannot
+    ///     be read, a xacro file that xacro cannot expand), ``UnsupportedJointError``,
+    ///     ``MimicJointError``, ``UnknownLinkError`` (its ``candidates`` lists the links),
+    ///     ``NotATreeError``, ``NoPathError``, ``AmbiguousTipError`` (its ``candidates``
+    ///     lists the leaves).
+    /// InvalidParameterError
+    ///     If ``xacro_args`` is given for input that is not a xacro file.
+    /// ModuleNotFoundError
+    ///     For a xacro file when the ``xacro`` package is not installed.
+    /// TypeError
+    ///     If ``path_or_text`` is neither a str nor a path (the message names
+    ///     :meth:`from_pinocchio` for a Pinocchio model).
     #[staticmethod]
-    #[pyo3(signature = (path_or_text, base=None, tip=None))]
+    #[pyo3(signature = (path_or_text, base=None, tip=None, xacro_args=None))]
     fn from_urdf(
         py: Python<'_>,
         path_or_text: &Bound<'_, PyAny>,
         base: Option<&str>,
         tip: Option<&str>,
+        xacro_args: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let text = match path_or_text.cast::<PyString>() {
             Ok(s) => Some(s.to_cow()?.into_owned()),
             Err(_) => None,
         };
-        let robot = match text {
+        let path = match text {
             Some(text) if text.trim_start().starts_with('<') => {
-                py.detach(|| guard(|| singid::Robot::from_urdf_str(&text, base, tip)))?
+                no_xacro_args(xacro_args, "URDF text")?;
+                let robot = py.detach(|| guard(|| singid::Robot::from_urdf_str(&text, base, tip)))?;
+                return Ok(robot.into());
             }
-            Some(path) => py.detach(|| guard(|| singid::Robot::from_urdf_file(&path, base, tip)))?,
-            None => {
-                let path: PathBuf = path_or_text.extract()?;
-                py.detach(|| guard(|| singid::Robot::from_urdf_file(&path, base, tip)))?
-            }
+            Some(path) => PathBuf::from(path),
+            None => extract_path(path_or_text)?,
         };
+        let robot = if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("xacro")) {
+            let text: String = py
+                .import("singid._xacro")?
+                .getattr("urdf_text")?
+                .call1((&path, xacro_args))?
+                .extract()?;
+            py.detach(|| guard(|| singid::Robot::from_urdf_str(&text, base, tip)))?
+        } else {
+            no_xacro_args(xacro_args, "a URDF file")?;
+            py.detach(|| guard(|| singid::Robot::from_urdf_file(&path, base, tip)))?
+        };
+        Ok(robot.into())
+    }
+
+    /// Build the serial chain from the universe to ``frame`` of a Pinocchio model.
+    ///
+    /// Pinocchio (``pip install pin``) is imported when this is called; the conversion is
+    /// :func:`singid.pinocchio.robot_from_model`, which lists the joint types it accepts.
+    ///
+    /// Parameters
+    /// ----------
+    /// model : pinocchio.Model
+    ///     The model, for example from ``pinocchio.buildModelFromUrdf``.
+    /// frame : str or int
+    ///     Name or index of the frame at the chain's end.
+    ///
+    /// Returns
+    /// -------
+    /// Robot
+    ///     The joints from the universe to the frame's parent joint, with Pinocchio's
+    ///     placements, axes, limits and names; the flange is the frame's placement. Poses
+    ///     and Jacobians are in Pinocchio's world frame: ``jacobian(q, "base")`` equals
+    ///     ``pinocchio.computeFrameJacobian(model, data, q, frame_id, LOCAL_WORLD_ALIGNED)``.
+    ///     :func:`singid.pinocchio.chain_configuration` converts Pinocchio's ``q``.
+    ///
+    /// Raises
+    /// ------
+    /// ModuleNotFoundError
+    ///     If Pinocchio is not installed.
+    /// TypeError
+    ///     If ``model`` is not a ``pinocchio.Model`` or ``frame`` neither a str nor an int.
+    /// UnknownLinkError
+    ///     If the model has no such frame (``candidates`` lists the model's frames).
+    /// UnsupportedJointError
+    ///     For a free-flyer, spherical, planar or other joint that is not revolute or
+    ///     prismatic on the chain.
+    /// InvalidParameterError
+    ///     If the frame is fixed to the universe.
+    #[staticmethod]
+    fn from_pinocchio<'py>(
+        model: &Bound<'py, PyAny>,
+        frame: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, Self>> {
+        let robot = model
+            .py()
+            .import("singid.pinocchio")?
+            .getattr("robot_from_model")?
+            .call1((model, frame))?;
+        Ok(robot.cast_into::<Self>()?)
+    }
+
+    /// Build a robot from its joints, base to tip.
+    ///
+    /// Joint ``i``'s frame sits at ``origins[i]`` in the frame of joint ``i - 1`` after
+    /// that joint's motion (in the base frame for the first joint); the joint then turns
+    /// about, or slides along, ``axes[i]`` through its frame's origin. The tool frame is
+    /// ``Π(origin_i · motion_i(q_i)) · flange``.
+    ///
+    /// Parameters
+    /// ----------
+    /// origins : sequence of array_like, each shape (4, 4)
+    ///     Homogeneous rigid transforms (metres).
+    /// axes : sequence of array_like, each shape (3,)
+    ///     Joint axes in the joint frames, any non-zero length (they are normalised).
+    /// joint_types : str or list of str, optional
+    ///     ``"PRRRRR"``-style string, or a list of ``"revolute"``/``"prismatic"``.
+    ///     All revolute by default.
+    /// names : list of str, optional
+    ///     Unique joint names; ``joint1``, ``joint2``, ... by default.
+    /// limits : array_like, shape (n, 2), optional
+    ///     Lower and upper bound per joint; a row ``(-inf, inf)`` means unlimited.
+    /// flange : array_like, shape (4, 4), optional
+    ///     Fixed transform from the last joint frame to the end link; the identity by
+    ///     default.
+    /// name : str
+    ///     The robot's name.
+    ///
+    /// Returns
+    /// -------
+    /// Robot
+    ///     Base and tool transforms are the identity.
+    ///
+    /// Raises
+    /// ------
+    /// ShapeError
+    ///     If a transform is not 4×4, an axis not of length 3, or ``axes``,
+    ///     ``joint_types``, ``names`` or ``limits`` do not have one entry per origin.
+    /// NonFiniteError
+    ///     For a non-finite transform or axis entry, or a NaN limit.
+    /// InvalidParameterError
+    ///     For no joints, a zero axis, a transform that is not rigid, an unknown joint type,
+    ///     duplicate names, or a lower limit above the upper one.
+    #[staticmethod]
+    #[pyo3(signature = (origins, axes, joint_types=None, names=None, limits=None, flange=None, name="chain"))]
+    // pyo3 extracts the sequences as owned vectors.
+    #[allow(clippy::too_many_arguments, clippy::needless_pass_by_value)]
+    fn from_joints(
+        py: Python<'_>,
+        origins: Vec<Bound<'_, PyAny>>,
+        axes: Vec<Bound<'_, PyAny>>,
+        joint_types: Option<&Bound<'_, PyAny>>,
+        names: Option<Vec<String>>,
+        limits: Option<&Bound<'_, PyAny>>,
+        flange: Option<&Bound<'_, PyAny>>,
+        name: &str,
+    ) -> PyResult<Self> {
+        let n = origins.len();
+        if axes.len() != n {
+            return Err(to_py_err(singid::Error::Shape {
+                what: "axes".into(),
+                expected: format!("({n}, 3), one row per origin"),
+                got: format!("{} rows", axes.len()),
+            }));
+        }
+        let origins = origins
+            .iter()
+            .enumerate()
+            .map(|(i, origin)| extract_transform(origin, &format!("origins[{i}]")))
+            .collect::<PyResult<Vec<_>>>()?;
+        let axes = axes
+            .iter()
+            .enumerate()
+            .map(|(i, axis)| {
+                extract_vector(axis, &format!("axes[{i}]"), Some(3)).map(|v| Vector3::new(v[0], v[1], v[2]))
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        let kinds = match joint_types {
+            Some(obj) => extract_joint_types(obj, n)?,
+            None => vec![JointKind::Revolute; n],
+        };
+        let names = match names {
+            Some(names) if names.len() != n => {
+                return Err(shape_error("names", format!("({n},)"), &[names.len()]))
+            }
+            Some(names) => names,
+            None => (1..=n).map(|i| format!("joint{i}")).collect(),
+        };
+        let limits = match limits {
+            Some(obj) => extract_limits(obj, n)?,
+            None => vec![None; n],
+        };
+        let flange = match flange {
+            Some(obj) => extract_transform(obj, "flange")?,
+            None => Isometry3::identity(),
+        };
+        let robot = py.detach(|| {
+            guard(|| {
+                let joints = (0..n)
+                    .map(|i| {
+                        let limits = limits[i]
+                            .map(|l| singid::Limits::new(l.lower, l.upper))
+                            .transpose()?;
+                        singid::Joint::new(names[i].clone(), kinds[i], origins[i], axes[i], limits)
+                    })
+                    .collect::<singid::Result<Vec<_>>>()?;
+                singid::Robot::new(name, joints, flange)
+            })
+        })?;
         Ok(robot.into())
     }
 
