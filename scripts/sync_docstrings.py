@@ -9,7 +9,8 @@ this script writes the stub's text there, so that ``help()`` and IDEs show the s
 
 Usage: ``scripts/sync_docstrings.py`` rewrites the Rust sources in place; ``--check`` only reports
 the items whose Rust text differs and exits 1 if there is one. ``--sources DIR`` and ``--stub``
-name other files (the defaults are the repository's).
+name other files (the defaults are the repository's). Items with no doc comment to write (a class
+made at run time by calling ``type``) are listed; their text is kept equal by hand.
 """
 
 from __future__ import annotations
@@ -259,12 +260,14 @@ def main() -> int:
     elif changed:
         differing.append("module docstring (Data)")
     for name in missing:
-        print(f"no Rust item found for {name}", file=sys.stderr)
+        # A class made at run time (such as one with two bases, built by calling `type`) has
+        # no doc comment to write: its docstring is kept equal by hand, and the test checks it.
+        print(f"not written (no doc comment or create_exception! for it): {name}", file=sys.stderr)
     for name in differing:
         print(f"{'differs' if args.check else 'updated'}: {name}")
     if not args.check:
         sources.write()
-    return 1 if (args.check and differing) or missing else 0
+    return 1 if args.check and differing else 0
 
 
 if __name__ == "__main__":
