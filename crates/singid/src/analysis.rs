@@ -3,6 +3,7 @@
 
 use nalgebra::{DMatrix, DVector, Dyn, Matrix6xX, SymmetricEigen};
 
+use crate::batch::self_motion::{analysis_verdict, FibreVerdict};
 use crate::classification::{Classification, TwoSidedCause};
 use crate::cone::ReachableCone;
 use crate::error::{check_finite, Error, Result};
@@ -474,6 +475,28 @@ fn vanishing_a(
     if a_vanishes {
         let mut all = true;
         for third in &kernel {
+            let sigma = (analysis.sigma_min(), analysis.svd.sigma_max());
+            let rounding = rounding_level(&analysis.derivatives.jacobian6);
+            let fixed = analysis_verdict(
+                robot,
+                &analysis.task_rows,
+                analysis.q.as_slice(),
+                u,
+                &u_r,
+                &terms.null_basis,
+                &third.direction,
+                sigma,
+                zero_tolerance,
+                rounding,
+            );
+            match fixed {
+                FibreVerdict::SelfMotion => continue,
+                FibreVerdict::NotSelfMotion => {
+                    all = false;
+                    continue;
+                }
+                FibreVerdict::Uncertain => {}
+            }
             let reading = crate::fibre::stays_singular(
                 robot,
                 &analysis.task_rows,

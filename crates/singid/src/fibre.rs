@@ -34,7 +34,7 @@ fn hat(a: &Vector3<f64>) -> Matrix3<f64> {
 
 /// The inverse left Jacobian of SO(3) at `φ`: `φ̇ = J_l⁻¹(φ) ω` for `R = exp([φ]×) R₀` turning
 /// with base-frame angular velocity `ω`.
-fn inverse_left_jacobian(phi: &Vector3<f64>) -> Matrix3<f64> {
+pub(crate) fn inverse_left_jacobian(phi: &Vector3<f64>) -> Matrix3<f64> {
     let theta = phi.norm();
     let p = hat(phi);
     // (1/θ²)(1 − (θ/2) cot(θ/2)), with its series near 0.
@@ -100,8 +100,8 @@ impl<'a> TaskMap<'a> {
 
 /// Newton's iterations at most, and the residual (relative to the task's scale) at which they
 /// stop.
-const NEWTON_STEPS: usize = 30;
-const NEWTON_RTOL: f64 = 1e-14;
+pub(crate) const NEWTON_STEPS: usize = 30;
+pub(crate) const NEWTON_RTOL: f64 = 1e-14;
 
 /// The fibre `{q : H f(q) = 0}` of the held rows `H f` (`H`: r × m, orthonormal rows) through
 /// `q₀`, parametrised by the coordinates `Cᵀ(q − q₀)` along `p = n − r` orthonormal columns `C`

@@ -106,6 +106,34 @@ fn every_catalog_robot_batch_equals_analyze() {
     }
 }
 
+/// The UR5's wrist singularities (θ₅ = 0) are self-motions: the loop traces their fibre itself
+/// and hands almost none to `analyze`, with the same verdicts.
+#[test]
+fn wrist_self_motions_are_decided_in_the_loop() {
+    let robot = catalog::ur5();
+    let mut rng = StdRng::seed_from_u64(3);
+    let mut qs = Vec::new();
+    for _ in 0..400 {
+        let mut q = random_q(&robot, &mut rng);
+        q[4] = 0.0;
+        qs.extend(q);
+    }
+    let mut out = BatchResults::new(400, 6);
+    let summary = batch::classify(&robot, &qs, &AnalysisOptions::default(), out.view()).unwrap();
+    let self_motion = Classification::NAMES
+        .iter()
+        .position(|&n| n == "self_motion")
+        .unwrap();
+    let count = out
+        .class
+        .iter()
+        .filter(|&&c| usize::from(c) == self_motion)
+        .count();
+    assert!(count >= 390, "{count} self-motions of 400");
+    assert!(summary.fallbacks <= 4, "{} fallbacks", summary.fallbacks);
+    compare(&robot, &qs);
+}
+
 #[test]
 fn bad_rows_and_lengths_are_errors() {
     let robot = catalog::ur5();

@@ -40,6 +40,15 @@ impl Twist {
     }
 }
 
+/// The tool point and the last joint frame's orientation at one configuration, base frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ChainPose {
+    /// Columns of the last joint frame's rotation.
+    pub rotation: [[f64; 3]; 3],
+    /// The tool point.
+    pub position: [f64; 3],
+}
+
 /// The chain of a robot with `N` joints.
 #[derive(Debug, Clone)]
 pub struct FixedChain<const N: usize> {
@@ -102,21 +111,29 @@ impl<const N: usize> FixedChain<N> {
     /// which sums them in another order.
     #[inline(always)]
     pub fn jacobian(&self, q: &[f64]) -> SMatrix<f64, 6, N> {
+        self.pose_and_jacobian(q).1
+    }
+
+    /// The tool pose and the Jacobian of [`Self::jacobian`] at `q`, from one pass down the chain.
+    /// The pose's rotation is the last joint frame's, which differs from the tool frame's by a
+    /// constant factor on the right: `R(q) R(q₀)ᵀ` is the tool's.
+    #[inline(always)]
+    pub fn pose_and_jacobian(&self, q: &[f64]) -> (ChainPose, SMatrix<f64, 6, N>) {
         let mut angles = [0.0; N];
         angles.copy_from_slice(q);
         let (sin, cos) = super::trig::sin_cos::<N>(q);
-        let (columns, bounded) = self.columns(&angles, &sin, &cos);
+        let (columns, pose, bounded) = self.columns(&angles, &sin, &cos);
         if bounded {
-            SMatrix::from_array_storage(ArrayStorage(columns))
+            (pose, SMatrix::from_array_storage(ArrayStorage(columns)))
         } else {
-            SMatrix::from_element(f64::NAN)
+            (pose, SMatrix::from_element(f64::NAN))
         }
     }
 
-    /// Jacobian columns at `q`, whose sines and cosines are `sin` and `cos`, and whether every
-    /// position along the chain is within [`MAX_MAGNITUDE`].
+    /// Jacobian columns at `q`, whose sines and cosines are `sin` and `cos`, the pose, and
+    /// whether every position along the chain is within [`MAX_MAGNITUDE`].
     #[inline(always)]
-    fn columns(&self, q: &[f64; N], sin: &[f64; N], cos: &[f64; N]) -> ([[f64; 6]; N], bool) {
+    fn columns(&self, q: &[f64; N], sin: &[f64; N], cos: &[f64; N]) -> ([[f64; 6]; N], ChainPose, bool) {
         // `fold` rather than `all`: no early exit, no branch.
         let within = |v: &[f64; 3]| v.iter().fold(true, |ok, x| ok & (x.abs() <= MAX_MAGNITUDE));
         // Plain arrays and explicit products, which skip the exact zeros and ones of the
@@ -201,7 +218,14 @@ impl<const N: usize> FixedChain<N> {
                 ];
             }
         }
-        (columns, bounded)
+        (
+            columns,
+            ChainPose {
+                rotation: r,
+                position: tool,
+            },
+            bounded,
+        )
     }
 }
 

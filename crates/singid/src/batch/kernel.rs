@@ -16,6 +16,10 @@
 //!   null space (a QR of `Kᵀ`): its eigenvalues, the class and the feasible direction do not
 //!   depend on the partition, so none is chosen.
 //!
+//! - `A = 0` (a line of null space): `κ = T₀ + 3cᵀw₀` decides a cusp; where it vanishes too, the
+//!   fibre of the held rows is traced on stack arrays ([`super::self_motion`], the code
+//!   `analyze` runs for these chains) to tell a self-motion from a degenerate point.
+//!
 //! Whatever lies within a relative `1e-6` of a decision threshold, or within the rounding error
 //! of the inverse iteration (`ε σ_1²/σ_2` for `σ_min`, `ε (σ_1/σ_2)²` times the Hessian scale
 //! for `A`, `c` and `T₀`, each with a factor of ten), corank ≥ 2 (or `σ_2` under
@@ -32,6 +36,7 @@ use nalgebra::{SMatrix, Vector3};
 use super::chain::FixedChain;
 pub use super::lanes::LANES;
 use super::lanes::{self, LaneDiag, LaneMat};
+use super::self_motion::{FibreProblem, FibreVerdict};
 use super::small::{back_transform, jacobi_eigen, Extremes, Mat, MAX, ZERO};
 use super::ConfigResult;
 use crate::analysis::{Tolerances, ROUNDING_RTOL};
@@ -54,6 +59,17 @@ const TRACE_FLOOR: f64 = f64::MIN_POSITIVE / f64::EPSILON;
 
 /// Smallest pivot of the inverse iteration on `T − λ_min I` (T's eigenvalues are at most 1).
 const INVERSE_ITERATION_FLOOR: f64 = f64::EPSILON * 1e-3;
+
+/// The self-motion test's readings count as decided here only outside a factor of this around
+/// each threshold; inside, `analyze` decides (its Newton runs in another basis of `u⊥`).
+const FIBRE_BAND: f64 = 4.0;
+
+/// What the fibre test needs beyond the Jacobian: the configuration, `(σ_min, σ_1)` and `ρ`.
+struct FibreInput<'a> {
+    q: &'a [f64],
+    sigma: (f64, f64),
+    rounding: f64,
+}
 
 /// What the fast path found.
 #[derive(Debug, Clone, Copy)]
@@ -216,7 +232,7 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         };
         let extremes = Extremes::new(&mut g, M);
         let lo = extremes.smallest_of_gram();
-        self.decide(&jac, trace, &extremes, |i, j| g[i][j], lo)
+        self.decide(q, &jac, trace, &extremes, |i, j| g[i][j], lo)
     }
 
     /// Classifies `LANES` configurations (`qs` holds them one after the other), running the
@@ -254,7 +270,14 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         let scale = std::array::from_fn(|l| extremes[l].parts().2);
         let lo = lanes::laguerre(&d, &e, M, start, scale);
         for l in 0..LANES {
-            out[l] = self.decide(&jacs[l], traces[l], &extremes[l], |i, j| soa[i][j][l], lo[l]);
+            out[l] = self.decide(
+                &qs[l * N..(l + 1) * N],
+                &jacs[l],
+                traces[l],
+                &extremes[l],
+                |i, j| soa[i][j][l],
+                lo[l],
+            );
         }
     }
 
@@ -282,6 +305,7 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
     #[allow(clippy::inline_always)]
     fn decide(
         &self,
+        q: &[f64],
         jac: &SMatrix<f64, 6, N>,
         trace: f64,
         extremes: &Extremes,
@@ -403,7 +427,12 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
             let tol = self.tol.zero_tolerance(hscale, sigma_min, sigma1, rounding);
             (tol, (MARGIN * tol).max(zero_band * hscale))
         };
-        self.singular(jac, &k, &u, sigma_min, zero_tolerance)
+        let fibre = FibreInput {
+            q,
+            sigma: (sigma_min, sigma1),
+            rounding,
+        };
+        self.singular(jac, &k, &u, &fibre, zero_tolerance)
     }
 
     /// Corank-1 analysis: null space, Θ, A, classification (THEORY.md §3–§6) from `K` (J in a
@@ -415,10 +444,11 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         jac: &SMatrix<f64, 6, N>,
         k: &Mat,
         u: &[f64; MAX],
-        sigma_min: f64,
+        fibre: &FibreInput<'_>,
         zero_tolerance: impl Fn(f64) -> (f64, f64),
     ) -> Outcome {
         let (m, r) = (M, M - 1);
+        let sigma_min = fibre.sigma.0;
         // u over the 6 rows.
         let mut u6 = [0.0; 6];
         for i in 0..m {
@@ -548,8 +578,8 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
             return Outcome::Fallback;
         }
         // A vanishes (n = m here: the null space is a line). κ = T₀ + 3cᵀw₀ on the fibre of
-        // the regular rows (THEORY.md §6) decides a cusp; where κ vanishes too, `analyze`
-        // traces the fibre (self-motion or degenerate).
+        // the regular rows (THEORY.md §6) decides a cusp; where κ vanishes too, the traced
+        // fibre tells a self-motion from a degenerate point.
         let mut n = [0.0; MAX];
         for i in 0..N {
             n[i] = qb[i][0] * vecs[0][0];
@@ -570,7 +600,39 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
                 weakest,
             ));
         }
-        Outcome::Fallback
+        // κ vanishes too: trace the fibre of the held rows, here in the Householder basis of u⊥
+        // that K is written in (it spans what analyze's U_r spans).
+        let last = m - 1;
+        let mut v = *u;
+        v[last] += if u[last] >= 0.0 { 1.0 } else { -1.0 };
+        let vv: f64 = v[..m].iter().map(|x| x * x).sum();
+        let mut held = [[0.0; MAX]; MAX];
+        for (c, row) in held.iter_mut().enumerate().take(r) {
+            for i in 0..m {
+                row[i] = f64::from(u8::from(i == c)) - 2.0 * v[i] * v[c] / vv;
+            }
+        }
+        let mut q0 = [0.0; N];
+        q0.copy_from_slice(fibre.q);
+        let mut dir = [0.0; N];
+        dir.copy_from_slice(&n[..N]);
+        let problem = FibreProblem {
+            chain: &self.chain,
+            rows: &self.rows,
+            q0,
+            u: *u,
+            held: &held[..r],
+            coordinates: &[dir],
+            sigma: fibre.sigma,
+            zero_tolerance: zero_tol,
+            rounding: fibre.rounding,
+        };
+        let class = match problem.verdict(&dir, FIBRE_BAND) {
+            FibreVerdict::SelfMotion => ClassCode::SelfMotion,
+            FibreVerdict::NotSelfMotion => ClassCode::Degenerate,
+            FibreVerdict::Uncertain => return Outcome::Fallback,
+        };
+        Outcome::Done(ConfigResult::singular(class as u8, sigma_min, direction, weakest))
     }
 
     /// `κ = T₀ + 3 cᵀw₀` and `|w₀|` along the unit null direction `n` (see [`crate::ThirdOrder`]):

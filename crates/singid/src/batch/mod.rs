@@ -13,6 +13,7 @@
 mod chain;
 pub mod kernel;
 mod lanes;
+pub(crate) mod self_motion;
 mod small;
 mod trig;
 
@@ -23,7 +24,7 @@ use crate::classification::Classification;
 use crate::error::{check_finite, Error, Result};
 use crate::model::Robot;
 use crate::partition::PartitionChoice;
-use chain::FixedChain;
+pub(crate) use chain::FixedChain;
 use kernel::{Classify, Kernel, Outcome, LANES};
 
 /// The result for one configuration.
