@@ -106,6 +106,36 @@ fn panda(c: &mut Criterion) {
     group(c, "panda_near_singular", &robot, &near, true);
 }
 
+/// The batch loop at each instruction-set level this machine runs (same results, bit for bit).
+fn levels(c: &mut Criterion) {
+    let robot = catalog::ur5();
+    let random = random_configurations(&robot, COUNT, 1);
+    let flat = configs::flatten(&random);
+    let mut g = c.benchmark_group("ur5_random_levels");
+    g.throughput(Throughput::Elements(random.len() as u64));
+    for level in batch::Level::available() {
+        g.bench_with_input(
+            BenchmarkId::new("classify_at", format!("{level:?}")),
+            &level,
+            |b, &level| {
+                b.iter(|| {
+                    let mut out = singid::BatchResults::new(COUNT, 6);
+                    batch::classify_at(
+                        level,
+                        &robot,
+                        black_box(&flat),
+                        &AnalysisOptions::default(),
+                        out.view(),
+                    )
+                    .expect("valid batch");
+                    out.class.iter().map(|&c| u64::from(c)).sum::<u64>()
+                });
+            },
+        );
+    }
+    g.finish();
+}
+
 fn threads(c: &mut Criterion) {
     let robot = catalog::ur5();
     let random = random_configurations(&robot, 32 * COUNT, 7);
@@ -120,5 +150,5 @@ fn threads(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, ur5, panda, threads);
+criterion_group!(benches, ur5, panda, levels, threads);
 criterion_main!(benches);

@@ -34,8 +34,7 @@
 use nalgebra::{SMatrix, Vector3};
 
 use super::chain::FixedChain;
-pub use super::lanes::LANES;
-use super::lanes::{self, LaneDiag, LaneMat};
+use super::lanes::{self, LaneDiag, LaneMat, Level};
 use super::self_motion::{FibreProblem, FibreVerdict};
 use super::small::{back_transform, jacobi_eigen, Extremes, Mat, MAX, ZERO};
 use super::ConfigResult;
@@ -130,7 +129,8 @@ fn u_dot_h<const N: usize>(
 }
 
 /// Whether every entry of `jac` is at most a third of [`MAX_MAGNITUDE`] (NaN is not).
-#[inline]
+#[inline(always)]
+#[allow(clippy::inline_always)]
 fn bounded<const N: usize>(jac: &SMatrix<f64, 6, N>) -> bool {
     // `fold` rather than `all`: no early exit, so the comparison vectorises.
     jac.iter()
@@ -142,9 +142,10 @@ pub trait Classify: Send + Sync {
     /// Classifies one finite configuration of the robot's length.
     fn classify(&self, q: &[f64]) -> Outcome;
 
-    /// Classifies [`LANES`] finite configurations stored one after the other; each outcome
-    /// equals that of [`Classify::classify`] bit for bit.
-    fn classify_lanes(&self, qs: &[f64], out: &mut [Outcome; LANES]);
+    /// Classifies `out.len() = level.lanes()` finite configurations stored one after the other,
+    /// side by side in code compiled for `level`; each outcome equals that of
+    /// [`Classify::classify`] bit for bit, at every level.
+    fn classify_group(&self, level: Level, qs: &[f64], out: &mut [Outcome]);
 }
 
 /// The per-configuration classifier for one robot (`N` joints), task (`M` rows) and
@@ -162,8 +163,38 @@ impl<const M: usize, const N: usize> Classify for Kernel<M, N> {
         self.classify_one(q)
     }
 
-    fn classify_lanes(&self, qs: &[f64], out: &mut [Outcome; LANES]) {
-        Kernel::classify_lanes(self, qs, out);
+    fn classify_group(&self, level: Level, qs: &[f64], out: &mut [Outcome]) {
+        level.run(Group {
+            kernel: self,
+            qs,
+            out,
+        });
+    }
+}
+
+/// One group of configurations for [`Level::run`]: `with_simd` is inlined into code compiled for
+/// the level's instruction set, and the kernel's steps, all `#[inline(always)]`, with it.
+struct Group<'a, const M: usize, const N: usize> {
+    kernel: &'a Kernel<M, N>,
+    qs: &'a [f64],
+    out: &'a mut [Outcome],
+}
+
+impl<const M: usize, const N: usize> pulp::WithSimd for Group<'_, M, N> {
+    type Output = ();
+
+    #[inline(always)]
+    #[allow(clippy::inline_always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        if let Ok(out) = <&mut [Outcome; 8]>::try_from(&mut *self.out) {
+            self.kernel.classify_lanes(self.qs, out);
+        } else if let Ok(out) = <&mut [Outcome; 4]>::try_from(&mut *self.out) {
+            self.kernel.classify_lanes(self.qs, out);
+        } else {
+            for (l, o) in self.out.iter_mut().enumerate() {
+                *o = self.kernel.classify_one(&self.qs[l * N..(l + 1) * N]);
+            }
+        }
     }
 }
 
@@ -235,11 +266,13 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         self.decide(q, &jac, trace, &extremes, |i, j| g[i][j], lo)
     }
 
-    /// Classifies `LANES` configurations (`qs` holds them one after the other), running the
-    /// tridiagonalisation and Laguerre's iteration of all of them side by side; the outcome
-    /// of each equals `classify_one`'s bit for bit.
-    fn classify_lanes(&self, qs: &[f64], out: &mut [Outcome; LANES]) {
-        let one_by_one = |out: &mut [Outcome; LANES]| {
+    /// Classifies `L` configurations (`qs` holds them one after the other), running the
+    /// Jacobians, the tridiagonalisation and Laguerre's iteration of all of them side by side;
+    /// the outcome of each equals `classify_one`'s bit for bit.
+    #[inline(always)]
+    #[allow(clippy::inline_always)]
+    fn classify_lanes<const L: usize>(&self, qs: &[f64], out: &mut [Outcome; L]) {
+        let one_by_one = |out: &mut [Outcome; L]| {
             for (l, o) in out.iter_mut().enumerate() {
                 *o = self.classify_one(&qs[l * N..(l + 1) * N]);
             }
@@ -247,10 +280,10 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         if M < 2 {
             return one_by_one(out);
         }
-        let mut jacs = [SMatrix::<f64, 6, N>::zeros(); LANES];
-        let mut traces = [0.0; LANES];
-        let mut soa: LaneMat = [[[0.0; LANES]; MAX]; MAX];
-        for l in 0..LANES {
+        let mut jacs = [SMatrix::<f64, 6, N>::zeros(); L];
+        let mut traces = [0.0; L];
+        let mut soa: LaneMat<L> = [[[0.0; L]; MAX]; MAX];
+        for l in 0..L {
             jacs[l] = self.chain.jacobian(&qs[l * N..(l + 1) * N]);
             if !bounded(&jacs[l]) {
                 return one_by_one(out);
@@ -260,16 +293,14 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
                 return one_by_one(out);
             }
         }
-        let mut d: LaneDiag = [[0.0; MAX]; LANES];
-        let mut e: LaneDiag = [[0.0; MAX]; LANES];
-        if !lanes::tridiagonalize(&mut soa, M, &mut d, &mut e) {
-            return one_by_one(out);
-        }
-        let extremes: [Extremes; LANES] = std::array::from_fn(|l| Extremes::from_tridiagonal(d[l], e[l], M));
+        let mut d: LaneDiag<L> = [[0.0; MAX]; L];
+        let mut e: LaneDiag<L> = [[0.0; MAX]; L];
+        lanes::tridiagonalize(&mut soa, M, &mut d, &mut e);
+        let extremes: [Extremes; L] = std::array::from_fn(|l| Extremes::from_tridiagonal(d[l], e[l], M));
         let start = std::array::from_fn(|l| extremes[l].gram_start());
         let scale = std::array::from_fn(|l| extremes[l].parts().2);
         let lo = lanes::laguerre(&d, &e, M, start, scale);
-        for l in 0..LANES {
+        for l in 0..L {
             out[l] = self.decide(
                 &qs[l * N..(l + 1) * N],
                 &jacs[l],

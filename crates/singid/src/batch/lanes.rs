@@ -1,12 +1,15 @@
-//! The screen's two latency-bound steps for [`LANES`] configurations at once: the Householder
-//! tridiagonalisation of `J Jᵀ` and Laguerre's iteration for its smallest eigenvalue.
+//! The screen's two latency-bound steps, written once for `L` configurations side by side: the
+//! Householder tridiagonalisation of `J Jᵀ` and Laguerre's iteration for its smallest
+//! eigenvalue. `L = 1` is the one-configuration code ([`super::small::Extremes`]); the batch loop
+//! runs 4 lanes, or 8 where AVX-512 is there ([`Level`]).
 //!
 //! One configuration's steps form long chains of dependent multiplies, divisions and square
-//! roots; running four independent chains side by side (structure of arrays, lane index
-//! innermost) keeps the floating-point units busy and lets the compiler use vector registers.
-//! Every lane performs exactly the operations of the one-configuration code in
-//! [`super::small`], in the same order, so its results are bit-identical to it (the tests
-//! check this); a lane's early exits become a per-lane flag.
+//! roots; running independent chains side by side (structure of arrays, lane index innermost)
+//! keeps the floating-point units busy and lets the compiler use vector registers as wide as
+//! the instruction set dispatched at run time allows. Every lane performs the same IEEE
+//! operations in the same order whatever `L` and the instruction set (no FMA is written, and
+//! Rust contracts none), so a configuration's results do not depend on either; a lane's early
+//! exits become per-lane flags.
 // Index loops mirror the matrix formulas they implement.
 #![allow(clippy::needless_range_loop)]
 // Always inlined into the kernel, whose compile-time sizes then unroll every loop.
@@ -14,104 +17,182 @@
 
 use super::small::MAX;
 
-/// Configurations per group.
-pub const LANES: usize = 4;
-
-/// One value per lane.
-pub type Lanes = [f64; LANES];
-
 /// A symmetric matrix per lane, entry-major: `a[i][j][lane]`.
-pub type LaneMat = [[Lanes; MAX]; MAX];
+pub type LaneMat<const L: usize> = [[[f64; L]; MAX]; MAX];
 
 /// Diagonals or sub-diagonals of the lanes' tridiagonal forms, lane-major.
-pub type LaneDiag = [[f64; MAX]; LANES];
+pub type LaneDiag<const L: usize> = [[f64; MAX]; L];
 
-/// Householder reduction of each lane's symmetric matrix (size k ≥ 2) to tridiagonal form, as
-/// `small::tridiagonalize` does; `a` is overwritten and keeps the Householder vectors as that
-/// does. Writes the diagonals to `d` and the off-diagonals to `e`; `false` where a lane's column is already zero (the one-configuration
-/// code skips that reflection; the caller then runs it).
+/// The instruction sets the batch loop dispatches to at run time (pulp's detection, safe code).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Level {
+    /// The build's baseline (SSE2 on x86-64): 4 lanes.
+    Baseline,
+    /// AVX2 and FMA (x86-64-v3): 4 lanes in one register.
+    V3,
+    /// AVX-512 (x86-64-v4): 8 lanes in one register.
+    V4,
+}
+
+impl Level {
+    /// The widest level this machine runs.
+    #[must_use]
+    pub fn detect() -> Self {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if pulp::x86::V4::try_new().is_some() {
+                return Self::V4;
+            }
+            if pulp::x86::V3::try_new().is_some() {
+                return Self::V3;
+            }
+        }
+        Self::Baseline
+    }
+
+    /// Every level this machine runs, narrowest first.
+    #[must_use]
+    pub fn available() -> Vec<Self> {
+        let widest = Self::detect();
+        [Self::Baseline, Self::V3, Self::V4]
+            .into_iter()
+            .filter(|l| *l as u8 <= widest as u8)
+            .collect()
+    }
+
+    /// Configurations per group at this level.
+    #[must_use]
+    pub const fn lanes(self) -> usize {
+        match self {
+            Self::V4 => 8,
+            Self::Baseline | Self::V3 => 4,
+        }
+    }
+
+    /// Runs `op` compiled for this level's instruction set (`op` must be inlined all the way
+    /// down for its loops to use it: the kernel's steps are `#[inline(always)]`).
+    pub fn run<Op: pulp::WithSimd>(self, op: Op) -> Op::Output {
+        #[cfg(target_arch = "x86_64")]
+        {
+            match self {
+                Self::V4 => {
+                    if let Some(simd) = pulp::x86::V4::try_new() {
+                        return pulp::Simd::vectorize(simd, op);
+                    }
+                }
+                Self::V3 => {
+                    if let Some(simd) = pulp::x86::V3::try_new() {
+                        return pulp::Simd::vectorize(simd, op);
+                    }
+                }
+                Self::Baseline => {}
+            }
+        }
+        op.with_simd(pulp::Scalar::new())
+    }
+}
+
+/// Householder reduction of each lane's symmetric matrix (size k ≥ 2) to tridiagonal form
+/// `T = Qᵀ a Q`: writes the diagonals to `d` and the off-diagonals to `e` (`e[l][i]` couples `i`
+/// and `i + 1`). `a` is overwritten: the Householder vector of step `col` lies below the
+/// diagonal in column `col`, for [`super::small::back_transform`]. Where a lane's column is
+/// already zero (or its squares underflow) that lane skips the step: its column below the
+/// diagonal is cleared, as T ignores those entries, and the rest of its matrix is unchanged.
 #[inline(always)]
-pub fn tridiagonalize(a: &mut LaneMat, k: usize, d: &mut LaneDiag, e: &mut LaneDiag) -> bool {
+pub fn tridiagonalize<const L: usize>(
+    a: &mut LaneMat<L>,
+    k: usize,
+    d: &mut LaneDiag<L>,
+    e: &mut LaneDiag<L>,
+) {
     for col in 0..k.saturating_sub(2) {
-        let mut alpha = [0.0; LANES];
+        let mut alpha = [0.0; L];
         for i in (col + 1)..k {
-            for l in 0..LANES {
+            for l in 0..L {
                 alpha[l] += a[i][col][l] * a[i][col][l];
             }
         }
-        let mut beta = [0.0; LANES];
-        let mut v = [[0.0; LANES]; MAX];
-        let mut skip = false;
-        for l in 0..LANES {
+        let mut beta = [0.0; L];
+        let mut v = [[0.0; L]; MAX];
+        let mut skip = [false; L];
+        for l in 0..L {
             let alpha_norm = alpha[l].sqrt();
-            skip |= alpha_norm == 0.0;
+            skip[l] = alpha_norm == 0.0;
             let x0 = a[col + 1][col][l];
             beta[l] = if x0 >= 0.0 { -alpha_norm } else { alpha_norm };
             v[col + 1][l] = x0 - beta[l];
         }
-        if skip {
-            return false;
-        }
         for i in (col + 2)..k {
             v[i] = a[i][col];
         }
-        let mut vnorm2 = [0.0; LANES];
+        let mut vnorm2 = [0.0; L];
         for i in (col + 1)..k {
-            for l in 0..LANES {
+            for l in 0..L {
                 vnorm2[l] += v[i][l] * v[i][l];
             }
         }
-        let mut tau = [0.0; LANES];
-        for l in 0..LANES {
-            skip |= vnorm2[l] == 0.0;
-            tau[l] = 2.0 / vnorm2[l];
+        // A ← H A H with H = I − 2 v vᵀ / (vᵀv) on the trailing block; τ = 0 leaves a skipped
+        // lane's block exactly as it was (x − 0 = x).
+        let mut tau = [0.0; L];
+        for l in 0..L {
+            skip[l] |= vnorm2[l] == 0.0;
+            tau[l] = if skip[l] { 0.0 } else { 2.0 / vnorm2[l] };
         }
-        if skip {
-            return false;
-        }
-        let mut p = [[0.0; LANES]; MAX];
+        let mut p = [[0.0; L]; MAX];
         for i in (col + 1)..k {
-            let mut av = [0.0; LANES];
+            let mut av = [0.0; L];
             for j in (col + 1)..k {
-                for l in 0..LANES {
+                for l in 0..L {
                     av[l] += a[i][j][l] * v[j][l];
                 }
             }
-            for l in 0..LANES {
+            for l in 0..L {
                 p[i][l] = tau[l] * av[l];
             }
         }
-        let mut vp = [0.0; LANES];
+        let mut vp = [0.0; L];
         for i in (col + 1)..k {
-            for l in 0..LANES {
+            for l in 0..L {
                 vp[l] += v[i][l] * p[i][l];
             }
         }
-        let mut kappa = [0.0; LANES];
-        for l in 0..LANES {
+        let mut kappa = [0.0; L];
+        for l in 0..L {
             kappa[l] = 0.5 * tau[l] * vp[l];
         }
-        let mut w = [[0.0; LANES]; MAX];
+        let mut w = [[0.0; L]; MAX];
         for i in (col + 1)..k {
-            for l in 0..LANES {
+            for l in 0..L {
                 w[i][l] = p[i][l] - kappa[l] * v[i][l];
             }
         }
         for i in (col + 1)..k {
             for j in (col + 1)..=i {
-                for l in 0..LANES {
-                    let x = a[i][j][l] - (v[i][l] * w[j][l] + w[i][l] * v[j][l]);
+                for l in 0..L {
+                    let x = if skip[l] {
+                        a[i][j][l]
+                    } else {
+                        a[i][j][l] - (v[i][l] * w[j][l] + w[i][l] * v[j][l])
+                    };
                     a[i][j][l] = x;
                     a[j][i][l] = x;
                 }
             }
         }
-        a[col][col + 1] = beta;
+        // Row and column `col` of T are now (…, d, beta, 0, …): beta goes above the diagonal,
+        // the Householder vector below it.
+        for l in 0..L {
+            if !skip[l] {
+                a[col][col + 1][l] = beta[l];
+            }
+        }
         for i in (col + 1)..k {
-            a[i][col] = v[i];
+            for l in 0..L {
+                a[i][col][l] = if skip[l] { 0.0 } else { v[i][l] };
+            }
         }
     }
-    for l in 0..LANES {
+    for l in 0..L {
         for i in 0..k {
             d[l][i] = a[i][i][l];
             if i + 1 < k {
@@ -119,23 +200,27 @@ pub fn tridiagonalize(a: &mut LaneMat, k: usize, d: &mut LaneDiag, e: &mut LaneD
             }
         }
     }
-    true
 }
 
-/// `p(x)`, `p'(x)` and `p''(x)` of each lane's tridiagonal matrix, as `small::char_poly`.
+/// `p(x) = det(T − xI)` of each lane's tridiagonal `(d, e)` of size k, with `p'` and `p''`.
 #[inline(always)]
-fn char_poly(d: &LaneDiag, e: &LaneDiag, k: usize, x: &Lanes) -> (Lanes, Lanes, Lanes) {
-    let mut p0 = [1.0; LANES];
-    let mut p1 = [0.0; LANES];
-    let mut d0 = [0.0; LANES];
-    let mut d1 = [-1.0; LANES];
-    let mut s0 = [0.0; LANES];
-    let mut s1 = [0.0; LANES];
-    for l in 0..LANES {
+fn char_poly<const L: usize>(
+    d: &LaneDiag<L>,
+    e: &LaneDiag<L>,
+    k: usize,
+    x: &[f64; L],
+) -> ([f64; L], [f64; L], [f64; L]) {
+    let mut p0 = [1.0; L];
+    let mut p1 = [0.0; L];
+    let mut d0 = [0.0; L];
+    let mut d1 = [-1.0; L];
+    let mut s0 = [0.0; L];
+    let mut s1 = [0.0; L];
+    for l in 0..L {
         p1[l] = d[l][0] - x[l];
     }
     for i in 1..k {
-        for l in 0..LANES {
+        for l in 0..L {
             let diag = d[l][i] - x[l];
             let e2 = e[l][i - 1] * e[l][i - 1];
             let p2 = diag * p1[l] - e2 * p0[l];
@@ -149,19 +234,30 @@ fn char_poly(d: &LaneDiag, e: &LaneDiag, k: usize, x: &Lanes) -> (Lanes, Lanes, 
     (p1, d1, s1)
 }
 
-/// Laguerre's iteration in every lane from `x0`, as `small::laguerre` (size k ≥ 2).
+/// Laguerre's iteration in every lane from `x0`, which lies left (right) of every eigenvalue of
+/// the lane's tridiagonal matrix (size k ≥ 2): it converges to the smallest (largest) one,
+/// cubically once close. The denominator takes the sign of `p'/p`, which is the direction toward
+/// the nearest root and stays stable when rounding flips the sign of `p` at convergence. A lane
+/// stops once a step is under `4ε·scale` (`scale` bounds the eigenvalues' magnitude: below that,
+/// rounding in `p` decides the step) or stops shrinking.
 #[inline(always)]
-pub fn laguerre(d: &LaneDiag, e: &LaneDiag, k: usize, x0: Lanes, scale: Lanes) -> Lanes {
+pub fn laguerre<const L: usize>(
+    d: &LaneDiag<L>,
+    e: &LaneDiag<L>,
+    k: usize,
+    x0: [f64; L],
+    scale: [f64; L],
+) -> [f64; L] {
     let kf = k as f64;
     let mut x = x0;
-    let mut last = [f64::INFINITY; LANES];
-    let mut active = [true; LANES];
+    let mut last = [f64::INFINITY; L];
+    let mut active = [true; L];
     for _ in 0..60 {
         if !active.iter().any(|&a| a) {
             break;
         }
         let (p, dp, ddp) = char_poly(d, e, k, &x);
-        for l in 0..LANES {
+        for l in 0..L {
             if !active[l] {
                 continue;
             }
@@ -199,36 +295,43 @@ mod tests {
     use super::super::small::{Extremes, Mat};
     use super::*;
 
-    #[test]
-    fn lanes_equal_the_one_matrix_code_bit_for_bit() {
+    /// `L` lanes against the one-configuration code (`Extremes`, the `L = 1` instance), bit for
+    /// bit, on Gram matrices of every rank and on matrices whose columns are already reduced
+    /// (the skipped steps).
+    fn lanes_equal_one_lane<const L: usize>() -> usize {
         let mut compared = 0;
         for k in 2..=MAX {
             for group in 0..200_u64 {
-                let mats: [Mat; LANES] = std::array::from_fn(|l| {
+                let mats: [Mat; L] = std::array::from_fn(|l| {
                     let seed = group * 10 + l as u64 + 1000 * k as u64;
-                    random_gram(k, 1 + seed as usize % k, seed)
+                    let mut m = random_gram(k, 1 + seed as usize % k, seed);
+                    if seed % 5 == 0 {
+                        // Column 0 already reduced: the first step is skipped.
+                        for i in 1..k {
+                            m[i][0] = 0.0;
+                            m[0][i] = 0.0;
+                        }
+                    }
+                    m
                 });
-                let mut soa: LaneMat = [[[0.0; LANES]; MAX]; MAX];
-                for l in 0..LANES {
+                let mut soa: LaneMat<L> = [[[0.0; L]; MAX]; MAX];
+                for l in 0..L {
                     for i in 0..k {
                         for j in 0..k {
                             soa[i][j][l] = mats[l][i][j];
                         }
                     }
                 }
-                let mut d = [[0.0; MAX]; LANES];
-                let mut e = [[0.0; MAX]; LANES];
-                if !tridiagonalize(&mut soa, k, &mut d, &mut e) {
-                    continue;
-                }
+                let mut d = [[0.0; MAX]; L];
+                let mut e = [[0.0; MAX]; L];
+                tridiagonalize(&mut soa, k, &mut d, &mut e);
                 let mut reduced = mats;
-                let scalar: [Extremes; LANES] = std::array::from_fn(|l| Extremes::new(&mut reduced[l], k));
-                let lanes: [Extremes; LANES] =
-                    std::array::from_fn(|l| Extremes::from_tridiagonal(d[l], e[l], k));
+                let scalar: [Extremes; L] = std::array::from_fn(|l| Extremes::new(&mut reduced[l], k));
+                let lanes: [Extremes; L] = std::array::from_fn(|l| Extremes::from_tridiagonal(d[l], e[l], k));
                 let start = std::array::from_fn(|l| lanes[l].gram_start());
                 let scale = std::array::from_fn(|l| lanes[l].parts().2);
                 let lo = laguerre(&d, &e, k, start, scale);
-                for l in 0..LANES {
+                for l in 0..L {
                     let (sd, se, _) = scalar[l].parts();
                     let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
                     assert_eq!(bits(&sd[..k]), bits(&d[l][..k]), "k {k} group {group} lane {l}");
@@ -252,6 +355,25 @@ mod tests {
                 }
             }
         }
-        assert!(compared > 4000, "{compared}");
+        compared
+    }
+
+    #[test]
+    fn four_and_eight_lanes_equal_one_lane_bit_for_bit() {
+        assert!(lanes_equal_one_lane::<4>() > 4000);
+        assert!(lanes_equal_one_lane::<8>() > 8000);
+    }
+
+    /// The skipped step: a diagonal matrix stays diagonal, its entries untouched.
+    #[test]
+    fn a_reduced_column_is_left_as_it_is() {
+        let mut a: LaneMat<1> = [[[0.0]; MAX]; MAX];
+        for i in 0..4 {
+            a[i][i][0] = 1.0 + i as f64;
+        }
+        let (mut d, mut e) = ([[0.0; MAX]], [[0.0; MAX]]);
+        tridiagonalize(&mut a, 4, &mut d, &mut e);
+        assert_eq!(&d[0][..4], &[1.0, 2.0, 3.0, 4.0]);
+        assert!(e[0][..3].iter().all(|x| *x == 0.0));
     }
 }

@@ -25,7 +25,8 @@ use crate::error::{check_finite, Error, Result};
 use crate::model::Robot;
 use crate::partition::PartitionChoice;
 pub(crate) use chain::FixedChain;
-use kernel::{Classify, Kernel, Outcome, LANES};
+use kernel::{Classify, Kernel, Outcome};
+pub use lanes::Level;
 
 /// The result for one configuration.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -218,6 +219,8 @@ struct Prepared<'a> {
     options: &'a AnalysisOptions,
     m: usize,
     kernel: Option<Box<dyn Classify>>,
+    /// The instruction set the groups run on.
+    level: Level,
 }
 
 impl<'a> Prepared<'a> {
@@ -245,6 +248,7 @@ impl<'a> Prepared<'a> {
             options,
             m,
             kernel,
+            level: Level::detect(),
         })
     }
 
@@ -284,20 +288,22 @@ impl<'a> Prepared<'a> {
             out.a_unit[i] = result.a_unit;
         };
         let count = qs.len() / n;
-        let mut outcomes = [Outcome::Fallback; LANES];
+        let lanes = self.level.lanes();
+        let mut buffer = [Outcome::Fallback; 8];
+        let outcomes = &mut buffer[..lanes];
         let mut i = 0;
         while i < count {
-            // Groups of LANES finite configurations go through the kernel side by side; a group
-            // with a non-finite entry goes one by one, so that errors come in row order.
+            // Groups of finite configurations go through the kernel side by side; a group with a
+            // non-finite entry goes one by one, so that errors come in row order.
             if let Some(kernel) = &self.kernel {
-                let group = &qs[i * n..(i + LANES).min(count) * n];
-                if group.len() == LANES * n && group.iter().all(|x| x.is_finite()) {
-                    kernel.classify_lanes(group, &mut outcomes);
+                let group = &qs[i * n..(i + lanes).min(count) * n];
+                if group.len() == lanes * n && group.iter().all(|x| x.is_finite()) {
+                    kernel.classify_group(self.level, group, outcomes);
                     for (l, &outcome) in outcomes.iter().enumerate() {
                         let result = self.finish(outcome, &group[l * n..(l + 1) * n])?;
                         write(i + l, result);
                     }
-                    i += LANES;
+                    i += lanes;
                     continue;
                 }
             }
@@ -373,6 +379,26 @@ pub fn classify(
     out: BatchOutput<'_>,
 ) -> Result<BatchSummary> {
     let prepared = Prepared::new(robot, options)?;
+    check_lengths(robot, prepared.m, qs, &out)?;
+    let mut out = out;
+    prepared.run(qs, 0, &mut out)
+}
+
+/// [`classify`] with the groups run at `level` instead of the widest level the machine has
+/// ([`Level::detect`]): for benchmarks and for checks that every level gives the same bits.
+/// A level the machine lacks runs the baseline code.
+///
+/// # Errors
+/// As [`classify`].
+pub fn classify_at(
+    level: Level,
+    robot: &Robot,
+    qs: &[f64],
+    options: &AnalysisOptions,
+    out: BatchOutput<'_>,
+) -> Result<BatchSummary> {
+    let mut prepared = Prepared::new(robot, options)?;
+    prepared.level = level;
     check_lengths(robot, prepared.m, qs, &out)?;
     let mut out = out;
     prepared.run(qs, 0, &mut out)
@@ -486,7 +512,7 @@ mod tests {
     }
 
     #[test]
-    fn groups_of_lanes_equal_one_configuration_at_a_time_bit_for_bit() {
+    fn groups_at_every_level_equal_one_configuration_at_a_time_bit_for_bit() {
         let mut compared = 0;
         for name in catalog::NAMES {
             let robot = catalog::by_name(name, &[]).unwrap();
@@ -496,20 +522,26 @@ mod tests {
             };
             let n = robot.dof();
             let qs = configurations(n, 4000, 7 + n as u64);
-            for group in qs.chunks_exact(LANES * n) {
-                let mut together = [Outcome::Fallback; LANES];
-                kernel.classify_lanes(group, &mut together);
-                for (l, outcome) in together.iter().enumerate() {
-                    let alone = kernel.classify(&group[l * n..(l + 1) * n]);
-                    match (outcome, &alone) {
-                        (Outcome::Done(a), Outcome::Done(b)) => assert_eq!(bits(a), bits(b), "{name}"),
-                        (Outcome::Fallback, Outcome::Fallback) => {}
-                        _ => panic!("{name}: the lanes and the single path disagree on the fallback"),
+            for level in Level::available() {
+                let lanes = level.lanes();
+                for group in qs.chunks_exact(lanes * n) {
+                    let mut buffer = [Outcome::Fallback; 8];
+                    let together = &mut buffer[..lanes];
+                    kernel.classify_group(level, group, together);
+                    for (l, outcome) in together.iter().enumerate() {
+                        let alone = kernel.classify(&group[l * n..(l + 1) * n]);
+                        match (outcome, &alone) {
+                            (Outcome::Done(a), Outcome::Done(b)) => assert_eq!(bits(a), bits(b), "{name}"),
+                            (Outcome::Fallback, Outcome::Fallback) => {}
+                            _ => panic!("{name}: the lanes and the single path disagree on the fallback"),
+                        }
+                        compared += 1;
                     }
-                    compared += 1;
                 }
             }
         }
-        assert!(compared >= 8 * 4000, "{compared}");
+        // Every catalog arm with a kernel, at every level this machine runs.
+        assert!(compared >= 8 * 4000 * Level::available().len(), "{compared}");
+        eprintln!("levels compared: {:?}", Level::available());
     }
 }

@@ -6,6 +6,8 @@
 // Always inlined into the kernel, whose compile-time sizes then unroll every loop.
 #![allow(clippy::inline_always)]
 
+use super::lanes::{self, LaneMat};
+
 /// Largest dimension handled here.
 pub const MAX: usize = 7;
 
@@ -15,95 +17,8 @@ pub type Mat = [[f64; MAX]; MAX];
 /// The zero matrix.
 pub const ZERO: Mat = [[0.0; MAX]; MAX];
 
-/// Householder reduction of the symmetric `a` (size k) to tridiagonal form `T = Qᵀ a Q`:
-/// returns the diagonal `d` and the off-diagonal `e` (`e[i]` couples `i` and `i + 1`). `a` is
-/// overwritten: the Householder vector of step `col` lies below the diagonal in column `col`
-/// (zero where the step was skipped), for [`back_transform`].
-#[inline(always)]
-fn tridiagonalize(a: &mut Mat, k: usize) -> ([f64; MAX], [f64; MAX]) {
-    let mut d = [0.0; MAX];
-    let mut e = [0.0; MAX];
-    for col in 0..k.saturating_sub(2) {
-        // Householder vector for a[col+1.., col].
-        let mut alpha = 0.0;
-        for i in (col + 1)..k {
-            alpha += a[i][col] * a[i][col];
-        }
-        let alpha_norm = alpha.sqrt();
-        if alpha_norm == 0.0 {
-            clear_below(a, col, k);
-            continue;
-        }
-        let x0 = a[col + 1][col];
-        let beta = if x0 >= 0.0 { -alpha_norm } else { alpha_norm };
-        let mut v = [0.0; MAX];
-        v[col + 1] = x0 - beta;
-        for i in (col + 2)..k {
-            v[i] = a[i][col];
-        }
-        let mut vnorm2 = 0.0;
-        for i in (col + 1)..k {
-            vnorm2 += v[i] * v[i];
-        }
-        if vnorm2 == 0.0 {
-            clear_below(a, col, k);
-            continue;
-        }
-        // A ← H A H with H = I − 2 v vᵀ / (vᵀv), applied to the trailing block.
-        let tau = 2.0 / vnorm2;
-        // Only the trailing block changes beyond row and column `col`, which are set below;
-        // update its lower triangle and mirror it.
-        let mut p = [0.0; MAX];
-        for i in (col + 1)..k {
-            let mut av = 0.0;
-            for j in (col + 1)..k {
-                av += a[i][j] * v[j];
-            }
-            p[i] = tau * av;
-        }
-        let mut vp = 0.0;
-        for i in (col + 1)..k {
-            vp += v[i] * p[i];
-        }
-        let kappa = 0.5 * tau * vp;
-        let mut w = [0.0; MAX];
-        for i in (col + 1)..k {
-            w[i] = p[i] - kappa * v[i];
-        }
-        for i in (col + 1)..k {
-            for j in (col + 1)..=i {
-                let x = a[i][j] - (v[i] * w[j] + w[i] * v[j]);
-                a[i][j] = x;
-                a[j][i] = x;
-            }
-        }
-        // Row and column `col` of T are now (…, d, beta, 0, …): beta goes above the diagonal,
-        // the Householder vector below it.
-        a[col][col + 1] = beta;
-        for i in (col + 1)..k {
-            a[i][col] = v[i];
-        }
-    }
-    for i in 0..k {
-        d[i] = a[i][i];
-        if i + 1 < k {
-            e[i] = a[i][i + 1];
-        }
-    }
-    (d, e)
-}
-
-/// Zeroes column `col` of `a` below the diagonal, where [`tridiagonalize`] skips a step: T
-/// ignores those entries (zero, or squares that underflow) and the step has no reflector.
-#[inline(always)]
-fn clear_below(a: &mut Mat, col: usize, k: usize) {
-    for row in &mut a[(col + 1)..k] {
-        row[col] = 0.0;
-    }
-}
-
 /// `Q x` for the `Q` of a reduction `T = Qᵀ A Q` whose Householder vectors `reduced(i, col)`
-/// ([`tridiagonalize`] and `lanes::tridiagonalize` leave them in place) reflect
+/// ([`lanes::tridiagonalize`] leaves them in place) reflect
 /// `H_col = I − 2 v vᵀ/(vᵀv)`, `Q = H_0 H_1 ⋯ H_{k−3}`: eigenvectors of `A` from those of `T`.
 #[inline(always)]
 pub fn back_transform(reduced: impl Fn(usize, usize) -> f64, k: usize, x: &[f64; MAX]) -> [f64; MAX] {
@@ -126,63 +41,8 @@ pub fn back_transform(reduced: impl Fn(usize, usize) -> f64, k: usize, x: &[f64;
     u
 }
 
-/// `p(x) = det(T − xI)` of the tridiagonal `(d, e)` of size k, with `p'` and `p''`.
-#[inline(always)]
-fn char_poly(d: &[f64; MAX], e: &[f64; MAX], k: usize, x: f64) -> (f64, f64, f64) {
-    let (mut p0, mut p1) = (1.0, d[0] - x);
-    let (mut d0, mut d1) = (0.0, -1.0);
-    let (mut s0, mut s1) = (0.0, 0.0);
-    for i in 1..k {
-        let diag = d[i] - x;
-        let e2 = e[i - 1] * e[i - 1];
-        let p2 = diag * p1 - e2 * p0;
-        let dd2 = -p1 + diag * d1 - e2 * d0;
-        let s2 = -2.0 * d1 + diag * s1 - e2 * s0;
-        (p0, p1) = (p1, p2);
-        (d0, d1) = (d1, dd2);
-        (s0, s1) = (s1, s2);
-    }
-    (p1, d1, s1)
-}
-
-/// Laguerre's iteration from `x0`, which lies left (right) of every eigenvalue of the
-/// tridiagonal matrix: it converges to the smallest (largest) one, cubically once close. The
-/// denominator takes the sign of `p'/p`, which is the direction toward the nearest root and stays
-/// stable when rounding flips the sign of `p` at convergence. It stops once a step is under
-/// `4ε·scale` (`scale` bounds the eigenvalues' magnitude: below that, rounding in `p` decides
-/// the step) or stops shrinking.
-#[inline(always)]
-fn laguerre(d: &[f64; MAX], e: &[f64; MAX], k: usize, x0: f64, scale: f64) -> f64 {
-    let kf = k as f64;
-    let mut x = x0;
-    let mut last = f64::INFINITY;
-    for _ in 0..60 {
-        let (p, dp, ddp) = char_poly(d, e, k, x);
-        if p == 0.0 {
-            return x;
-        }
-        let g = dp / p;
-        let h = g * g - ddp / p;
-        let root = ((kf - 1.0) * (kf * h - g * g)).max(0.0).sqrt();
-        let denom = if g >= 0.0 { g + root } else { g - root };
-        if denom == 0.0 {
-            return x;
-        }
-        let step = kf / denom;
-        if step.abs() >= last {
-            return x;
-        }
-        x -= step;
-        if step.abs() <= 4.0 * f64::EPSILON * scale {
-            return x;
-        }
-        last = step.abs();
-    }
-    x
-}
-
 /// The extreme eigenvalues of a symmetric matrix, from its tridiagonal form: the smallest or
-/// the largest on request, each by [`laguerre`] from its Gershgorin bound.
+/// the largest on request, each by [`lanes::laguerre`] from its Gershgorin bound.
 pub struct Extremes {
     d: [f64; MAX],
     e: [f64; MAX],
@@ -198,14 +58,26 @@ impl Extremes {
     /// Reduces the symmetric `a` (size k ≥ 1), which is overwritten.
     #[inline(always)]
     pub fn new(a: &mut Mat, k: usize) -> Self {
-        let (d, e) = if k == 1 {
+        if k == 1 {
             let mut d = [0.0; MAX];
             d[0] = a[0][0];
-            (d, [0.0; MAX])
-        } else {
-            tridiagonalize(a, k)
-        };
-        Self::from_tridiagonal(d, e, k)
+            return Self::from_tridiagonal(d, [0.0; MAX], k);
+        }
+        // The one-lane instance of the batch loop's reduction.
+        let mut lane: LaneMat<1> = [[[0.0]; MAX]; MAX];
+        for i in 0..k {
+            for j in 0..k {
+                lane[i][j][0] = a[i][j];
+            }
+        }
+        let (mut d, mut e) = ([[0.0; MAX]], [[0.0; MAX]]);
+        lanes::tridiagonalize(&mut lane, k, &mut d, &mut e);
+        for i in 0..k {
+            for j in 0..k {
+                a[i][j] = lane[i][j][0];
+            }
+        }
+        Self::from_tridiagonal(d[0], e[0], k)
     }
 
     /// The tridiagonal matrix with diagonal `d` and sub-diagonal `e` (size k ≥ 1).
@@ -248,7 +120,7 @@ impl Extremes {
         if self.k == 1 {
             return self.d[0];
         }
-        laguerre(&self.d, &self.e, self.k, start, self.scale)
+        lanes::laguerre(&[self.d], &[self.e], self.k, [start], [self.scale])[0]
     }
 
     /// The smallest eigenvalue of a positive semi-definite matrix (a Gram matrix): Laguerre's
