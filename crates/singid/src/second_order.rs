@@ -123,10 +123,22 @@ impl Derivatives {
     /// angular rows (then `J_ω n = 0` at the singularity) or none.
     #[must_use]
     pub fn map_third_order(&self, u: &DVector<f64>, dir: &DVector<f64>) -> f64 {
-        let u6 = self.embed(u);
+        self.embed(u).dot(&self.map_third_derivative6(dir))
+    }
+
+    /// `D³f(n, n, n)` of the task map over all six rows (see [`Derivatives::map_third_order`],
+    /// which is `u₆ ·` this): the twist's third derivative with `½ ω̇ × ω` added to the angular
+    /// rows.
+    #[must_use]
+    pub fn map_third_derivative6(&self, dir: &DVector<f64>) -> Vector6<f64> {
         let omega = self.jacobian6.fixed_rows::<3>(3) * dir;
         let omega_dot = self.second_derivative6(dir).fixed_rows::<3>(3).into_owned();
-        self.third_order(u, dir) + 0.5 * u6.fixed_rows::<3>(3).dot(&omega_dot.cross(&omega))
+        let mut out = self.third_derivative6(dir);
+        let correction = omega_dot.cross(&omega) * 0.5;
+        for i in 0..3 {
+            out[3 + i] += correction[i];
+        }
+        out
     }
 
     /// The task rows of a 6-vector (length m).
@@ -141,13 +153,19 @@ impl Derivatives {
     /// with `J̇ = Σ_l n_l ∂J/∂q_l`.
     #[must_use]
     pub fn third_order(&self, u: &DVector<f64>, dir: &DVector<f64>) -> f64 {
-        let u6 = self.embed(u);
+        self.embed(u).dot(&self.third_derivative6(dir))
+    }
+
+    /// The twist's `(d/ds)² [J(q₀ + s n) n]` at `s = 0` over all six rows
+    /// ([`Derivatives::third_order`] is `u₆ ·` this).
+    #[must_use]
+    pub fn third_derivative6(&self, dir: &DVector<f64>) -> Vector6<f64> {
         let n = self.jacobian6.ncols();
         let mut jdot = Matrix6xX::zeros(n);
         for (l, h) in self.hessian6.iter().enumerate() {
             jdot += h * dir[l];
         }
-        let mut total = 0.0;
+        let mut total = Vector6::zeros();
         for k in 0..n {
             for j in 0..n {
                 let weight = dir[k] * dir[j];
@@ -156,9 +174,12 @@ impl Derivatives {
                 }
                 let (v1, w1) = hessian_column(&jdot, k, &self.jacobian6, j);
                 let (v2, w2) = hessian_column(&self.jacobian6, k, &jdot, j);
-                let v = v1 + v2;
-                let w = w1 + w2;
-                total += weight * (u6.fixed_rows::<3>(0).dot(&v) + u6.fixed_rows::<3>(3).dot(&w));
+                let v = (v1 + v2) * weight;
+                let w = (w1 + w2) * weight;
+                for i in 0..3 {
+                    total[i] += v[i];
+                    total[3 + i] += w[i];
+                }
             }
         }
         total
@@ -262,16 +283,14 @@ impl ThirdOrder {
             &w - null_basis * (null_basis.transpose() * &w)
         };
         let c = mixed_coefficient(theta, &dir);
-        let t0 = derivatives.map_third_order(u, &dir);
+        // D³f(n, n, n) over the six rows, once: T₀ is u's row of it, w₁ needs the task rows.
+        let third6 = derivatives.map_third_derivative6(&dir);
+        let t0 = derivatives.embed(u).dot(&third6);
         let y_nn = u_r.transpose() * derivatives.task_rows_of(&derivatives.second_derivative6(&dir));
         let w0 = min_norm(y_nn);
         let kappa = t0 + 3.0 * c.dot(&w0);
-        // D³f(n, n, n) row by row, and D²f(n, w₀) by polarisation of D²f(x, x).
-        let rows = derivatives.rows.len();
-        let cubic = DVector::from_fn(rows, |i, _| {
-            let e = DVector::from_fn(rows, |j, _| if i == j { 1.0 } else { 0.0 });
-            derivatives.map_third_order(&e, &dir)
-        });
+        // D³f(n, n, n) over the task rows, and D²f(n, w₀) by polarisation of D²f(x, x).
+        let cubic = derivatives.task_rows_of(&third6);
         let mixed = (derivatives.second_derivative6(&(&dir + &w0))
             - derivatives.second_derivative6(&(&dir - &w0)))
             * 0.25;
