@@ -6,7 +6,7 @@ use thiserror::Error;
 
 /// Errors that list names to choose from (candidate links, root links, the joints of a cycle)
 /// list at most this many and count the others, so that a huge file cannot make a huge message.
-pub const MAX_LISTED: usize = 20;
+pub const MAX_LISTED: usize = 10;
 
 /// Everything that can go wrong in singid, with the offending values.
 ///

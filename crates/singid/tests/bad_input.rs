@@ -1396,16 +1396,16 @@ fn absurd_urdf_sizes() {
         tried += 1;
         let e = Robot::from_urdf_str(&text, None, None).unwrap_err();
         let message = e.to_string();
-        assert!(message.contains("and 1980 more"), "{message}");
+        assert!(message.contains("and 1990 more"), "{message}");
         assert!(message.len() < 500, "a message of {} bytes", message.len());
         if ok {
-            // The leaves l0 .. l1999, the first twenty listed.
+            // The leaves l0 .. l1999, the first ten listed.
             let Error::AmbiguousTip { candidates, omitted } = &e else {
                 panic!("expected AmbiguousTip, got {e:?}");
             };
-            let first: Vec<String> = (0..20).map(|i| format!("l{i}")).collect();
-            assert_eq!((candidates, *omitted), (&first, 1980));
-            // An unknown tip lists the first twenty links of 2 001 (root, l0 .. l18).
+            let first: Vec<String> = (0..10).map(|i| format!("l{i}")).collect();
+            assert_eq!((candidates, *omitted), (&first, 1990));
+            // An unknown tip lists the first ten links of 2 001 (root, l0 .. l8).
             tried += 1;
             let unknown = Robot::from_urdf_str(&text, None, Some("l2000")).unwrap_err();
             let Error::UnknownLink {
@@ -1417,11 +1417,11 @@ fn absurd_urdf_sizes() {
                 panic!("expected UnknownLink, got {unknown:?}");
             };
             let first: Vec<String> = std::iter::once("root".to_owned())
-                .chain((0..19).map(|i| format!("l{i}")))
+                .chain((0..9).map(|i| format!("l{i}")))
                 .collect();
-            assert_eq!((link.as_str(), candidates, *omitted), ("l2000", &first, 1981));
+            assert_eq!((link.as_str(), candidates, *omitted), ("l2000", &first, 1991));
             let message = unknown.to_string();
-            assert!(message.ends_with("l18, and 1981 more"), "{message}");
+            assert!(message.ends_with("l8, and 1991 more"), "{message}");
             assert!(message.len() < 500, "a message of {} bytes", message.len());
             // With a tip, the star is a one-joint robot.
             tried += 1;

@@ -500,6 +500,8 @@ fn unknown_base_or_tip_links_are_named_with_the_links_to_choose_from() {
     let links = link_names_in(&data("ur5.urdf"));
     assert_eq!(links.len(), 12);
     assert_eq!((links[0].as_str(), links[11].as_str()), ("world", "base"));
+    // The first MAX_LISTED (10) of the 12 are listed, the others counted.
+    let listed = links[..singid::error::MAX_LISTED].to_vec();
     for (base, tip, unknown) in [
         (Some("pedestal"), Some("tool0"), "pedestal"),
         (None, Some("gripper"), "gripper"),
@@ -509,15 +511,15 @@ fn unknown_base_or_tip_links_are_named_with_the_links_to_choose_from() {
             err,
             Error::UnknownLink {
                 link: unknown.into(),
-                candidates: links.clone(),
-                omitted: 0
+                candidates: listed.clone(),
+                omitted: 2
             }
         );
         assert_eq!(
             err.to_string(),
             format!(
-                "link '{unknown}' is not in the URDF; its links are {}",
-                links.join(", ")
+                "link '{unknown}' is not in the URDF; its links are {}, and 2 more",
+                listed.join(", ")
             )
         );
     }
