@@ -164,37 +164,54 @@ impl<const M: usize, const N: usize> Classify for Kernel<M, N> {
     }
 
     fn classify_group(&self, level: Level, qs: &[f64], out: &mut [Outcome]) {
-        level.run(Group {
-            kernel: self,
-            qs,
-            out,
-        });
+        // Each level runs its own lane count only, so each is compiled once per kernel.
+        let done = match level {
+            Level::V4 => <&mut [Outcome; 8]>::try_from(&mut *out).ok().and_then(|out| {
+                Level::run_v4(Group {
+                    kernel: self,
+                    qs,
+                    out,
+                })
+            }),
+            Level::V3 => <&mut [Outcome; 4]>::try_from(&mut *out).ok().and_then(|out| {
+                Level::run_v3(Group {
+                    kernel: self,
+                    qs,
+                    out,
+                })
+            }),
+            Level::Baseline => <&mut [Outcome; 4]>::try_from(&mut *out).ok().map(|out| {
+                Level::run_baseline(Group {
+                    kernel: self,
+                    qs,
+                    out,
+                });
+            }),
+        };
+        if done.is_none() {
+            for (l, o) in out.iter_mut().enumerate() {
+                *o = self.classify_one(&qs[l * N..(l + 1) * N]);
+            }
+        }
     }
 }
 
-/// One group of configurations for [`Level::run`]: `with_simd` is inlined into code compiled for
-/// the level's instruction set, and the kernel's steps, all `#[inline(always)]`, with it.
-struct Group<'a, const M: usize, const N: usize> {
+/// One group of `L` configurations for a level's entry point ([`Level::run_v4`], …):
+/// `with_simd` is inlined into code compiled for the level's instruction set, and the kernel's
+/// steps, all `#[inline(always)]`, with it.
+struct Group<'a, const M: usize, const N: usize, const L: usize> {
     kernel: &'a Kernel<M, N>,
     qs: &'a [f64],
-    out: &'a mut [Outcome],
+    out: &'a mut [Outcome; L],
 }
 
-impl<const M: usize, const N: usize> pulp::WithSimd for Group<'_, M, N> {
+impl<const M: usize, const N: usize, const L: usize> pulp::WithSimd for Group<'_, M, N, L> {
     type Output = ();
 
     #[inline(always)]
     #[allow(clippy::inline_always)]
     fn with_simd<S: pulp::Simd>(self, _simd: S) {
-        if let Ok(out) = <&mut [Outcome; 8]>::try_from(&mut *self.out) {
-            self.kernel.classify_lanes(self.qs, out);
-        } else if let Ok(out) = <&mut [Outcome; 4]>::try_from(&mut *self.out) {
-            self.kernel.classify_lanes(self.qs, out);
-        } else {
-            for (l, o) in self.out.iter_mut().enumerate() {
-                *o = self.kernel.classify_one(&self.qs[l * N..(l + 1) * N]);
-            }
-        }
+        self.kernel.classify_lanes(self.qs, self.out);
     }
 }
 

@@ -69,25 +69,33 @@ impl Level {
         }
     }
 
-    /// Runs `op` compiled for this level's instruction set (`op` must be inlined all the way
-    /// down for its loops to use it: the kernel's steps are `#[inline(always)]`).
-    pub fn run<Op: pulp::WithSimd>(self, op: Op) -> Op::Output {
+    /// Runs `op` compiled for AVX-512 (x86-64-v4); `None` where the machine lacks it. Each
+    /// level has its own entry point so that an operation is compiled for the one level it is
+    /// meant for (`op` must be inlined all the way down for its loops to use the instruction
+    /// set: the kernel's steps are `#[inline(always)]`).
+    pub fn run_v4<Op: pulp::WithSimd>(op: Op) -> Option<Op::Output> {
         #[cfg(target_arch = "x86_64")]
-        {
-            match self {
-                Self::V4 => {
-                    if let Some(simd) = pulp::x86::V4::try_new() {
-                        return pulp::Simd::vectorize(simd, op);
-                    }
-                }
-                Self::V3 => {
-                    if let Some(simd) = pulp::x86::V3::try_new() {
-                        return pulp::Simd::vectorize(simd, op);
-                    }
-                }
-                Self::Baseline => {}
-            }
+        if let Some(simd) = pulp::x86::V4::try_new() {
+            return Some(pulp::Simd::vectorize(simd, op));
         }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = op;
+        None
+    }
+
+    /// Runs `op` compiled for AVX2 and FMA (x86-64-v3); `None` where the machine lacks them.
+    pub fn run_v3<Op: pulp::WithSimd>(op: Op) -> Option<Op::Output> {
+        #[cfg(target_arch = "x86_64")]
+        if let Some(simd) = pulp::x86::V3::try_new() {
+            return Some(pulp::Simd::vectorize(simd, op));
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = op;
+        None
+    }
+
+    /// Runs `op` compiled for the build's baseline.
+    pub fn run_baseline<Op: pulp::WithSimd>(op: Op) -> Op::Output {
         op.with_simd(pulp::Scalar::new())
     }
 }
