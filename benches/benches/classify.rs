@@ -19,12 +19,16 @@ fn classify_all(robot: &Robot, flat: &[f64], threads: Option<usize>) -> u64 {
     let mut corank = vec![0u8; count];
     let mut dir = vec![0.0; count * 6];
     let mut a = vec![0.0; count];
+    let mut w = vec![0.0; count];
+    let mut kappa = vec![0.0; count];
     let out = BatchOutput {
         class: &mut class,
         sigma_min: &mut sigma,
         corank: &mut corank,
         feasible_direction: &mut dir,
         a_unit: &mut a,
+        manipulability: &mut w,
+        condition_number: &mut kappa,
     };
     let options = AnalysisOptions::default();
     match threads {

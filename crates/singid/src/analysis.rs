@@ -192,6 +192,20 @@ impl Analysis {
         self.svd.sigma_min()
     }
 
+    /// Yoshikawa's manipulability `w = √det(J Jᵀ)` of the task Jacobian: the product of its
+    /// singular values (zero at a singular configuration, in the units of `J` to the power m).
+    #[must_use]
+    pub fn manipulability(&self) -> f64 {
+        self.svd.sigma.iter().product()
+    }
+
+    /// The condition number `κ = σ_1/σ_min` of the task Jacobian, `∞` where `σ_min = 0`
+    /// (at least 1).
+    #[must_use]
+    pub fn condition_number(&self) -> f64 {
+        condition_number(self.svd.sigma_max(), self.sigma_min())
+    }
+
     /// `B` and `C` of `d̈ = q̇_sᵀ A q̇_s + B q̇_s + C` for regular task rates `Ẏ` (length r),
     /// one pair per singular direction.
     ///
@@ -222,6 +236,16 @@ impl Analysis {
                 )
             })
             .collect())
+    }
+}
+
+/// `κ = σ_1/σ_min`, `∞` where `σ_min = 0` (also for a zero Jacobian).
+#[must_use]
+pub fn condition_number(sigma_max: f64, sigma_min: f64) -> f64 {
+    if sigma_min > 0.0 {
+        sigma_max / sigma_min
+    } else {
+        f64::INFINITY
     }
 }
 

@@ -32,7 +32,7 @@ pub use error::{Error, Result};
 pub use escape::{AccelerationRoots, Escape, Feasibility};
 pub use fibre::{Reconfiguration, TaskMap};
 pub use kinematics::{ChainState, Frame, Task};
-pub use model::{Joint, JointKind, Limits, Robot};
+pub use model::{Joint, JointKind, LimitViolation, Limits, Robot};
 pub use partition::{Partition, PartitionChoice};
 pub use search::{Family, SearchOptions};
 pub use second_order::{Derivatives, ThirdOrder};

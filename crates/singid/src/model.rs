@@ -373,6 +373,74 @@ impl Robot {
         }
         check_finite("q", q)
     }
+
+    /// The joints of `q` outside their [`Limits`], in joint order (empty when `q` is within
+    /// them; a value on a bound is within).
+    ///
+    /// ```
+    /// use singid::catalog;
+    /// let robot = catalog::panda();
+    /// let q = [0.0, 0.0, 0.0, -1.0, 0.0, 2.0, 3.5]; // joint 7 stops at ±2.8973 rad
+    /// let outside = robot.limit_violations(&q)?;
+    /// assert_eq!(outside.len(), 1);
+    /// assert_eq!(outside[0].joint, 6);
+    /// # Ok::<(), singid::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`Error::Shape`] or [`Error::NonFinite`] for a bad `q`.
+    pub fn limit_violations(&self, q: &[f64]) -> Result<Vec<LimitViolation>> {
+        self.check_q(q)?;
+        Ok(self
+            .joints
+            .iter()
+            .zip(q)
+            .enumerate()
+            .filter_map(|(joint, (j, &value))| {
+                let limits = j.limits?;
+                (value < limits.lower || value > limits.upper).then_some(LimitViolation {
+                    joint,
+                    value,
+                    limits,
+                })
+            })
+            .collect())
+    }
+
+    /// Whether each row of `qs` (row-major, `n` values per row) is within the joint limits,
+    /// into `out` (one entry per row). NaN is outside.
+    ///
+    /// # Errors
+    /// [`Error::Shape`] when `qs` is not a whole number of rows or `out` has another length.
+    pub fn within_limits(&self, qs: &[f64], out: &mut [bool]) -> Result<()> {
+        let n = self.dof();
+        if qs.len() % n != 0 || qs.len() / n != out.len() {
+            return Err(Error::Shape {
+                what: "Q".into(),
+                expected: format!("({}, {n}) flattened row by row", out.len()),
+                got: format!("{} values", qs.len()),
+            });
+        }
+        for (row, inside) in qs.chunks_exact(n).zip(out.iter_mut()) {
+            *inside = self
+                .joints
+                .iter()
+                .zip(row)
+                .all(|(j, &value)| j.limits.is_none_or(|l| value >= l.lower && value <= l.upper));
+        }
+        Ok(())
+    }
+}
+
+/// A joint value outside the joint's limits ([`Robot::limit_violations`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LimitViolation {
+    /// Index of the joint (0-based).
+    pub joint: usize,
+    /// Its value in the configuration.
+    pub value: f64,
+    /// Its limits.
+    pub limits: Limits,
 }
 
 /// Checks that a chain of `count` joints is neither empty nor longer than [`MAX_JOINTS`].

@@ -395,12 +395,15 @@ impl Search<'_> {
     fn classify(&self, q: &[f64]) -> Result<(u8, usize)> {
         let (mut class, mut sigma_min, mut corank) = ([0_u8], [0.0], [0_u8]);
         let (mut direction, mut a_unit) = ([0.0; 6], [0.0]);
+        let (mut manipulability, mut condition_number) = ([0.0], [0.0]);
         let out = BatchOutput {
             class: &mut class,
             sigma_min: &mut sigma_min,
             corank: &mut corank,
             feasible_direction: &mut direction[..self.rows.len()],
             a_unit: &mut a_unit,
+            manipulability: &mut manipulability,
+            condition_number: &mut condition_number,
         };
         batch::classify(self.robot, q, &self.options.analysis, out)?;
         Ok((class[0], usize::from(corank[0])))

@@ -65,6 +65,29 @@ fn compare(robot: &Robot, qs: &[f64]) {
         for r in 0..m {
             assert!((out.feasible_direction[i * m + r] - expected.feasible_direction[r]).abs() < 1e-9);
         }
+        // w = √det(J Jᵀ) and κ = σ_1/σ_min: to a relative 1e-9 away from singular sets, to
+        // 1e-12 σ_1^m (w) and 1e-12 in σ_min/σ_1 = 1/κ near them.
+        let w = analysis.manipulability();
+        let w_err = (out.manipulability[i] - w).abs();
+        assert!(
+            w_err <= 1e-9 * w + 1e-12 * sigma1.powi(i32::try_from(m).unwrap()),
+            "{} manipulability {} vs {w} at {q:?}",
+            robot.name(),
+            out.manipulability[i]
+        );
+        assert_eq!(out.manipulability[i].to_bits(), par.manipulability[i].to_bits());
+        assert_eq!(
+            out.condition_number[i].to_bits(),
+            par.condition_number[i].to_bits()
+        );
+        let inverse = 1.0 / analysis.condition_number();
+        assert!(
+            (1.0 / out.condition_number[i] - inverse).abs() <= 1e-9 * inverse + 1e-12,
+            "{} condition number {} vs {} at {q:?}",
+            robot.name(),
+            out.condition_number[i],
+            analysis.condition_number()
+        );
         if expected.a_unit.is_nan() {
             assert!(out.a_unit[i].is_nan());
         } else {
@@ -153,4 +176,40 @@ fn bad_rows_and_lengths_are_errors() {
     )
     .unwrap_err();
     assert!(matches!(err, singid::Error::InvalidParameter { .. }), "{err}");
+}
+
+/// `within_limits` and `limit_violations` agree with the limits read joint by joint.
+#[test]
+fn limits_are_checked_row_by_row() {
+    let robot = catalog::panda();
+    let mut rng = StdRng::seed_from_u64(4);
+    let n = robot.dof();
+    let qs: Vec<f64> = (0..200 * n).map(|_| rng.random_range(-4.0..4.0)).collect();
+    let mut inside = vec![false; 200];
+    robot.within_limits(&qs, &mut inside).unwrap();
+    let mut outside_count = 0;
+    for (q, &ok) in qs.chunks(n).zip(&inside) {
+        let expected: Vec<usize> = (0..n)
+            .filter(|&j| {
+                let l = robot.joints()[j].limits.unwrap();
+                q[j] < l.lower || q[j] > l.upper
+            })
+            .collect();
+        let found: Vec<usize> = robot
+            .limit_violations(q)
+            .unwrap()
+            .iter()
+            .map(|v| v.joint)
+            .collect();
+        assert_eq!(found, expected);
+        assert_eq!(ok, expected.is_empty());
+        outside_count += usize::from(!ok);
+    }
+    assert!(outside_count > 0 && outside_count < 200);
+    // A value on a bound is within; a row of the wrong length is a shape error.
+    let mut q = vec![0.0, 0.0, 0.0, -1.0, 0.0, 1.0, 0.0];
+    q[3] = robot.joints()[3].limits.unwrap().upper;
+    assert!(robot.limit_violations(&q).unwrap().is_empty());
+    assert!(robot.within_limits(&qs, &mut inside[..10]).is_err());
+    assert!(robot.limit_violations(&q[..6]).is_err());
 }

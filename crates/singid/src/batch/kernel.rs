@@ -36,9 +36,9 @@ use nalgebra::{SMatrix, Vector3};
 use super::chain::FixedChain;
 use super::lanes::{self, LaneDiag, LaneMat, Level};
 use super::self_motion::{FibreProblem, FibreVerdict};
-use super::small::{back_transform, jacobi_eigen, Extremes, Mat, MAX, ZERO};
-use super::ConfigResult;
-use crate::analysis::{Tolerances, ROUNDING_RTOL};
+use super::small::{back_transform, jacobi_eigen, row_volume, Extremes, Mat, MAX, ZERO};
+use super::{ConfigResult, Measures};
+use crate::analysis::{condition_number, Tolerances, ROUNDING_RTOL};
 use crate::classification::ClassCode;
 use crate::second_order::{kappa_tolerance, MAX_MAGNITUDE};
 use crate::svd::canonical_sign;
@@ -370,11 +370,18 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         let near_bound = self
             .tol
             .near_singular_threshold((hi_bound * trace).sqrt(), rounding);
-        if sigma_est > near_bound * (1.0 + MARGIN) && lo >= SEPARATION * SEPARATION * hi_bound {
-            return Outcome::Done(ConfigResult::regular(sigma_est));
-        }
         let hi = extremes.largest();
         let sigma1 = (hi * trace).sqrt();
+        // The measures where σ_min comes from the screen (`lo ≥ SEPARATION² hi`): the
+        // determinant of the tridiagonal form to a relative `ε/lo ≤ 1e6 ε`, so w to `1e-10`.
+        let screened = |sigma_min: f64| Measures {
+            manipulability: extremes.determinant().max(0.0).sqrt()
+                * [trace.sqrt(); M].iter().product::<f64>(),
+            condition_number: condition_number(sigma1, sigma_min),
+        };
+        if sigma_est > near_bound * (1.0 + MARGIN) && lo >= SEPARATION * SEPARATION * hi_bound {
+            return Outcome::Done(ConfigResult::regular(sigma_est, screened(sigma_est)));
+        }
         let near = self.tol.near_singular_threshold(sigma1, rounding);
         let rank_tol = self.tol.rank_tolerance(sigma1, rounding);
         let near_border = |x: f64, t: f64| (x - t).abs() <= MARGIN * t;
@@ -384,10 +391,11 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
             && !near_border(sigma_est, rank_tol)
             && !near_border(sigma_est, near)
         {
+            let measures = screened(sigma_est);
             return Outcome::Done(if sigma_est <= near {
-                ConfigResult::near_singular(sigma_est)
+                ConfigResult::near_singular(sigma_est, measures)
             } else {
-                ConfigResult::regular(sigma_est)
+                ConfigResult::regular(sigma_est, measures)
             });
         }
         // σ_2 (the second eigenvalue of G): under SEPARATION · σ_1, or near the rank tolerance,
@@ -433,6 +441,13 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
             *lj = (0..m).map(|i| u[i] * jt[i][j]).sum();
         }
         let sigma_min = l[..N].iter().map(|x| x * x).sum::<f64>().sqrt();
+        // Close to singular the Gram determinant loses its digits (its error ε σ_1^{2m} is
+        // then as large as itself): w is the volume of the rows of J_t, from a QR, accurate to
+        // `ε σ_1^m` as the SVD's product is.
+        let measures = Measures {
+            manipulability: row_volume(&jt, m, N),
+            condition_number: condition_number(sigma1, sigma_min),
+        };
         // Inverse iteration finds u to an angle of ε (σ_1/σ_2)², so σ_min = ‖uᵀJ‖ to
         // ε σ_1²/σ_2: the decision band around each threshold is at least that wide.
         let sigma_band = UNCERTAINTY * f64::EPSILON * sigma1 * sigma1 / (lambda2 * trace).sqrt();
@@ -442,9 +457,9 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         }
         if sigma_min > rank_tol {
             return Outcome::Done(if sigma_min <= near {
-                ConfigResult::near_singular(sigma_min)
+                ConfigResult::near_singular(sigma_min, measures)
             } else {
-                ConfigResult::regular(sigma_min)
+                ConfigResult::regular(sigma_min, measures)
             });
         }
         // Householder basis W of u⊥: H = I − 2 v vᵀ/(vᵀv), v = u + sign(u_last) e_last.
@@ -480,19 +495,20 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
             sigma: (sigma_min, sigma1),
             rounding,
         };
-        self.singular(jac, &k, &u, &fibre, zero_tolerance)
+        self.singular(jac, &k, &u, &fibre, measures, zero_tolerance)
     }
 
     /// Corank-1 analysis: null space, Θ, A, classification (THEORY.md §3–§6) from `K` (J in a
     /// basis of `u⊥`, `M − 1` rows) and `u`; `zero_tolerance`
     /// maps the Hessian scale to the zero tolerance of `A`, `c` and `T₀` and the half-width of
-    /// the band around it inside which the fallback decides.
+    /// the band around it inside which the fallback decides; `measures` go into the result.
     fn singular(
         &self,
         jac: &SMatrix<f64, 6, N>,
         k: &Mat,
         u: &[f64; MAX],
         fibre: &FibreInput<'_>,
+        measures: Measures,
         zero_tolerance: impl Fn(f64) -> (f64, f64),
     ) -> Outcome {
         let (m, r) = (M, M - 1);
@@ -607,6 +623,7 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
                 sigma_min,
                 direction,
                 weakest,
+                measures,
             ));
         }
         if pos > 0 && neg > 0 {
@@ -615,6 +632,7 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
                 sigma_min,
                 direction,
                 weakest,
+                measures,
             ));
         }
         // A vanishes along its kernel: third order along each kernel direction. In a null space
@@ -646,6 +664,7 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
                 sigma_min,
                 direction,
                 weakest,
+                measures,
             ));
         }
         // κ vanishes too: trace the fibre of the held rows, here in the Householder basis of u⊥
@@ -680,7 +699,13 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
             FibreVerdict::NotSelfMotion => ClassCode::Degenerate,
             FibreVerdict::Uncertain => return Outcome::Fallback,
         };
-        Outcome::Done(ConfigResult::singular(class as u8, sigma_min, direction, weakest))
+        Outcome::Done(ConfigResult::singular(
+            class as u8,
+            sigma_min,
+            direction,
+            weakest,
+            measures,
+        ))
     }
 
     /// `κ = T₀ + 3 cᵀw₀` and `|w₀|` along the unit null direction `n` (see [`crate::ThirdOrder`]):

@@ -42,33 +42,57 @@ pub struct ConfigResult {
     /// For corank 1: the eigenvalue of `A_unit` of smallest magnitude (the scalar `A_unit` when
     /// n = m), NaN for regular, near-singular and corank ≥ 2 configurations.
     pub a_unit: f64,
+    /// Manipulability `w = √det(J Jᵀ)` of the task Jacobian ([`Analysis::manipulability`]).
+    pub manipulability: f64,
+    /// Condition number `κ = σ_1/σ_min` of the task Jacobian, `∞` where `σ_min = 0`
+    /// ([`Analysis::condition_number`]).
+    pub condition_number: f64,
+}
+
+/// The two measures of the task Jacobian that the batch loop reports beside the class.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Measures {
+    /// `w = √det(J Jᵀ)`.
+    pub manipulability: f64,
+    /// `κ = σ_1/σ_min`.
+    pub condition_number: f64,
 }
 
 impl ConfigResult {
-    fn regular(sigma_min: f64) -> Self {
+    fn regular(sigma_min: f64, measures: Measures) -> Self {
         Self {
             class: 0,
             sigma_min,
             corank: 0,
             feasible_direction: [0.0; 6],
             a_unit: f64::NAN,
+            manipulability: measures.manipulability,
+            condition_number: measures.condition_number,
         }
     }
 
-    fn near_singular(sigma_min: f64) -> Self {
+    fn near_singular(sigma_min: f64, measures: Measures) -> Self {
         Self {
             class: 1,
-            ..Self::regular(sigma_min)
+            ..Self::regular(sigma_min, measures)
         }
     }
 
-    fn singular(class: u8, sigma_min: f64, feasible_direction: [f64; 6], a_unit: f64) -> Self {
+    fn singular(
+        class: u8,
+        sigma_min: f64,
+        feasible_direction: [f64; 6],
+        a_unit: f64,
+        measures: Measures,
+    ) -> Self {
         Self {
             class,
             sigma_min,
             corank: 1,
             feasible_direction,
             a_unit,
+            manipulability: measures.manipulability,
+            condition_number: measures.condition_number,
         }
     }
 
@@ -98,6 +122,8 @@ impl ConfigResult {
             corank: u8::try_from(analysis.corank).unwrap_or(u8::MAX),
             feasible_direction,
             a_unit,
+            manipulability: analysis.manipulability(),
+            condition_number: analysis.condition_number(),
         }
     }
 }
@@ -115,6 +141,10 @@ pub struct BatchOutput<'a> {
     pub feasible_direction: &'a mut [f64],
     /// `A_unit` (length N; see [`ConfigResult::a_unit`]).
     pub a_unit: &'a mut [f64],
+    /// Manipulability `√det(J Jᵀ)` (length N).
+    pub manipulability: &'a mut [f64],
+    /// Condition number `σ_1/σ_min` (length N; `∞` at `σ_min = 0`).
+    pub condition_number: &'a mut [f64],
 }
 
 /// Owned outputs of a batch of `count` configurations with a task of `m` rows, for callers
@@ -133,6 +163,10 @@ pub struct BatchResults {
     pub feasible_direction: Vec<f64>,
     /// `A_unit` (length `count`).
     pub a_unit: Vec<f64>,
+    /// Manipulability `√det(J Jᵀ)` (length `count`).
+    pub manipulability: Vec<f64>,
+    /// Condition number `σ_1/σ_min` (length `count`).
+    pub condition_number: Vec<f64>,
 }
 
 impl BatchResults {
@@ -145,6 +179,8 @@ impl BatchResults {
             corank: vec![u8::MAX; count],
             feasible_direction: vec![f64::NAN; count * m],
             a_unit: vec![f64::NAN; count],
+            manipulability: vec![f64::NAN; count],
+            condition_number: vec![f64::NAN; count],
         }
     }
 
@@ -156,6 +192,8 @@ impl BatchResults {
             corank: &mut self.corank,
             feasible_direction: &mut self.feasible_direction,
             a_unit: &mut self.a_unit,
+            manipulability: &mut self.manipulability,
+            condition_number: &mut self.condition_number,
         }
     }
 }
@@ -286,6 +324,8 @@ impl<'a> Prepared<'a> {
             out.corank[i] = result.corank;
             out.feasible_direction[i * m..(i + 1) * m].copy_from_slice(&result.feasible_direction[..m]);
             out.a_unit[i] = result.a_unit;
+            out.manipulability[i] = result.manipulability;
+            out.condition_number[i] = result.condition_number;
         };
         let count = qs.len() / n;
         let lanes = self.level.lanes();
@@ -338,6 +378,8 @@ fn check_lengths(robot: &Robot, m: usize, qs: &[f64], out: &BatchOutput<'_>) -> 
         ("corank", out.corank.len(), count),
         ("feasible_direction", out.feasible_direction.len(), count * m),
         ("a_unit", out.a_unit.len(), count),
+        ("manipulability", out.manipulability.len(), count),
+        ("condition_number", out.condition_number.len(), count),
     ];
     for (what, got, expected) in lens {
         if got != expected {
@@ -360,12 +402,15 @@ fn check_lengths(robot: &Robot, m: usize, qs: &[f64], out: &BatchOutput<'_>) -> 
 /// let qs = [0.3, -1.0, 0.0, 0.4, 1.1, 0.2, 0.1, -1.2, 1.3, 0.3, 0.9, -0.4];
 /// let (mut class, mut sigma, mut corank) = ([0u8; 2], [0.0; 2], [0u8; 2]);
 /// let (mut dir, mut a) = ([0.0; 12], [0.0; 2]);
+/// let (mut w, mut kappa) = ([0.0; 2], [0.0; 2]);
 /// let out = batch::BatchOutput {
 ///     class: &mut class, sigma_min: &mut sigma, corank: &mut corank,
 ///     feasible_direction: &mut dir, a_unit: &mut a,
+///     manipulability: &mut w, condition_number: &mut kappa,
 /// };
 /// batch::classify(&robot, &qs, &AnalysisOptions::default(), out)?;
 /// assert_eq!(class, [2, 0]); // fold (elbow), regular
+/// assert!(w[0] < 1e-12 && w[1] > 1e-3 && kappa[1] < 1e3);
 /// # Ok::<(), singid::Error>(())
 /// ```
 ///
@@ -431,6 +476,8 @@ pub fn classify_parallel(
             corank,
             feasible_direction,
             a_unit,
+            manipulability,
+            condition_number,
         } = out;
         qs.par_chunks(CHUNK * n)
             .zip(class.par_chunks_mut(CHUNK))
@@ -438,15 +485,25 @@ pub fn classify_parallel(
             .zip(corank.par_chunks_mut(CHUNK))
             .zip(feasible_direction.par_chunks_mut(CHUNK * m.max(1)))
             .zip(a_unit.par_chunks_mut(CHUNK))
+            .zip(manipulability.par_chunks_mut(CHUNK))
+            .zip(condition_number.par_chunks_mut(CHUNK))
             .enumerate()
             .map(
-                |(chunk, (((((q, class), sigma_min), corank), feasible_direction), a_unit))| {
+                |(
+                    chunk,
+                    (
+                        ((((((q, class), sigma_min), corank), feasible_direction), a_unit), manipulability),
+                        condition_number,
+                    ),
+                )| {
                     let mut out = BatchOutput {
                         class,
                         sigma_min,
                         corank,
                         feasible_direction,
                         a_unit,
+                        manipulability,
+                        condition_number,
                     };
                     prepared.run(q, chunk * CHUNK, &mut out)
                 },
@@ -480,13 +537,15 @@ mod tests {
     use super::*;
     use crate::catalog;
 
-    fn bits(r: &ConfigResult) -> (u8, u64, u8, [u64; 6], u64) {
+    fn bits(r: &ConfigResult) -> (u8, u64, u8, [u64; 6], u64, u64, u64) {
         (
             r.class,
             r.sigma_min.to_bits(),
             r.corank,
             r.feasible_direction.map(f64::to_bits),
             r.a_unit.to_bits(),
+            r.manipulability.to_bits(),
+            r.condition_number.to_bits(),
         )
     }
 

@@ -41,6 +41,33 @@ pub fn back_transform(reduced: impl Fn(usize, usize) -> f64, k: usize, x: &[f64;
     u
 }
 
+/// The volume `√det(A Aᵀ)` spanned by the first `m` rows of `a` (each of `n` entries): the
+/// product of the diagonal of `R` in the QR factorisation of `Aᵀ`, by modified Gram–Schmidt,
+/// whose `R` is backward stable (each `|R_ii|` with the absolute error `ε ‖A‖`, however close the
+/// rows are to dependent).
+#[must_use]
+pub fn row_volume(a: &Mat, m: usize, n: usize) -> f64 {
+    let mut rows = *a;
+    let mut volume = 1.0;
+    for i in 0..m {
+        let norm = rows[i][..n].iter().map(|x| x * x).sum::<f64>().sqrt();
+        volume *= norm;
+        if norm == 0.0 {
+            return 0.0;
+        }
+        for x in &mut rows[i][..n] {
+            *x /= norm;
+        }
+        for k in i + 1..m {
+            let dot: f64 = (0..n).map(|j| rows[i][j] * rows[k][j]).sum();
+            for j in 0..n {
+                rows[k][j] -= dot * rows[i][j];
+            }
+        }
+    }
+    volume
+}
+
 /// The extreme eigenvalues of a symmetric matrix, from its tridiagonal form: the smallest or
 /// the largest on request, each by [`lanes::laguerre`] from its Gershgorin bound.
 pub struct Extremes {
@@ -161,6 +188,21 @@ impl Extremes {
             count += usize::from(q < 0.0);
         }
         count
+    }
+
+    /// The determinant of the tridiagonal form (its continuant, `p_i = d_i p_{i−1} −
+    /// e_{i−1}² p_{i−2}`), the product of its eigenvalues: with the eigenvalues' absolute error
+    /// `ε·scale`, relative to the determinant `ε·scale/λ_min` (accurate where the smallest
+    /// eigenvalue is well apart from zero).
+    #[inline(always)]
+    pub fn determinant(&self) -> f64 {
+        let (mut previous, mut p) = (1.0, self.d[0]);
+        for i in 1..self.k {
+            let next = self.d[i] * p - self.e[i - 1] * self.e[i - 1] * previous;
+            previous = p;
+            p = next;
+        }
+        p
     }
 
     /// The largest eigenvalue.
