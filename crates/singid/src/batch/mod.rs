@@ -410,7 +410,7 @@ fn check_lengths(robot: &Robot, m: usize, qs: &[f64], out: &BatchOutput<'_>) -> 
 /// };
 /// batch::classify(&robot, &qs, &AnalysisOptions::default(), out)?;
 /// assert_eq!(class, [2, 0]); // fold (elbow), regular
-/// assert!(w[0] < 1e-12 && w[1] > 1e-3 && kappa[1] < 1e3);
+/// assert!(w[1] > 0.0 && kappa[0] >= 1e4 && kappa[1] < 100.0); // σ_min ≤ 1e-4 σ_1, > 1e-2 σ_1
 /// # Ok::<(), singid::Error>(())
 /// ```
 ///
