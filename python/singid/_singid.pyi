@@ -1029,6 +1029,47 @@ class Robot:
             For bad input.
         """
 
+    def feasible_acceleration_for_twist(
+        self,
+        q: npt.ArrayLike,
+        twist: npt.ArrayLike,
+        dddot: float,
+        task: _Task = None,
+        threshold: float | None = None,
+        partition: _Partition = None,
+        rank_rtol: float | None = None,
+    ) -> AccelerationRoots:
+        """:meth:`feasible_acceleration` for a task twist instead of the rotated rates.
+
+        ``Y_dot = U_r.T @ twist`` is derived from the analysis at ``q``; the joint rates of the
+        result then realise the twist (``J @ joint_rates[i] == twist``).
+
+        Parameters
+        ----------
+        q : array_like, shape (n,)
+        twist : array_like, shape (m,)
+            Task twist: the task rows of ``[v; omega]`` in the base frame. It must have no
+            component along the lost direction ``u`` (up to ``1e-9 * max|twist|``): no joint
+            rate gives one at the singularity; ``dddot`` requests the motion along ``u``.
+        dddot : float
+            Requested acceleration along the singular direction ``u``.
+        task, threshold, partition, rank_rtol
+            As :meth:`analyze`.
+
+        Returns
+        -------
+        AccelerationRoots
+
+        Raises
+        ------
+        NotSingularError
+            When ``q`` is not singular.
+        InvalidParameterError
+            For a redundant or corank >= 2 configuration, or a twist along ``u``.
+        ShapeError, NonFiniteError
+            For bad input.
+        """
+
     def classify(
         self,
         q: npt.ArrayLike,

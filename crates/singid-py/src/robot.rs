@@ -838,6 +838,57 @@ impl PyRobot {
         Ok(PyAccelerationRoots::new(result, robot.dof()))
     }
 
+    /// :meth:`feasible_acceleration` for a task twist instead of the rotated rates.
+    ///
+    /// ``Y_dot = U_r.T @ twist`` is derived from the analysis at ``q``; the joint rates of the
+    /// result then realise the twist (``J @ joint_rates[i] == twist``).
+    ///
+    /// Parameters
+    /// ----------
+    /// q : array_like, shape (n,)
+    /// twist : array_like, shape (m,)
+    ///     Task twist: the task rows of ``[v; omega]`` in the base frame. It must have no
+    ///     component along the lost direction ``u`` (up to ``1e-9 * max|twist|``): no joint
+    ///     rate gives one at the singularity; ``dddot`` requests the motion along ``u``.
+    /// dddot : float
+    ///     Requested acceleration along the singular direction ``u``.
+    /// task, threshold, partition, rank_rtol
+    ///     As :meth:`analyze`.
+    ///
+    /// Returns
+    /// -------
+    /// AccelerationRoots
+    ///
+    /// Raises
+    /// ------
+    /// NotSingularError
+    ///     When ``q`` is not singular.
+    /// InvalidParameterError
+    ///     For a redundant or corank >= 2 configuration, or a twist along ``u``.
+    /// ShapeError, NonFiniteError
+    ///     For bad input.
+    #[pyo3(signature = (q, twist, dddot, task=None, threshold=None, partition=None, rank_rtol=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn feasible_acceleration_for_twist(
+        &self,
+        py: Python<'_>,
+        q: &Bound<'_, PyAny>,
+        twist: &Bound<'_, PyAny>,
+        dddot: f64,
+        task: Option<&Bound<'_, PyAny>>,
+        threshold: Option<f64>,
+        partition: Option<&Bound<'_, PyAny>>,
+        rank_rtol: Option<f64>,
+    ) -> PyResult<PyAccelerationRoots> {
+        let options = analysis::options(&self.inner, task, threshold, rank_rtol, partition)?;
+        let q = extract_vector(q, "q", Some(self.inner.dof()))?;
+        let twist = extract_vector(twist, "twist", None)?;
+        let robot = &self.inner;
+        let result =
+            py.detach(|| guard(|| robot.feasible_acceleration_for_twist(&q, &twist, dddot, &options)))?;
+        Ok(PyAccelerationRoots::new(result, robot.dof()))
+    }
+
     /// Classify every row of ``q`` in parallel, with the GIL released.
     ///
     /// Parameters

@@ -185,6 +185,51 @@ impl Robot {
     }
 }
 
+impl Robot {
+    /// [`Robot::feasible_acceleration`] for a task twist `twist` (length m, the task rows of
+    /// `[v; ω]` in the base frame) instead of the rotated regular rates: `Ẏ = U_rᵀ ẋ`. The twist
+    /// must have no component along the lost direction `u` (no joint rate gives one at the
+    /// singularity: the acceleration along `u` is what `dddot` requests); it may have one of
+    /// up to `1e-9·|ẋ|`.
+    ///
+    /// # Errors
+    /// As [`Robot::feasible_acceleration`]; [`Error::Shape`] for a twist of the wrong length,
+    /// [`Error::InvalidParameter`] for a twist with a component along `u`.
+    pub fn feasible_acceleration_for_twist(
+        &self,
+        q: &[f64],
+        twist: &[f64],
+        dddot: f64,
+        options: &AnalysisOptions,
+    ) -> Result<AccelerationRoots> {
+        let analysis = self.analyze(q, options)?;
+        require_singular(&analysis)?;
+        let m = analysis.task_rows.len();
+        if twist.len() != m {
+            return Err(Error::Shape {
+                what: "twist".into(),
+                expected: format!("({m},) (the task rows)"),
+                got: format!("({},)", twist.len()),
+            });
+        }
+        check_finite("twist", twist)?;
+        let twist = DVector::from_column_slice(twist);
+        let lost = analysis.singular_directions.transpose() * &twist;
+        if lost.amax() > 1e-9 * twist.amax() {
+            return Err(Error::InvalidParameter {
+                name: "twist".into(),
+                reason: format!(
+                    "it has a component {:.3e} along the lost direction u, which no joint rate gives \
+                     at this singularity; request the motion along u with dddot",
+                    lost.amax()
+                ),
+            });
+        }
+        let ydot = analysis.svd.u.columns(0, analysis.rank).transpose() * &twist;
+        self.feasible_acceleration(q, ydot.as_slice(), dddot, options)
+    }
+}
+
 /// Real roots of `a x² + b x + c`, treating `|a| ≤ zero` as a linear equation.
 fn real_roots(a: f64, b: f64, c: f64, zero: f64) -> Vec<f64> {
     if a.abs() <= zero {

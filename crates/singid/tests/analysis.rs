@@ -1962,3 +1962,48 @@ fn bad_input_is_rejected_with_errors_that_name_the_problem() {
     assert!(matches!(err, Error::InvalidParameter { .. }), "{err}");
     assert_names(&err, "task");
 }
+
+/// The task-twist form: a twist in the range of J at a UR5 elbow fold gives joint rates that
+/// realise it (`J q̇ = ẋ`, checked on the Jacobian itself), the same roots as the rotated form
+/// with `Ẏ = U_rᵀ ẋ`; a twist along the lost direction is refused.
+#[test]
+fn feasible_acceleration_takes_the_task_twist() {
+    let mut rng = rng(23);
+    let opts = AnalysisOptions::default();
+    let robot = catalog::ur5();
+    for _ in 0..5 {
+        let q = ur5_elbow_configuration(&mut rng);
+        let jac = robot.jacobian(&q, Frame::Base).unwrap();
+        let qdot = random_vector(&mut rng, 6) * 0.3;
+        let twist = &jac * &qdot;
+        // A requested d̈ with the root q̇_s = 0.5 by construction.
+        let probe = robot
+            .feasible_acceleration_for_twist(&q, twist.as_slice(), 0.0, &opts)
+            .unwrap();
+        let (a, b, c) = probe.coefficients;
+        let target = 0.25 * a + 0.5 * b + c;
+        let roots = robot
+            .feasible_acceleration_for_twist(&q, twist.as_slice(), target, &opts)
+            .unwrap();
+        let analysis = analyze(&robot, &q);
+        let ydot = analysis.svd.u.columns(0, analysis.rank).transpose() * &twist;
+        let rotated = robot
+            .feasible_acceleration(&q, ydot.as_slice(), target, &opts)
+            .unwrap();
+        assert_eq!(roots.roots, rotated.roots);
+        assert!(!roots.joint_rates.is_empty());
+        for rate in &roots.joint_rates {
+            let realised = &jac * rate;
+            assert!(
+                (realised - &twist).amax() < 1e-9 * twist.amax().max(1.0),
+                "{rate}"
+            );
+        }
+        let u = singular_u(&analysis);
+        let along = &twist + &u * 0.1;
+        let err = robot
+            .feasible_acceleration_for_twist(&q, along.as_slice(), 0.0, &opts)
+            .unwrap_err();
+        assert!(err.to_string().contains("lost direction"), "{err}");
+    }
+}
