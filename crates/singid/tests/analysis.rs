@@ -1986,7 +1986,7 @@ fn feasible_acceleration_takes_the_task_twist() {
             .feasible_acceleration_for_twist(&q, twist.as_slice(), target, &opts)
             .unwrap();
         let analysis = analyze(&robot, &q);
-        let ydot = analysis.svd.u.columns(0, analysis.rank).transpose() * &twist;
+        let ydot = analysis.svd.u.columns(0, analysis.rank).transpose() * twist;
         let rotated = robot
             .feasible_acceleration(&q, ydot.as_slice(), target, &opts)
             .unwrap();
@@ -1994,13 +1994,10 @@ fn feasible_acceleration_takes_the_task_twist() {
         assert!(!roots.joint_rates.is_empty());
         for rate in &roots.joint_rates {
             let realised = &jac * rate;
-            assert!(
-                (realised - &twist).amax() < 1e-9 * twist.amax().max(1.0),
-                "{rate}"
-            );
+            assert!((realised - twist).amax() < 1e-9 * twist.amax().max(1.0), "{rate}");
         }
         let u = singular_u(&analysis);
-        let along = &twist + &u * 0.1;
+        let along = twist + &u * 0.1;
         let err = robot
             .feasible_acceleration_for_twist(&q, along.as_slice(), 0.0, &opts)
             .unwrap_err();
