@@ -17,7 +17,7 @@
 //!   depend on the partition, so none is chosen.
 //!
 //! - `A = 0` (a line of null space): `κ = T₀ + 3cᵀw₀` decides a cusp; where it vanishes too, the
-//!   fibre of the held rows is traced on stack arrays ([`super::self_motion`], the code
+//!   fibre of the held rows is traced on stack arrays (`batch::self_motion`, the code
 //!   `analyze` runs for these chains) to tell a self-motion from a degenerate point.
 //!
 //! Whatever lies within a relative `1e-6` of a decision threshold, or within the rounding error
