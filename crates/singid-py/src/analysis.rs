@@ -661,6 +661,8 @@ pub(crate) fn classify<'py>(
     let mut corank = vec![0u8; count];
     let mut feasible_direction = vec![0.0; count * m];
     let mut a_unit = vec![0.0; count];
+    let mut manipulability = vec![0.0; count];
+    let mut condition_number = vec![0.0; count];
     py.detach(|| {
         guard(|| {
             let out = singid::BatchOutput {
@@ -669,6 +671,8 @@ pub(crate) fn classify<'py>(
                 corank: &mut corank,
                 feasible_direction: &mut feasible_direction,
                 a_unit: &mut a_unit,
+                manipulability: &mut manipulability,
+                condition_number: &mut condition_number,
             };
             singid::batch::classify_parallel(robot, values, options, out, threads)
         })
@@ -681,6 +685,11 @@ pub(crate) fn classify<'py>(
         .map_err(|e| invalid("Q", format!("internal shape error: {e}")))?;
     out.set_item("feasible_direction", dirs.into_pyarray(py))?;
     out.set_item("a_unit", Array1::from(a_unit).into_pyarray(py))?;
+    out.set_item("manipulability", Array1::from(manipulability).into_pyarray(py))?;
+    out.set_item(
+        "condition_number",
+        Array1::from(condition_number).into_pyarray(py),
+    )?;
     Ok(out)
 }
 
