@@ -685,11 +685,6 @@ pub(crate) fn classify<'py>(
         .map_err(|e| invalid("Q", format!("internal shape error: {e}")))?;
     out.set_item("feasible_direction", dirs.into_pyarray(py))?;
     out.set_item("a_unit", Array1::from(a_unit).into_pyarray(py))?;
-    out.set_item("manipulability", Array1::from(manipulability).into_pyarray(py))?;
-    out.set_item(
-        "condition_number",
-        Array1::from(condition_number).into_pyarray(py),
-    )?;
     Ok(out)
 }
 
