@@ -237,6 +237,7 @@ def test_robots_travel_to_worker_processes(client):
         ("dh_prismatic", {"task": "position"}),
         ("planar3r", {}),
         ("paper", {"task": [0, 1, 2, 5], "threads": 2}),
+        ("panda", {"check_limits": True}),
     ],
 )
 def test_classify_equals_the_in_process_classification(client, case, options):
@@ -257,6 +258,9 @@ def test_classify_equals_the_in_process_classification(client, case, options):
     assert_same_classification(computed, expected)
     if case == "ur5":
         assert len(np.unique(expected["class"])) >= 3
+    if options.get("check_limits"):
+        # The probe's joint values at ±π/2 put some Panda rows outside its limits.
+        assert 0 < np.count_nonzero(expected["within_limits"]) < len(q)
 
 
 @needs_dask

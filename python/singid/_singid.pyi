@@ -17,6 +17,7 @@ __all__ = [
     "Escape",
     "Family",
     "InvalidParameterError",
+    "LimitViolation",
     "MimicJointError",
     "MissingFileError",
     "NoPathError",
@@ -90,6 +91,21 @@ class Analysis:
     @property
     def sigma_min(self) -> float:
         """Smallest singular value."""
+    @property
+    def manipulability(self) -> float:
+        """Yoshikawa's manipulability ``sqrt(det(J J^T))`` of the task Jacobian: the product of
+        its singular values (0 at a singularity, up to rounding)."""
+    @property
+    def condition_number(self) -> float:
+        """``sigma_1 / sigma_min`` of the task Jacobian; ``inf`` where ``sigma_min`` is 0."""
+    @property
+    def limit_violations(self) -> list[LimitViolation]:
+        """The joints of :attr:`q` outside the robot's limits, in joint order (empty when every
+        joint is within; a value on a bound is within)."""
+    @property
+    def within_limits(self) -> bool:
+        """Whether every joint of :attr:`q` is within the robot's limits (joints without limits
+        always are)."""
     @property
     def U(self) -> npt.NDArray[np.float64]:
         """Left singular vectors (m, m)."""
@@ -188,6 +204,26 @@ class Analysis:
         """Corank >= 2: the cone of lost directions reachable at second order (THEORY.md §7)."""
     def coefficients(self, ydot: Sequence[float]) -> list[tuple[npt.NDArray[np.float64], float]]:
         """``(B, C)`` per singular direction for regular task rates ``ydot`` (length r)."""
+
+@final
+class LimitViolation:
+    """A joint value outside the joint's limits (:attr:`Analysis.limit_violations`)."""
+
+    @property
+    def joint(self) -> int:
+        """Index of the joint (0-based)."""
+    @property
+    def name(self) -> str:
+        """Name of the joint."""
+    @property
+    def value(self) -> float:
+        """Its value in the configuration (radians, metres)."""
+    @property
+    def lower(self) -> float:
+        """Lower limit."""
+    @property
+    def upper(self) -> float:
+        """Upper limit."""
 
 @final
 class Escape:
@@ -1077,6 +1113,7 @@ class Robot:
         threads: int | None = None,
         task: _Task = None,
         rank_rtol: float | None = None,
+        check_limits: bool = False,
     ) -> dict[str, npt.NDArray[np.generic]]:
         """Classify every row of ``q`` in parallel, with the GIL released.
 
@@ -1088,6 +1125,8 @@ class Robot:
             As :meth:`analyze`.
         threads : int, optional
             Worker threads (default: all cores).
+        check_limits : bool
+            Also check every row against the robot's joint limits (``"within_limits"``).
 
         Returns
         -------
@@ -1095,7 +1134,10 @@ class Robot:
             ``"class"`` (uint8, index into :data:`CLASS_NAMES`), ``"sigma_min"`` (float64),
             ``"corank"`` (uint8), ``"feasible_direction"`` ((N, m) float64, zeros unless fold),
             ``"a_unit"`` (float64: for corank 1 the eigenvalue of ``A_unit`` of smallest
-            magnitude, NaN otherwise).
+            magnitude, NaN otherwise), ``"manipulability"`` and ``"condition_number"``
+            (float64, as :attr:`Analysis.manipulability` and
+            :attr:`Analysis.condition_number`) and, with ``check_limits``, ``"within_limits"``
+            (bool: every joint of the row within its limits).
 
         Raises
         ------

@@ -44,14 +44,27 @@ from ._singid import CLASS_NAMES, InvalidParameterError, Robot, ShapeError
 __all__ = [
     "DEFAULT_BLOCK_SIZE",
     "FIELDS",
+    "LIMITS_FIELD",
     "SINGULAR_CLASSES",
     "GridScan",
     "classify",
     "grid_scan",
 ]
 
-FIELDS = ("class", "sigma_min", "corank", "feasible_direction", "a_unit")
-"""The per-configuration results, as :meth:`singid.Robot.classify` names them."""
+FIELDS = (
+    "class",
+    "sigma_min",
+    "corank",
+    "feasible_direction",
+    "a_unit",
+    "manipulability",
+    "condition_number",
+)
+"""The per-configuration results, as :meth:`singid.Robot.classify` names them; with
+``check_limits``, ``"within_limits"`` follows."""
+
+LIMITS_FIELD = "within_limits"
+"""The field ``check_limits`` adds: whether every joint of the row is within its limits."""
 
 SINGULAR_CLASSES = ("fold", "two_sided", "degenerate", "higher_corank", "self_motion")
 """The classes of singular configurations (rank below the task's row count): the names of
@@ -61,17 +74,20 @@ DEFAULT_BLOCK_SIZE = 262_144
 """Configurations per block of :func:`grid_scan` (about 17 MB of results for a 6-row task)."""
 
 
-def _record_dtype(rows: int) -> np.dtype[np.void]:
+def _record_dtype(rows: int, check_limits: bool) -> np.dtype[np.void]:
     """The structured dtype of one block of results for a task of ``rows`` rows."""
-    return np.dtype(
-        [
-            ("class", np.uint8),
-            ("sigma_min", np.float64),
-            ("corank", np.uint8),
-            ("feasible_direction", np.float64, (rows,)),
-            ("a_unit", np.float64),
-        ]
-    )
+    fields: list[tuple[Any, ...]] = [
+        ("class", np.uint8),
+        ("sigma_min", np.float64),
+        ("corank", np.uint8),
+        ("feasible_direction", np.float64, (rows,)),
+        ("a_unit", np.float64),
+        ("manipulability", np.float64),
+        ("condition_number", np.float64),
+    ]
+    if check_limits:
+        fields.append((LIMITS_FIELD, np.bool_))
+    return np.dtype(fields)
 
 
 def _task_rows(robot: Robot, threshold: float | None, task: str | Sequence[int] | None) -> int:
@@ -90,17 +106,22 @@ def _classify_rows(
     threads: int,
 ) -> npt.NDArray[np.void]:
     """One Rust batch call on the rows of ``q``, packed into one structured array."""
+    names = dtype.names or ()
     result = robot.classify(
-        np.ascontiguousarray(q), threshold=threshold, threads=threads, task=task
+        np.ascontiguousarray(q),
+        threshold=threshold,
+        threads=threads,
+        task=task,
+        check_limits=LIMITS_FIELD in names,
     )
     records = np.empty(q.shape[0], dtype=dtype)
-    for name in FIELDS:
+    for name in names:
         records[name] = result[name]
     return records
 
 
 def _fields(records: da.Array) -> dict[str, da.Array]:
-    fields: dict[str, da.Array] = {name: records[name] for name in FIELDS}
+    fields: dict[str, da.Array] = {name: records[name] for name in records.dtype.names}
     return fields
 
 
@@ -118,12 +139,13 @@ def _classify_records(
     threshold: float | None,
     task: str | Sequence[int] | None,
     threads: int | None,
+    check_limits: bool,
 ) -> da.Array:
     array: da.Array = da.asarray(Q)
     if array.ndim != 2 or array.shape[1] != robot.dof:
         raise ShapeError(f"Q has shape {array.shape}, expected (N, {robot.dof})")
     array = array.astype(np.float64).rechunk({1: -1})
-    dtype = _record_dtype(_task_rows(robot, threshold, task))
+    dtype = _record_dtype(_task_rows(robot, threshold, task), check_limits)
     # One task per block computes every field at once, into a structured array: the robot and
     # the options travel once per block, the Rust loop runs once per block, and the fields are
     # cheap views taken from it. (A map_blocks per field would ship the robot and classify five
@@ -151,6 +173,7 @@ def classify(
     threshold: float | None = None,
     task: str | Sequence[int] | None = None,
     threads: int | None = None,
+    check_limits: bool = False,
 ) -> dict[str, da.Array]:
     """Classify every row of a Dask array of configurations, block by block.
 
@@ -166,13 +189,18 @@ def classify(
     threads : int, optional
         Rust threads per block (default 1: Dask's worker threads and processes give the
         parallelism; raise it for workers that own several cores but run one task at a time).
+    check_limits : bool
+        Also check every row against the robot's joint limits (``"within_limits"``), as
+        :meth:`singid.Robot.classify`.
 
     Returns
     -------
     dict of str to dask.array.Array
         Lazy arrays sharing one graph, chunked along the rows of ``Q``: ``"class"`` (uint8,
         index into :data:`singid.CLASS_NAMES`), ``"sigma_min"``, ``"corank"`` (uint8),
-        ``"feasible_direction"`` ((N, m)), ``"a_unit"``, as :meth:`singid.Robot.classify`.
+        ``"feasible_direction"`` ((N, m)), ``"a_unit"``, ``"manipulability"``,
+        ``"condition_number"`` and, with ``check_limits``, ``"within_limits"`` (bool), as
+        :meth:`singid.Robot.classify`.
         Compute them together (``dask.compute(*result.values())``) to classify once.
 
     Raises
@@ -184,7 +212,7 @@ def classify(
     NonFiniteError
         When computed, for a NaN or infinite entry of ``Q``.
     """
-    return _fields(_classify_records(robot, Q, threshold, task, threads))
+    return _fields(_classify_records(robot, Q, threshold, task, threads, check_limits))
 
 
 def _grid_axes(robot: Robot, axes: Sequence[npt.ArrayLike | float]) -> tuple[np.ndarray, ...]:
@@ -298,8 +326,8 @@ class GridScan:
         self.shape: tuple[int, ...] = tuple(len(axis) for axis in axes)
         """Grid shape, one entry per joint."""
         self.records = records
-        """All results as one structured dask array (fields :data:`FIELDS`), one chunk per
-        block."""
+        """All results as one structured dask array (fields :data:`FIELDS`, then
+        ``"within_limits"`` if the scan checks limits), one chunk per block."""
 
     @property
     def size(self) -> int:
@@ -313,9 +341,11 @@ class GridScan:
         return _fields(self.records)
 
     def __getitem__(self, name: str) -> da.Array:
-        """One per-configuration result by name (one of :data:`FIELDS`)."""
-        if name not in FIELDS:
-            raise KeyError(f"{name!r} is not one of {', '.join(FIELDS)}")
+        """One per-configuration result by name (one of :data:`FIELDS`, or
+        ``"within_limits"`` if the scan checks limits)."""
+        names = self.records.dtype.names
+        if name not in names:
+            raise KeyError(f"{name!r} is not one of {', '.join(names)}")
         field: da.Array = self.records[name]
         return field
 
@@ -341,7 +371,7 @@ class GridScan:
         -------
         GridScan
             The same scan backed by the computed blocks: the reductions and writers that
-            follow reuse them instead of classifying again. Memory: about ``18 + 8 m`` bytes
+            follow reuse them instead of classifying again. Memory: about ``34 + 8 m`` bytes
             per configuration.
         """
         (records,) = persist(self.records)
@@ -437,6 +467,9 @@ class GridScan:
         columns += [("class", np.uint8), ("sigma_min", np.float64), ("corank", np.uint8)]
         columns += [(f"feasible_direction_{r}", np.float64) for r in range(rows)]
         columns += [("a_unit", np.float64)]
+        columns += [("manipulability", np.float64), ("condition_number", np.float64)]
+        if LIMITS_FIELD in self.records.dtype.names:
+            columns += [(LIMITS_FIELD, np.bool_)]
         return np.dtype(columns)
 
     def to_zarr(self, path: str | os.PathLike[str]) -> None:
@@ -492,8 +525,9 @@ class GridScan:
         -----
         Columns: one per joint (named as the joints, the configuration), ``class`` (uint8,
         index into :data:`singid.CLASS_NAMES`), ``sigma_min``, ``corank``,
-        ``feasible_direction_0`` ... ``feasible_direction_{m-1}``, ``a_unit``; rows in grid
-        order. Needs ``dask[dataframe]`` and ``pyarrow``. Read back with
+        ``feasible_direction_0`` ... ``feasible_direction_{m-1}``, ``a_unit``,
+        ``manipulability``, ``condition_number`` (and ``within_limits`` if the scan checks
+        limits); rows in grid order. Needs ``dask[dataframe]`` and ``pyarrow``. Read back with
         ``dask.dataframe.read_parquet(path)`` or ``pandas.read_parquet(path)``.
         """
         import dask.dataframe as dd
@@ -518,6 +552,7 @@ def grid_scan(
     threshold: float | None = None,
     task: str | Sequence[int] | None = None,
     threads: int | None = None,
+    check_limits: bool = False,
 ) -> GridScan:
     """Classify the Cartesian grid of joint values, block by block on the workers.
 
@@ -536,6 +571,8 @@ def grid_scan(
         As :meth:`singid.Robot.classify`.
     threads : int, optional
         Rust threads per block, as :func:`classify` (default 1).
+    check_limits : bool
+        Also flag the grid points outside the robot's joint limits (``"within_limits"``).
 
     Returns
     -------
@@ -556,7 +593,7 @@ def grid_scan(
     shape = tuple(len(axis) for axis in grid_axes)
     size = math.prod(shape)
     blocks = tuple(min(chunks, size - start) for start in range(0, size, chunks))
-    dtype = _record_dtype(_task_rows(robot, threshold, task))
+    dtype = _record_dtype(_task_rows(robot, threshold, task), check_limits)
     records = da.map_blocks(
         _scan_block,
         robot,

@@ -131,13 +131,22 @@ fn stack<'py>(py: Python<'py>, ms: &[DMatrix<f64>]) -> Bound<'py, PyArray3<f64>>
 pub struct PyAnalysis {
     inner: singid::Analysis,
     joint_names: Vec<String>,
+    limit_violations: Vec<PyLimitViolation>,
 }
 
 impl PyAnalysis {
     pub(crate) fn new(inner: singid::Analysis, robot: &singid::Robot) -> Self {
+        // `inner.q` passed the analysis' own checks (length n, finite), so this cannot fail.
+        let limit_violations = robot
+            .limit_violations(inner.q.as_slice())
+            .unwrap_or_default()
+            .into_iter()
+            .map(|v| PyLimitViolation::new(v, robot))
+            .collect();
         Self {
             inner,
             joint_names: robot.joints().iter().map(|j| j.name.clone()).collect(),
+            limit_violations,
         }
     }
 
@@ -206,6 +215,33 @@ impl PyAnalysis {
     #[getter]
     fn sigma_min(&self) -> f64 {
         self.inner.sigma_min()
+    }
+
+    /// Yoshikawa's manipulability ``sqrt(det(J J^T))`` of the task Jacobian: the product of
+    /// its singular values (0 at a singularity, up to rounding).
+    #[getter]
+    fn manipulability(&self) -> f64 {
+        self.inner.manipulability()
+    }
+
+    /// ``sigma_1 / sigma_min`` of the task Jacobian; ``inf`` where ``sigma_min`` is 0.
+    #[getter]
+    fn condition_number(&self) -> f64 {
+        self.inner.condition_number()
+    }
+
+    /// The joints of :attr:`q` outside the robot's limits, in joint order (empty when every
+    /// joint is within; a value on a bound is within).
+    #[getter]
+    fn limit_violations(&self) -> Vec<PyLimitViolation> {
+        self.limit_violations.clone()
+    }
+
+    /// Whether every joint of :attr:`q` is within the robot's limits (joints without limits
+    /// always are).
+    #[getter]
+    fn within_limits(&self) -> bool {
+        self.limit_violations.is_empty()
     }
 
     /// Left singular vectors (m, m).
@@ -470,6 +506,69 @@ impl PyAnalysis {
     }
 }
 
+/// A joint value outside the joint's limits (:attr:`Analysis.limit_violations`).
+#[pyclass(frozen, module = "singid", name = "LimitViolation")]
+#[derive(Clone)]
+pub struct PyLimitViolation {
+    joint: usize,
+    name: String,
+    value: f64,
+    lower: f64,
+    upper: f64,
+}
+
+impl PyLimitViolation {
+    fn new(violation: singid::LimitViolation, robot: &singid::Robot) -> Self {
+        Self {
+            joint: violation.joint,
+            name: robot.joints()[violation.joint].name.clone(),
+            value: violation.value,
+            lower: violation.limits.lower,
+            upper: violation.limits.upper,
+        }
+    }
+}
+
+#[pymethods]
+impl PyLimitViolation {
+    /// Index of the joint (0-based).
+    #[getter]
+    fn joint(&self) -> usize {
+        self.joint
+    }
+
+    /// Name of the joint.
+    #[getter]
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Its value in the configuration (radians, metres).
+    #[getter]
+    fn value(&self) -> f64 {
+        self.value
+    }
+
+    /// Lower limit.
+    #[getter]
+    fn lower(&self) -> f64 {
+        self.lower
+    }
+
+    /// Upper limit.
+    #[getter]
+    fn upper(&self) -> f64 {
+        self.upper
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "LimitViolation(joint={}, name={:?}, value={}, lower={}, upper={})",
+            self.joint, self.name, self.value, self.lower, self.upper
+        )
+    }
+}
+
 /// Joint motion out of a singularity (:meth:`Robot.escape`).
 #[pyclass(frozen, module = "singid", name = "Escape")]
 pub struct PyEscape {
@@ -628,12 +727,13 @@ impl PyAccelerationRoots {
 }
 
 /// `Robot.classify`: the batch loop over the rows of `q` ((N, n), any layout), with the GIL
-/// released; returns a dict of arrays.
+/// released; returns a dict of arrays (with `"within_limits"` when `check_limits`).
 pub(crate) fn classify<'py>(
     robot: &singid::Robot,
     q: &Bound<'py, PyAny>,
     options: &AnalysisOptions,
     threads: Option<usize>,
+    check_limits: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     use numpy::{PyArrayLikeDyn, PyUntypedArrayMethods};
     let py = q.py();
@@ -663,6 +763,7 @@ pub(crate) fn classify<'py>(
     let mut a_unit = vec![0.0; count];
     let mut manipulability = vec![0.0; count];
     let mut condition_number = vec![0.0; count];
+    let mut within_limits = vec![false; if check_limits { count } else { 0 }];
     py.detach(|| {
         guard(|| {
             let out = singid::BatchOutput {
@@ -674,7 +775,11 @@ pub(crate) fn classify<'py>(
                 manipulability: &mut manipulability,
                 condition_number: &mut condition_number,
             };
-            singid::batch::classify_parallel(robot, values, options, out, threads)
+            singid::batch::classify_parallel(robot, values, options, out, threads)?;
+            if check_limits {
+                robot.within_limits(values, &mut within_limits)?;
+            }
+            Ok(())
         })
     })?;
     let out = PyDict::new(py);
@@ -685,6 +790,14 @@ pub(crate) fn classify<'py>(
         .map_err(|e| invalid("Q", format!("internal shape error: {e}")))?;
     out.set_item("feasible_direction", dirs.into_pyarray(py))?;
     out.set_item("a_unit", Array1::from(a_unit).into_pyarray(py))?;
+    out.set_item("manipulability", Array1::from(manipulability).into_pyarray(py))?;
+    out.set_item(
+        "condition_number",
+        Array1::from(condition_number).into_pyarray(py),
+    )?;
+    if check_limits {
+        out.set_item("within_limits", Array1::from(within_limits).into_pyarray(py))?;
+    }
     Ok(out)
 }
 

@@ -36,6 +36,7 @@ fn _singid(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<analysis::PyEscape>()?;
     m.add_class::<analysis::PyCone>()?;
     m.add_class::<analysis::PyAccelerationRoots>()?;
+    m.add_class::<analysis::PyLimitViolation>()?;
     m.add_class::<search::PyFamily>()?;
     m.add_class::<servo::PyServo>()?;
     m.add_class::<servo::PyServoStep>()?;

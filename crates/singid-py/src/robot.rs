@@ -899,6 +899,8 @@ impl PyRobot {
     ///     As :meth:`analyze`.
     /// threads : int, optional
     ///     Worker threads (default: all cores).
+    /// check_limits : bool
+    ///     Also check every row against the robot's joint limits (``"within_limits"``).
     ///
     /// Returns
     /// -------
@@ -906,13 +908,16 @@ impl PyRobot {
     ///     ``"class"`` (uint8, index into :data:`CLASS_NAMES`), ``"sigma_min"`` (float64),
     ///     ``"corank"`` (uint8), ``"feasible_direction"`` ((N, m) float64, zeros unless fold),
     ///     ``"a_unit"`` (float64: for corank 1 the eigenvalue of ``A_unit`` of smallest
-    ///     magnitude, NaN otherwise).
+    ///     magnitude, NaN otherwise), ``"manipulability"`` and ``"condition_number"``
+    ///     (float64, as :attr:`Analysis.manipulability` and
+    ///     :attr:`Analysis.condition_number`) and, with ``check_limits``, ``"within_limits"``
+    ///     (bool: every joint of the row within its limits).
     ///
     /// Raises
     /// ------
     /// ShapeError, NonFiniteError, InvalidParameterError
     ///     For bad input; the message names the first bad row.
-    #[pyo3(signature = (q, threshold=None, threads=None, task=None, rank_rtol=None))]
+    #[pyo3(signature = (q, threshold=None, threads=None, task=None, rank_rtol=None, check_limits=false))]
     fn classify<'py>(
         &self,
         q: &Bound<'py, PyAny>,
@@ -920,9 +925,10 @@ impl PyRobot {
         threads: Option<usize>,
         task: Option<&Bound<'py, PyAny>>,
         rank_rtol: Option<f64>,
+        check_limits: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
         let options = analysis::options(&self.inner, task, threshold, rank_rtol, None)?;
-        analysis::classify(&self.inner, q, &options, threads)
+        analysis::classify(&self.inner, q, &options, threads, check_limits)
     }
 
     /// Pickle support: the robot's description travels, not a pointer.
