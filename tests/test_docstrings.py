@@ -7,7 +7,7 @@ into the Rust doc comments that pyo3 turns into ``__doc__``.
 
 from __future__ import annotations
 
-import ast
+import importlib.util
 import inspect
 import sys
 from pathlib import Path
@@ -22,38 +22,30 @@ STUB = Path(ext.__file__).with_name("_singid.pyi")
 SYNC_HINT = "edit python/singid/_singid.pyi, then run scripts/sync_docstrings.py and rebuild"
 
 
+def _load_sync_script() -> ModuleType:
+    """``scripts/sync_docstrings.py``, whose stub parser this test shares."""
+    path = Path(__file__).resolve().parent.parent / "scripts" / "sync_docstrings.py"
+    spec = importlib.util.spec_from_file_location("sync_docstrings", path)
+    assert spec is not None
+    assert spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # dataclasses resolve their module by name
+    spec.loader.exec_module(module)
+    return module
+
+
+SYNC = _load_sync_script()
+
+
 def stub_docstrings() -> dict[str, str]:
     """Cleaned docstring of every class, function and method of the stub, by qualified name."""
-    tree = ast.parse(STUB.read_text(encoding="utf-8"))
-    docs: dict[str, str] = {}
-    for node in tree.body:
-        if isinstance(node, (ast.ClassDef, ast.FunctionDef)) and (doc := ast.get_docstring(node)):
-            docs[node.name] = doc
-        if isinstance(node, ast.ClassDef):
-            for member in node.body:
-                if isinstance(member, ast.FunctionDef) and (doc := ast.get_docstring(member)):
-                    docs[f"{node.name}.{member.name}"] = doc
-    return docs
+    return {item.qualname: item.doc for item in SYNC.stub_items(STUB)}
 
 
 def stub_data_entries() -> dict[str, str]:
-    """Module-level data of the stub with an attribute docstring (``NAME: type`` then a string),
-    as numpy-style entries ``NAME : type`` followed by the indented docstring."""
-    body = ast.parse(STUB.read_text(encoding="utf-8")).body
-    entries: dict[str, str] = {}
-    for node, after in zip(body, body[1:]):
-        if (
-            isinstance(node, ast.AnnAssign)
-            and isinstance(node.target, ast.Name)
-            and isinstance(after, ast.Expr)
-            and isinstance(after.value, ast.Constant)
-            and isinstance(after.value.value, str)
-        ):
-            text = inspect.cleandoc(after.value.value).replace("\n", "\n    ")
-            entries[node.target.id] = (
-                f"{node.target.id} : {ast.unparse(node.annotation)}\n    {text}"
-            )
-    return entries
+    """Module-level data of the stub with an attribute docstring, as numpy-style entries
+    ``NAME : type`` followed by the indented docstring."""
+    return {item.qualname: item.doc for item in SYNC.stub_data(STUB)}
 
 
 STUB_DOCS = stub_docstrings()
