@@ -26,8 +26,13 @@ __all__ = ["Simulation", "simulate"]
 class Resolver(Protocol):
     """What :func:`simulate` needs of a resolver."""
 
-    robot: Robot
-    task_rows: list[int]
+    @property
+    def robot(self) -> Robot:
+        """The robot the resolver drives."""
+
+    @property
+    def task_rows(self) -> list[int]:
+        """Rows of ``[v; w]`` the twist holds."""
 
     def step(self, q: Any, twist: Any, dt: float) -> Any:
         """The resolver's answer at ``q`` for ``twist`` over ``dt``: an object with ``qdot``
