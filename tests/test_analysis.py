@@ -158,9 +158,12 @@ def test_escape_moves_the_tool_to_the_predicted_side(ur5: singid.Robot) -> None:
     out = ur5.escape(UR5_ELBOW, f, 1.0)
     assert out.feasible
     assert out.order == 2
+    # predicted is measured along the requested direction, whichever sign of u f has.
+    np.testing.assert_allclose(out.direction, f / np.linalg.norm(f), atol=1e-15)
+    assert out.predicted == pytest.approx(1.0, rel=1e-12)
     for t in (1e-2, 1e-3):
         moved = d_along(ur5, UR5_ELBOW, out.qdot, out.qddot, t, f)
-        assert moved / (0.5 * t * t) == pytest.approx(1.0, rel=20 * t)
+        assert moved / (0.5 * t * t) == pytest.approx(out.predicted, rel=20 * t)
     back = ur5.escape(UR5_ELBOW, -f, 1.0)
     assert back.feasibility == "infeasible"
     with pytest.raises(singid.NotSingularError, match="not singular"):
@@ -275,10 +278,12 @@ def test_a_cusp_is_two_sided_and_its_escape_leaves_toward_both_sides(
         assert out.feasible
         assert out.order == 3
         assert out.reconfiguration is None
-        assert out.predicted == pytest.approx(sign, rel=1e-12)
+        # The jerk along the requested direction (here ±u): positive on both sides.
+        assert out.predicted == pytest.approx(1.0, rel=1e-12)
+        np.testing.assert_allclose(out.direction, sign * u, atol=1e-15)
         assert np.linalg.norm(out.qdddot) > 0
         t = 2e-3
-        moved = d_along(robot, q, out.qdot, out.qddot, t, u, out.qdddot, rows=slice(0, 3))
+        moved = d_along(robot, q, out.qdot, out.qddot, t, sign * u, out.qdddot, rows=slice(0, 3))
         assert moved / (t**3 / 6) == pytest.approx(out.predicted, rel=1e-2)
 
 

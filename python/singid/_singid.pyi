@@ -217,12 +217,14 @@ class Escape:
         zero otherwise."""
     @property
     def predicted(self) -> float:
-        """Predicted second (order 2) or third (order 3) derivative of ``d`` along
-        :attr:`direction`; 0 at order 1 (also after a reconfiguration) and when not feasible."""
+        """Predicted acceleration (orders 1 and 2) or jerk (order 3) of the tool along
+        :attr:`direction`, the requested direction: ``magnitude`` where the motion realises the
+        request (orders 1 and 2; after a reconfiguration, from rest at its end),
+        ``magnitude * (u @ direction)**2`` at order 3 (the cubic moves the tool along ``u``
+        only); 0 when infeasible or undecided. A feasible escape never reads negative."""
     @property
     def direction(self) -> npt.NDArray[np.float64]:
-        """The singular direction ``u`` the prediction refers to (m,); at corank >= 2 inside
-        the cone, the unit lost part of the requested direction."""
+        """The requested direction, normalised (m,): what :attr:`predicted` refers to."""
     @property
     def reason(self) -> str:
         """What was decided, in words."""

@@ -50,9 +50,14 @@ pub struct Escape {
     /// `q₀ + sN + ½s²w₀ + (1/6)s³w₁`, which holds the regular rows at third order too, so that
     /// they drift at `t⁴` while `d` moves at `t³`; zero otherwise.
     pub qdddot: DVector<f64>,
-    /// Predicted `d̈` (order 1, 2) or `d⃛` (order 3) along the singular direction `u`.
+    /// Predicted acceleration (orders 1 and 2) or jerk (order 3) of the tool along
+    /// [`Escape::direction`], the requested direction: `magnitude` where the motion realises the
+    /// request (orders 1 and 2; after a reconfiguration, from rest at its end),
+    /// `magnitude·(uᵀe)²` at order 3 (the cubic moves the tool along `u` only, `d⃛ = magnitude·uᵀe`
+    /// for the unit request `e`); 0 when infeasible or undecided. Its sign says whether the tool
+    /// goes the requested way: a feasible escape never reads negative.
     pub predicted: f64,
-    /// The singular direction `u` the prediction refers to (length m).
+    /// The requested direction, normalised (length m): what [`Escape::predicted`] refers to.
     pub direction: DVector<f64>,
     /// At a self-motion: the reconfiguration with the tool at rest after which the requested
     /// direction is tracked with every row exact. `qdot` is then zero and `qddot` is
@@ -137,51 +142,7 @@ impl Robot {
     ) -> Result<AccelerationRoots> {
         check_finite("dddot", &[dddot])?;
         let analysis = self.analyze(q, options)?;
-        require_singular(&analysis)?;
-        let terms = analysis
-            .singular
-            .as_ref()
-            .expect("singular terms at a singularity");
-        if analysis.corank != 1 || terms.partition.n.ncols() != 1 {
-            return Err(Error::InvalidParameter {
-                name: "configuration".into(),
-                reason: format!(
-                    "the scalar quadratic needs corank 1 and n = m; here corank {} with {} secondary joints",
-                    analysis.corank,
-                    terms.partition.n.ncols()
-                ),
-            });
-        }
-        let (b, c) = analysis.coefficients(ydot)?.remove(0);
-        let (a, b) = (terms.a[0][(0, 0)], b[0]);
-        let roots = real_roots(
-            a,
-            b,
-            c - dddot,
-            terms.zero_tolerance * terms.partition.n.norm_squared(),
-        );
-        let ydot = DVector::from_column_slice(ydot);
-        let base = &terms.partition.m * &ydot;
-        let joint_rates: Vec<DVector<f64>> = roots
-            .iter()
-            .map(|&s| &base + terms.partition.n.column(0) * s)
-            .collect();
-        let finite = [a, b, c]
-            .iter()
-            .chain(&roots)
-            .chain(joint_rates.iter().flatten())
-            .all(|v| v.is_finite());
-        if !finite {
-            return Err(Error::InvalidParameter {
-                name: "ydot and dddot".into(),
-                reason: "they are too large: the quadratic's coefficients or roots overflow f64".into(),
-            });
-        }
-        Ok(AccelerationRoots {
-            roots,
-            joint_rates,
-            coefficients: (a, b, c),
-        })
+        acceleration_roots(&analysis, ydot, dddot)
     }
 }
 
@@ -228,6 +189,60 @@ impl Robot {
         let ydot = analysis.svd.u.columns(0, analysis.rank).transpose() * &twist;
         self.feasible_acceleration(q, ydot.as_slice(), dddot, options)
     }
+}
+
+/// [`Robot::feasible_acceleration`] on a computed analysis: the real roots of
+/// `A q̇_s² + B q̇_s + (C − d̈*) = 0` for the regular rates `ydot` and the requested `dddot`.
+///
+/// # Errors
+/// As [`Robot::feasible_acceleration`].
+pub(crate) fn acceleration_roots(analysis: &Analysis, ydot: &[f64], dddot: f64) -> Result<AccelerationRoots> {
+    check_finite("dddot", &[dddot])?;
+    require_singular(analysis)?;
+    let terms = analysis
+        .singular
+        .as_ref()
+        .expect("singular terms at a singularity");
+    if analysis.corank != 1 || terms.partition.n.ncols() != 1 {
+        return Err(Error::InvalidParameter {
+            name: "configuration".into(),
+            reason: format!(
+                "the scalar quadratic needs corank 1 and n = m; here corank {} with {} secondary joints",
+                analysis.corank,
+                terms.partition.n.ncols()
+            ),
+        });
+    }
+    let (b, c) = analysis.coefficients(ydot)?.remove(0);
+    let (a, b) = (terms.a[0][(0, 0)], b[0]);
+    let roots = real_roots(
+        a,
+        b,
+        c - dddot,
+        terms.zero_tolerance * terms.partition.n.norm_squared(),
+    );
+    let ydot = DVector::from_column_slice(ydot);
+    let base = &terms.partition.m * &ydot;
+    let joint_rates: Vec<DVector<f64>> = roots
+        .iter()
+        .map(|&s| &base + terms.partition.n.column(0) * s)
+        .collect();
+    let finite = [a, b, c]
+        .iter()
+        .chain(&roots)
+        .chain(joint_rates.iter().flatten())
+        .all(|v| v.is_finite());
+    if !finite {
+        return Err(Error::InvalidParameter {
+            name: "ydot and dddot".into(),
+            reason: "they are too large: the quadratic's coefficients or roots overflow f64".into(),
+        });
+    }
+    Ok(AccelerationRoots {
+        roots,
+        joint_rates,
+        coefficients: (a, b, c),
+    })
 }
 
 /// Real roots of `a x² + b x + c`, treating `|a| ≤ zero` as a linear equation.
@@ -310,7 +325,6 @@ fn escape_motion(robot: &Robot, analysis: &Analysis, direction: &[f64], magnitud
     let along: DVector<f64> = analysis.singular_directions.transpose() * &dir;
     let m_mat = &terms.partition.m;
     let zero = DVector::zeros(n);
-    let u0 = analysis.singular_directions.column(0).into_owned();
     let undecided = |reason: String| Escape {
         feasibility: Feasibility::Undecided,
         order: 0,
@@ -318,7 +332,7 @@ fn escape_motion(robot: &Robot, analysis: &Analysis, direction: &[f64], magnitud
         qddot: zero.clone(),
         qdddot: DVector::zeros(n),
         predicted: 0.0,
-        direction: u0.clone(),
+        direction: dir.clone(),
         reconfiguration: None,
         reason,
     };
@@ -337,8 +351,9 @@ fn escape_motion(robot: &Robot, analysis: &Analysis, direction: &[f64], magnitud
             qdot: zero.clone(),
             qddot: m_mat * (&regular * magnitude),
             qdddot: DVector::zeros(n),
-            predicted: 0.0,
-            direction: u0,
+            // J q̈ = U_r K M (magnitude U_rᵀe): the tool accelerates along e at `magnitude`.
+            predicted: magnitude * regular.norm_squared(),
+            direction: dir.clone(),
             reconfiguration: None,
             reason: "the direction lies in the range of J: ordinary first-order motion".into(),
         });
@@ -357,8 +372,9 @@ fn escape_motion(robot: &Robot, analysis: &Analysis, direction: &[f64], magnitud
                     qddot: m_mat * (&regular * magnitude - drift),
                     qdddot: DVector::zeros(n),
                     qdot,
-                    predicted: curvature * rho * rho,
-                    direction: &analysis.singular_directions * &along / lost,
+                    // ẍ = magnitude·U_r U_rᵀe + |Q|ρ²·(unit lost part) = magnitude·e.
+                    predicted: magnitude * (regular.norm_squared() + along.norm_squared()),
+                    direction: dir.clone(),
                     reconfiguration: None,
                     reason: format!(
                         "corank {}: the lost part of the direction is inside the reachable cone; \
@@ -381,7 +397,6 @@ fn escape_motion(robot: &Robot, analysis: &Analysis, direction: &[f64], magnitud
     }
 
     let delta = along[0];
-    let u = u0.clone();
     let basis = &terms.null_basis;
     let eig = symmetric_eigen(&terms.a_unit[0]);
     // Second order: the unit null direction whose eigenvalue has the sign of δ and the largest
@@ -403,8 +418,9 @@ fn escape_motion(robot: &Robot, analysis: &Analysis, direction: &[f64], magnitud
             qdot,
             qddot,
             qdddot: DVector::zeros(n),
-            predicted: lambda * rho * rho,
-            direction: u,
+            // ẍ = magnitude·U_r U_rᵀe + λρ²·u with λρ² = magnitude·δ: magnitude·e.
+            predicted: magnitude * (regular.norm_squared() + delta * delta),
+            direction: dir.clone(),
             reconfiguration: None,
             reason: format!("second order: d̈ = A q̇_s² with A = {lambda:.6e} along the null direction"),
         });
@@ -429,8 +445,9 @@ fn escape_motion(robot: &Robot, analysis: &Analysis, direction: &[f64], magnitud
                 qdot: &third.direction * (sign * rho),
                 qddot: &third.w0 * (rho * rho),
                 qdddot: &third.w1 * (sign * rho.powi(3)),
-                predicted: kappa * sign * rho.powi(3),
-                direction: u,
+                // d⃛ = κ·sign·ρ³ = magnitude·δ along u, the regular rows held.
+                predicted: kappa * sign * rho.powi(3) * delta,
+                direction: dir.clone(),
                 reconfiguration: None,
                 reason: format!(
                     "third order (A = 0, a cusp): d''' = kappa = T0 + 3 c.w0 = {kappa:.6e} per unit \
@@ -456,8 +473,9 @@ fn escape_motion(robot: &Robot, analysis: &Analysis, direction: &[f64], magnitud
                         qdot: zero,
                         qddot: &reconfiguration.qdot_after * magnitude,
                         qdddot: DVector::zeros(n),
-                        predicted: 0.0,
-                        direction: u,
+                        // From rest at the end, J q̈ = magnitude·J q̇_after = magnitude·e.
+                        predicted: magnitude,
+                        direction: dir.clone(),
                         reason: format!(
                             "self-motion: no side of u is reachable locally with the regular rows \
                              held; after reconfiguring along the self-motion with the tool at rest \

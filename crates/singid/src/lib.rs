@@ -21,6 +21,7 @@ pub mod search;
 pub mod second_order;
 pub mod servo;
 pub mod svd;
+pub mod trajectory;
 pub mod urdf;
 
 pub use analysis::{Analysis, AnalysisOptions, SingularTerms, Tolerances};
@@ -38,3 +39,7 @@ pub use search::{Family, SearchOptions};
 pub use second_order::{Derivatives, ThirdOrder};
 pub use servo::{Servo, ServoOptions, ServoStatus, ServoStep};
 pub use svd::Svd;
+pub use trajectory::{
+    EventKind, PassCause, PassCoefficients, Passage, TrajectoryEvent, TrajectoryOptions, TrajectoryReport,
+    UnresolvedSegment, Verdict,
+};

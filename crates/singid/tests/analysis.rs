@@ -848,7 +848,9 @@ fn escape_from_a_cusp_reaches_both_sides_with_the_regular_rows_held() {
                 "{}",
                 e.reason
             );
-            assert!((e.predicted - side).abs() < 1e-12);
+            // The jerk along the requested direction ±u: positive on both sides.
+            assert!((e.predicted - 1.0).abs() < 1e-12, "{}", e.predicted);
+            assert!((&e.direction - &u * side).amax() < 1e-15);
             // The integrated motion q₀ + q̇t + ½q̈t² + (1/6)q⃛t³ on the task map.
             let at = |t: f64| {
                 let qt: Vec<f64> = (0..3)
@@ -857,7 +859,7 @@ fn escape_from_a_cusp_reaches_both_sides_with_the_regular_rows_held() {
                 map_value(&robot, &rows, &q, &qt)
             };
             let d: Vec<f64> = TIMES.iter().map(|&t| u.dot(&at(t)) / (t.powi(3) / 6.0)).collect();
-            assert_converges(&d, e.predicted, 1e-3, "cusp escape d/(t³/6)");
+            assert_converges(&d, side * e.predicted, 1e-3, "cusp escape d/(t³/6)");
             // The regular rows' drift is of lower order than d: their ratio shrinks with t.
             let ratio: Vec<f64> = TIMES
                 .iter()
@@ -1463,18 +1465,23 @@ fn escape_from_a_fold_moves_the_tool_to_the_feasible_side_only() {
                 "{}",
                 e.reason
             );
-            assert_eq!(e.direction, u);
-            assert!((e.predicted - magnitude * u.dot(&f)).abs() < 1e-12 * magnitude);
+            // Measured along the requested direction f, whichever sign of u it has.
+            assert!((&e.direction - &f / f.norm()).amax() < 1e-15);
+            assert!(
+                (e.predicted - magnitude).abs() < 1e-12 * magnitude,
+                "{}",
+                e.predicted
+            );
             let along: Vec<f64> = TIMES
                 .iter()
                 .map(|&t| f.dot(&escape_displacement(&ur5, &rows, &q, &e, t)) / (0.5 * t * t))
                 .collect();
-            assert_converges(&along, magnitude, 1e-4, "fold escape along f");
+            assert_converges(&along, e.predicted, 1e-4, "fold escape along f");
             let d: Vec<f64> = TIMES
                 .iter()
                 .map(|&t| u.dot(&escape_displacement(&ur5, &rows, &q, &e, t)) / (0.5 * t * t))
                 .collect();
-            assert_converges(&d, e.predicted, 1e-4, "fold escape d/(t²/2)");
+            assert_converges(&d, magnitude * u.dot(&f), 1e-4, "fold escape d/(t²/2)");
             // q̈ cancels the second-order drift of the regular rows: Y(t)/(t²/2) = O(t) → 0.
             let y: Vec<f64> = TIMES
                 .iter()
