@@ -30,6 +30,8 @@ __all__ = [
     "ShapeError",
     "SingidError",
     "SingularPartitionError",
+    "TrajectoryEvent",
+    "TrajectoryReport",
     "UnknownJointError",
     "UnknownLinkError",
     "UnknownRobotError",
@@ -440,6 +442,106 @@ class Family:
     @property
     def analysis(self) -> Analysis:
         """:meth:`Robot.analyze` at :attr:`representative`, with the search's options."""
+
+@final
+class TrajectoryEvent:
+    """One event along a trajectory (:meth:`Robot.check_trajectory`)."""
+
+    @property
+    def kind(self) -> Literal["crossing", "touch", "near_approach"]:
+        """``"crossing"`` (``det J`` changes sign), ``"touch"`` (the singular set reached without a
+        located sign change) or ``"near_approach"`` (a local minimum of ``sigma_min/sigma_1``
+        under the threshold, not singular)."""
+    @property
+    def index(self) -> float:
+        """Fractional sample index of :attr:`q` (sample ``a`` plus the segment parameter ``s``)."""
+    @property
+    def samples(self) -> tuple[int, int]:
+        """The samples around the event, ``(first, last)``; equal for an event at a sample."""
+    @property
+    def time(self) -> float:
+        """Time of :attr:`q` (linear between samples; the sample index without times)."""
+    @property
+    def q(self) -> npt.NDArray[np.float64]:
+        """The located configuration ``q*`` (n,)."""
+    @property
+    def qdot(self) -> npt.NDArray[np.float64]:
+        """The trajectory's joint velocity at :attr:`q` (n,): the difference quotient of its
+        segment."""
+    @property
+    def sigma_ratio(self) -> float:
+        """``sigma_min/sigma_1`` at :attr:`q`."""
+    @property
+    def analysis(self) -> Analysis:
+        """:meth:`Robot.analyze` at :attr:`q`, with the check's options."""
+    @property
+    def verdict(self) -> Literal["feasible", "infeasible", "undecided"] | None:
+        """``"feasible"``, ``"infeasible"`` or ``"undecided"``: whether the tool path can pass
+        through :attr:`q`; ``None`` for a near approach."""
+    @property
+    def reason(self) -> str:
+        """The verdict in words (empty for a near approach)."""
+    @property
+    def ydot(self) -> npt.NDArray[np.float64] | None:
+        """The trajectory's regular task rates ``Y_dot = K qdot`` (r,) at a fold; ``None``
+        otherwise."""
+    @property
+    def coefficients(
+        self,
+    ) -> (
+        tuple[float, float, float]
+        | tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], float]
+        | None
+    ):
+        """``(A, B, C)`` of ``d'' = qs_dot^T A qs_dot + B qs_dot + C`` where the quadratic decided
+        (a fold the tool moves through): floats for a non-redundant arm, ``(A (k, k), B (k,),
+        C)`` arrays for a redundant one; ``None`` otherwise."""
+    @property
+    def roots(self) -> list[float] | None:
+        """Real roots ``qs_dot`` of ``A qs_dot**2 + B qs_dot + C = 0`` (non-redundant fold,
+        ascending); ``None`` otherwise."""
+    @property
+    def least(self) -> float | None:
+        """Redundant fold: ``sign(A) (C - B A^-1 B^T / 4)``, the least value of ``sign(A) d''`` over
+        the null rates (<= 0: a root exists); ``None`` otherwise."""
+    @property
+    def trajectory_dddot(self) -> float | None:
+        """``d'' = qdot^T Theta_sym qdot`` of the trajectory itself along ``u`` (corank 1);
+        ``None`` otherwise."""
+
+@final
+class TrajectoryReport:
+    """What :meth:`Robot.check_trajectory` found."""
+
+    @property
+    def events(self) -> list[TrajectoryEvent]:
+        """The events (crossings, touches, near approaches) in trajectory order."""
+    @property
+    def task_rows(self) -> list[int]:
+        """Task rows of ``[vx, vy, vz, wx, wy, wz]``."""
+    @property
+    def samples(self) -> int:
+        """Number of samples."""
+    @property
+    def crossings(self) -> int:
+        """Number of crossings and touches."""
+    @property
+    def infeasible(self) -> int:
+        """Number of crossings and touches whose verdict is ``"infeasible"``."""
+    @property
+    def unresolved(self) -> list[dict[str, Any]]:
+        """Segments not searched to the resolution (more than ``max_pieces`` pieces): dicts with
+        ``"samples"`` (the two samples), ``"length"`` (joint-space length) and ``"finest"``
+        (shortest piece reached). Any of them fails the check."""
+    @property
+    def evaluations(self) -> int:
+        """Configurations evaluated by the search between and at the samples."""
+    @property
+    def longest_segment(self) -> float:
+        """The longest segment: the largest joint-space distance between consecutive samples."""
+    @property
+    def passes(self) -> bool:
+        """Whether the trajectory passes: no infeasible crossing and no unresolved segment."""
 
 class SingidError(ValueError):
     """Base class of every error singid raises (a ``ValueError``)."""
@@ -1152,6 +1254,64 @@ class Robot:
             with more rows than joints.
         TypeError
             If ``progress`` is not callable.
+        """
+
+    def check_trajectory(
+        self,
+        q: npt.ArrayLike,
+        times: npt.ArrayLike | None = None,
+        *,
+        task: _Task = None,
+        threshold: float | None = None,
+        rank_rtol: float | None = None,
+        resolution: float | None = None,
+        max_step: float | None = None,
+        max_pieces: int | None = None,
+    ) -> TrajectoryReport:
+        """Check a sampled joint trajectory against the singular sets: its crossings, touches
+        and near approaches, and whether its tool path can pass through each crossing.
+
+        Between samples the joints move on straight segments. Each segment is cut into pieces
+        until ``sigma_min`` stays (by an estimate) above the rank tolerance on every piece
+        (Weyl's bound from each end with the kinematic Hessian's slope and a curvature
+        allowance), the piece lies on the singular set, or it is ``resolution`` long; so
+        crossings between coarse samples are found. A crossing is a sign change of ``det J``
+        (square tasks) located by bisection; a touch reaches the singular set without one (any
+        task); a near approach is a local minimum of ``sigma_min/sigma_1`` under ``threshold``.
+        At each crossing and touch ``q*`` the verdict: with the trajectory's ``Y_dot = K qdot``
+        the tool path passes through only if ``A qs_dot**2 + B qs_dot + C = 0`` has a real root
+        (``"feasible"``, else ``"infeasible"``; THEORY.md §4); two-sided points are feasible;
+        self-motions, degenerate and corank >= 2 points and folds where the tool stops are
+        ``"undecided"``. The GIL is released.
+
+        Parameters
+        ----------
+        q : array_like, shape (N, n)
+            Joint samples, N >= 2 (radians, metres), any memory layout.
+        times : array_like, shape (N,), optional
+            Strictly increasing sample times (default: the sample index).
+        task, threshold, rank_rtol
+            As :meth:`analyze`; ``threshold`` is the near-approach threshold.
+        resolution : float, optional
+            Shortest piece (joint-space Euclidean length) a segment is cut into (default
+            ``1e-3``): two crossings closer than this can be missed.
+        max_step : float, optional
+            Longest piece checked without cutting it (default ``0.1``).
+        max_pieces : int, optional
+            Most pieces per segment (default ``100000``); a segment that needs more is listed in
+            :attr:`TrajectoryReport.unresolved` and fails the check.
+
+        Returns
+        -------
+        TrajectoryReport
+
+        Raises
+        ------
+        ShapeError, NonFiniteError
+            For a bad ``q`` or ``times``.
+        InvalidParameterError
+            For fewer than two samples, times that do not increase strictly, or options out of
+            range.
         """
 
 def catalog_names() -> list[str]:

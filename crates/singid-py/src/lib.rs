@@ -10,6 +10,7 @@ mod pickle;
 mod robot;
 mod search;
 mod servo;
+mod trajectory;
 
 use pyo3::prelude::*;
 
@@ -39,6 +40,8 @@ fn _singid(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<search::PyFamily>()?;
     m.add_class::<servo::PyServo>()?;
     m.add_class::<servo::PyServoStep>()?;
+    m.add_class::<trajectory::PyTrajectoryReport>()?;
+    m.add_class::<trajectory::PyTrajectoryEvent>()?;
     m.add(
         "CLASS_NAMES",
         pyo3::types::PyTuple::new(m.py(), singid::Classification::NAMES)?,

@@ -925,6 +925,81 @@ impl PyRobot {
         analysis::classify(&self.inner, q, &options, threads)
     }
 
+    /// Check a sampled joint trajectory against the singular sets: its crossings, touches
+    /// and near approaches, and whether its tool path can pass through each crossing.
+    ///
+    /// Between samples the joints move on straight segments. Each segment is cut into pieces
+    /// until ``sigma_min`` stays (by an estimate) above the rank tolerance on every piece
+    /// (Weyl's bound from each end with the kinematic Hessian's slope and a curvature
+    /// allowance), the piece lies on the singular set, or it is ``resolution`` long; so
+    /// crossings between coarse samples are found. A crossing is a sign change of ``det J``
+    /// (square tasks) located by bisection; a touch reaches the singular set without one (any
+    /// task); a near approach is a local minimum of ``sigma_min/sigma_1`` under ``threshold``.
+    /// At each crossing and touch ``q*`` the verdict: with the trajectory's ``Y_dot = K qdot``
+    /// the tool path passes through only if ``A qs_dot**2 + B qs_dot + C = 0`` has a real root
+    /// (``"feasible"``, else ``"infeasible"``; THEORY.md §4); two-sided points are feasible;
+    /// self-motions, degenerate and corank >= 2 points and folds where the tool stops are
+    /// ``"undecided"``. The GIL is released.
+    ///
+    /// Parameters
+    /// ----------
+    /// q : array_like, shape (N, n)
+    ///     Joint samples, N >= 2 (radians, metres), any memory layout.
+    /// times : array_like, shape (N,), optional
+    ///     Strictly increasing sample times (default: the sample index).
+    /// task, threshold, rank_rtol
+    ///     As :meth:`analyze`; ``threshold`` is the near-approach threshold.
+    /// resolution : float, optional
+    ///     Shortest piece (joint-space Euclidean length) a segment is cut into (default
+    ///     ``1e-3``): two crossings closer than this can be missed.
+    /// max_step : float, optional
+    ///     Longest piece checked without cutting it (default ``0.1``).
+    /// max_pieces : int, optional
+    ///     Most pieces per segment (default ``100000``); a segment that needs more is listed in
+    ///     :attr:`TrajectoryReport.unresolved` and fails the check.
+    ///
+    /// Returns
+    /// -------
+    /// TrajectoryReport
+    ///
+    /// Raises
+    /// ------
+    /// ShapeError, NonFiniteError
+    ///     For a bad ``q`` or ``times``.
+    /// InvalidParameterError
+    ///     For fewer than two samples, times that do not increase strictly, or options out of
+    ///     range.
+    #[pyo3(signature = (
+        q, times=None, *, task=None, threshold=None, rank_rtol=None, resolution=None, max_step=None,
+        max_pieces=None
+    ))]
+    #[allow(clippy::too_many_arguments)]
+    fn check_trajectory(
+        &self,
+        py: Python<'_>,
+        q: &Bound<'_, PyAny>,
+        times: Option<&Bound<'_, PyAny>>,
+        task: Option<&Bound<'_, PyAny>>,
+        threshold: Option<f64>,
+        rank_rtol: Option<f64>,
+        resolution: Option<f64>,
+        max_step: Option<f64>,
+        max_pieces: Option<usize>,
+    ) -> PyResult<crate::trajectory::PyTrajectoryReport> {
+        crate::trajectory::check(
+            py,
+            &self.inner,
+            q,
+            times,
+            task,
+            threshold,
+            rank_rtol,
+            resolution,
+            max_step,
+            max_pieces,
+        )
+    }
+
     /// Pickle support: the robot's description travels, not a pointer.
     ///
     /// Returns
