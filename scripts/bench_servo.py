@@ -24,97 +24,17 @@ from __future__ import annotations
 import argparse
 import math
 import time
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 import singid
-from singid import baselines
+from singid.scenarios import DT, Metrics, measure, resolvers, table
 
-DT = 0.002
 SPEED = 0.05  # m/s (or rad/s) along the command
 UR5_SPEED_LIMIT = math.pi  # rad/s, every joint
 PANDA_SPEED_LIMIT = 2.0
-
-
-class Limited:
-    """A baseline with the servo's speed limit: the rate scaled uniformly under ``limit``."""
-
-    def __init__(self, inner: Any, limit: float) -> None:
-        self.inner = inner
-        self.limit = limit
-        self.robot = inner.robot
-        self.task_rows = inner.task_rows
-
-    def step(self, q: Any, twist: Any, dt: float) -> baselines.BaselineStep:
-        step = self.inner.step(q, twist, dt)
-        qdot = np.asarray(step.qdot, dtype=np.float64)
-        peak = float(np.abs(qdot).max()) if np.all(np.isfinite(qdot)) else math.inf
-        if not math.isfinite(peak):
-            return baselines.BaselineStep(np.zeros_like(qdot), "non_finite")
-        if peak > self.limit:
-            qdot = qdot * (self.limit / peak)
-        return baselines.BaselineStep(qdot, step.status)
-
-
-def resolvers(robot: singid.Robot, limit: float) -> dict[str, Any]:
-    """singid's servo and the baselines, all under the joint speed limit ``limit``."""
-    return {
-        "singid": singid.Servo(robot, max_joint_speed=limit),
-        "pinv": Limited(baselines.PseudoInverse(robot), limit),
-        "dls": Limited(baselines.DampedLeastSquares(robot, damping=0.05), limit),
-        "adaptive dls": Limited(baselines.AdaptiveDampedLeastSquares(robot), limit),
-        "moveit rule": Limited(baselines.MoveItServoRule(robot), limit),
-    }
-
-
-@dataclass
-class Metrics:
-    """What one resolver did in one scenario."""
-
-    to_1cm: float
-    fraction: float
-    rms_error: float
-    peak_speed: float
-    peak_acceleration: float
-    over_limit: int
-    final_ratio: float
-    lateral: float
-    statuses: dict[str, int]
-
-
-def measure(
-    robot: singid.Robot,
-    sim: singid.simulation.Simulation,
-    direction: np.ndarray,
-    limit: float,
-    speed: float,
-) -> Metrics:
-    """The metrics of a run commanded along the unit task ``direction``."""
-    disp = sim.displacement()
-    along = disp @ direction
-    reached = np.nonzero(along >= 0.01)[0]
-    commanded = speed * sim.times[-1]
-    lateral = np.linalg.norm(disp - np.outer(along, direction), axis=1)
-    sigma = np.linalg.svd(robot.jacobian(sim.q[-1])[robot_rows(sim)], compute_uv=False)
-    acc = np.abs(np.diff(sim.qdot, axis=0)).max() / DT if len(sim.qdot) > 1 else 0.0
-    return Metrics(
-        to_1cm=float(sim.times[reached[0]]) if len(reached) else math.nan,
-        fraction=float(along[-1] / commanded),
-        rms_error=float(np.sqrt(np.mean(np.sum((sim.achieved - sim.commanded) ** 2, axis=1)))),
-        peak_speed=float(np.abs(sim.qdot).max()),
-        peak_acceleration=float(acc),
-        over_limit=int(np.sum(np.abs(sim.qdot).max(axis=1) > limit * (1 + 1e-9))),
-        final_ratio=float(sigma[-1] / sigma[0]),
-        lateral=float(lateral.max()),
-        statuses={s: sim.statuses.count(s) for s in dict.fromkeys(sim.statuses)},
-    )
-
-
-def robot_rows(sim: singid.simulation.Simulation) -> list[int]:
-    return list(range(sim.commanded.shape[1]))
 
 
 def run(
@@ -131,29 +51,9 @@ def run(
     speed = float(np.linalg.norm(twist))
     for key, resolver in resolvers(robot, limit).items():
         sim = singid.simulate(resolver, q0, twist, duration, DT)
-        rows.append((name, key, measure(robot, sim, direction, limit, speed)))
+        rows.append((name, key, measure(robot, sim, direction, limit, speed, resolver.task_rows)))
         runs.setdefault(name, {})[key] = sim
     return rows
-
-
-def reach_cm(metrics: Metrics) -> str:
-    return "never" if math.isnan(metrics.to_1cm) else f"{metrics.to_1cm:.3f} s"
-
-
-def table(rows: list[tuple[str, str, Metrics]]) -> str:
-    lines = [
-        "| scenario | resolver | 1 cm after | along / commanded | RMS twist error | "
-        "peak joint speed | peak joint accel. | steps over limit | final sigma ratio | statuses |",
-        "|---|---|---|---|---|---|---|---|---|---|",
-    ]
-    for name, key, m in rows:
-        statuses = ", ".join(f"{k} {v}" for k, v in m.statuses.items())
-        lines.append(
-            f"| {name} | {key} | {reach_cm(m)} | {m.fraction:.1%} | {m.rms_error:.4f} | "
-            f"{m.peak_speed:.2f} | {m.peak_acceleration:.0f} | {m.over_limit} | "
-            f"{m.final_ratio:.1e} | {statuses} |"
-        )
-    return "\n".join(lines)
 
 
 def pose_error(robot: singid.Robot, q: np.ndarray, target: np.ndarray) -> np.ndarray:

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import singid
-from singid import cli
+from singid import cli, scenarios
 from singid.cli import main, sample_configuration
 
 # A generic UR5 configuration: joint3 is set by each trajectory.
@@ -100,7 +100,7 @@ def test_default_is_the_report_of_the_paper_robot(capsys):
 
 def test_report_json_of_the_ur5(capsys):
     document = run_json(capsys, ["report", "--robot", "ur5", "--samples", "100"])
-    assert document["schema"] == "singid-report/2"
+    assert document["schema"] == "singid-report/3"
     assert document["robot"]["name"] == "ur5"
     assert document["task"]["row_names"] == ["vx", "vy", "vz", "wx", "wy", "wz"]
     assert classes_by_joints(document) == {
@@ -524,6 +524,122 @@ def test_bad_trajectory_files_from_the_shell(tmp_path):
         assert message in result.stderr
 
 
+def test_check_trajectory_requires_a_robot(capsys, tmp_path):
+    # A gate must not guess: without a robot any 6-column file used to pass as the paper's.
+    path = write_trajectory(tmp_path / "through.csv", 2, -0.3, 0.3)
+    assert main(["check-trajectory", str(path)]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    assert captured.err.startswith("singid: error: check-trajectory needs the robot")
+    assert "--robot NAME, --urdf FILE or --dh FILE" in captured.err
+
+
+def test_two_samples_across_the_elbow_and_the_wrist_fail_the_gate(capsys, tmp_path):
+    # det J has the same sign at both samples (it changes sign twice between them): the search
+    # between samples finds theta3 = 0 at s = 3/8 and theta5 = 0 at s = 3/4.
+    q = np.tile(UR5_BASE, (2, 1))
+    q[:, 2] = (-0.3, 0.5)
+    q[:, 4] = (-0.6, 0.2)
+    path = tmp_path / "jump.csv"
+    np.savetxt(path, q, delimiter=",")
+    argv = ["check-trajectory", str(path), "--robot", "ur5"]
+    document = json.loads(_json_of(capsys, argv, 1))
+    assert document["schema"] == "singid-check-trajectory/2"
+    assert document["crossings"] == 2
+    elbow, wrist = document["events"]
+    assert elbow["index"] == pytest.approx(0.375, abs=1e-12)
+    assert elbow["q"][2] == pytest.approx(0.0, abs=1e-12)
+    assert (elbow["class"], elbow["verdict"]) == ("fold", "infeasible")
+    assert wrist["index"] == pytest.approx(0.75, abs=1e-12)
+    assert wrist["q"][4] == pytest.approx(0.0, abs=1e-12)
+    assert (wrist["class"], wrist["verdict"]) == ("self_motion", "undecided")
+    assert document["longest_segment"] == pytest.approx(np.linalg.norm(q[1] - q[0]))
+    assert document["unresolved"] == []
+    assert main(argv) == 1
+    out = capsys.readouterr().out
+    assert "searched between samples to a joint step of 0.001" in out
+    assert "2 crossing(s) or touch(es), 1 infeasible" in out
+
+
+def test_an_unresolved_segment_fails_the_gate(capsys, tmp_path):
+    q = np.tile(UR5_BASE, (2, 1))
+    q[:, 2] = (0.3, 1.0)
+    path = tmp_path / "coarse.csv"
+    np.savetxt(path, q, delimiter=",")
+    argv = ["check-trajectory", str(path), "--robot", "ur5", "--max-pieces", "1"]
+    document = json.loads(_json_of(capsys, argv, 1))
+    (segment,) = document["unresolved"]
+    assert segment["samples"] == [0, 1]
+    assert document["infeasible"] == 0
+    assert main(argv) == 1
+    out = capsys.readouterr().out
+    assert "not searched to the resolution" in out
+    assert "1 segment(s) unresolved -> exit status 1" in out
+    # With the default budget the same segment is searched and passes.
+    assert main(["check-trajectory", str(path), "--robot", "ur5"]) == 0
+    capsys.readouterr()
+
+
+def test_a_feasible_fold_escape_is_predicted_along_its_direction(capsys):
+    document = run_json(capsys, ["report", "--robot", "ur5", "--q", "0.3,-1,0,0.4,1.1,0.2"])
+    escape = document["configuration"]["escape"]
+    assert escape["feasibility"] == "feasible"
+    assert escape["predicted"] == pytest.approx(1.0, rel=1e-12)
+
+
+# --- servo -----------------------------------------------------------------------------------
+
+
+UR5_ELBOW = [0.3, -1.0, 0.0, 0.4, 1.1, 0.2]
+
+
+def test_servo_compares_the_resolvers(capsys, tmp_path):
+    robot = singid.Robot.catalog("ur5")
+    f = robot.analyze(UR5_ELBOW).feasible_direction
+    twist = ",".join(f"{v:.17g}" for v in 0.05 * f)
+    argv = ["servo", "--robot", "ur5", "--q", ",".join(map(str, UR5_ELBOW)), "--twist", twist]
+    document = run_json(capsys, [*argv, "--duration", "1"])
+    assert document["schema"] == "singid-servo/1"
+    assert document["class"] == "fold"
+    by_name = {r["name"]: r for r in document["resolvers"]}
+    assert list(by_name) == ["singid", "pinv", "dls", "adaptive dls", "moveit rule"]
+    # THEORY.md §11: at the fold the first-order resolvers do not move the tool toward f;
+    # singid's servo does (the target: 1 cm within 0.5 s).
+    assert by_name["singid"]["to_1cm"] is not None
+    assert by_name["singid"]["to_1cm"] <= 0.5
+    for name in ("pinv", "dls", "adaptive dls", "moveit rule"):
+        assert by_name[name]["to_1cm"] is None, name
+        assert abs(by_name[name]["fraction"]) < 0.01, name
+    # The same numbers as the package's scenario code, run directly.
+    runs = scenarios.run(robot, UR5_ELBOW, 0.05 * f, 1.0)
+    assert by_name["singid"]["fraction"] == pytest.approx(runs[0][1].fraction, rel=1e-12)
+    plot = tmp_path / "servo.png"
+    assert main([*argv, "--duration", "0.2", "--plot", str(plot)]) == 0
+    out = capsys.readouterr().out
+    assert "| scenario | resolver | 1 cm after |" in out
+    for name in by_name:
+        assert f"| command | {name} |" in out
+    assert f"wrote {plot}" in out
+    assert plot.stat().st_size > 0
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--q", "0,0,0,0,0,0", "--twist", "0,0,1,0,0,0"], "servo needs a robot"),
+        (["--robot", "ur5", "--q", "0,0,0,0,0,0", "--twist", "0,0,1"], "--twist has 3 value(s)"),
+        (["--robot", "ur5", "--q", "0,0,0", "--twist", "0,0,1,0,0,0"], "--q has 3 value(s)"),
+        (["--robot", "ur5", "--q", "0,0,0,0,0,0", "--twist", "0,0,0,0,0,0"], "not zero"),
+    ],
+)
+def test_bad_servo_input_is_a_message_and_status_2(capsys, argv, message):
+    assert main(["servo", *argv]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    assert captured.err.startswith("singid: error: ")
+    assert message in captured.err
+
+
 # --- map -------------------------------------------------------------------------------------
 
 
@@ -654,7 +770,7 @@ def test_help_documents_the_formats(capsys):
         (
             "report",
             [
-                'schema "singid-report/2"',
+                'schema "singid-report/3"',
                 "DH table files",
                 "# convention:",
                 "self_motion: A = 0, kappa = 0",
@@ -670,8 +786,12 @@ def test_help_documents_the_formats(capsys):
                 "Exit status 0",
                 "Self-motion crossings",
                 "a task-space controller cannot follow +u or -u",
+                'schema "singid-check-trajectory/2"',
+                "crossings between coarse samples are found",
+                "FAILS the check",
             ],
         ),
+        ("servo", ["singid-servo/1", "along/commanded", "MoveIt"]),
     ]:
         with pytest.raises(SystemExit) as info:
             main([command, "--help"])
