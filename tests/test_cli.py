@@ -914,3 +914,26 @@ def test_urdf_errors_name_the_flags(capsys, tmp_path, extra, fragments):
     for fragment in fragments:
         assert fragment in err
     assert "`tip`" not in err
+
+
+def test_report_warns_about_a_configuration_outside_the_joint_limits(capsys):
+    robot = singid.Robot.catalog("panda")
+    q = [0.0, 0.0, 0.0, -1.0, 0.0, 2.0, 3.5]  # joint 7 stops at ±2.8973 rad
+    assert main(["report", "--robot", "panda", "--q", ",".join(map(str, q))]) == 0
+    captured = capsys.readouterr()
+    assert "warning: outside the robot's joint limits: panda_joint7 = 3.5" in captured.out
+    assert "singid: warning: --q is outside the robot's joint limits" in captured.err
+    assert "manipulability" in captured.out
+    document = run_json(capsys, ["report", "--robot", "panda", "--q", ",".join(map(str, q))])
+    entry = document["configuration"]
+    (violation,) = entry["limit_violations"]
+    assert violation["joint"] == 6
+    assert violation["name"] == "panda_joint7"
+    assert violation["value"] == 3.5
+    assert [violation["lower"], violation["upper"]] == list(robot.limits[6])
+    analysis = robot.analyze(q)
+    assert entry["manipulability"] == pytest.approx(analysis.manipulability)
+    assert entry["condition_number"] == pytest.approx(analysis.condition_number)
+    inside = run_json(capsys, ["report", "--robot", "panda", "--q", "0,0,0,-1,0,2,0.5"])
+    assert inside["configuration"]["limit_violations"] == []
+    assert "warning" not in capsys.readouterr().err

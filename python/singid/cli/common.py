@@ -17,6 +17,7 @@ import numpy.typing as npt
 from .._singid import (
     AmbiguousTipError,
     InvalidParameterError,
+    LimitViolation,
     NoPathError,
     Robot,
     SingidError,
@@ -523,6 +524,24 @@ class ProgressBar:
         if self.drawn:
             self.stream.write("\r" + " " * (len(self.label) + self.width + 24) + "\r")
             self.stream.flush()
+
+
+def violations_json(violations: Sequence[LimitViolation]) -> list[JsonDict]:
+    """The joints outside their limits, as JSON objects (joint, name, value, lower, upper)."""
+    return [
+        {"joint": v.joint, "name": v.name, "value": v.value, "lower": v.lower, "upper": v.upper}
+        for v in violations
+    ]
+
+
+def limit_warning(violations: Sequence[LimitViolation]) -> str | None:
+    """One line naming the joints outside their limits, or ``None`` when there is none."""
+    if not violations:
+        return None
+    joints = ", ".join(
+        f"{v.name} = {num(v.value)} (limits {num(v.lower)} .. {num(v.upper)})" for v in violations
+    )
+    return f"outside the robot's joint limits: {joints}"
 
 
 def robot_json(robot: Robot) -> JsonDict:

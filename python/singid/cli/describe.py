@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from .._singid import Analysis, Escape, ReachableCone, Robot
-from .common import FloatArray, JsonDict, labelled, num, wrap
+from .common import FloatArray, JsonDict, labelled, num, violations_json, wrap
 
 COVERAGE_SAMPLES = 400
 
@@ -143,6 +143,9 @@ def describe(robot: Robot, analysis: Analysis, options: dict[str, Any]) -> JsonD
         "singular_values": sigma,
         "sigma_min": analysis.sigma_min,
         "sigma_ratio": analysis.sigma_min / sigma[0] if sigma[0] > 0 else math.nan,
+        "manipulability": analysis.manipulability,
+        "condition_number": analysis.condition_number,
+        "limit_violations": violations_json(analysis.limit_violations),
         "u": analysis.direction,
         "A": _matrix_or_scalar(analysis.A),
         "A_unit": _matrix_or_scalar(analysis.A_unit),

@@ -22,6 +22,7 @@ from .common import (
     configuration,
     floats,
     labelled,
+    limit_warning,
     load_robot,
     num,
     paragraph,
@@ -172,6 +173,9 @@ def run_report(args: argparse.Namespace, out: TextIO) -> int:
         analysis = robot.analyze(configuration(robot, args.q, "--q"), **options)
         rows = [ROWS[r] for r in analysis.task_rows]
         entry = describe(robot, analysis, options)
+        warning = limit_warning(analysis.limit_violations)
+        if warning is not None:
+            print(f"singid: warning: --q is {warning}", file=sys.stderr)
         if args.json:
             print_json(
                 {
@@ -194,6 +198,16 @@ def run_report(args: argparse.Namespace, out: TextIO) -> int:
         print(f"  {status_line(entry, rows)}", file=out)
         sigma = ", ".join(num(s, 4) for s in analysis.singular_values)
         print(f"  singular values {sigma}", file=out)
+        print(
+            f"  manipulability {num(analysis.manipulability, 4)}, "
+            f"condition number {num(analysis.condition_number, 4)}",
+            file=out,
+        )
+        if warning is not None:
+            for line in textwrap.wrap(
+                warning, 98, initial_indent="  warning: ", subsequent_indent="    "
+            ):
+                print(line, file=out)
         for line in render(entry, robot, rows, "  "):
             print(line, file=out)
         return 0
