@@ -35,6 +35,7 @@ def test_two_samples_across_the_elbow_and_the_wrist(ur5: singid.Robot) -> None:
     assert report.task_rows == [0, 1, 2, 3, 4, 5]
     assert report.longest_segment == pytest.approx(np.linalg.norm(q[1] - q[0]), rel=1e-15)
     assert report.evaluations > 2
+    assert (report.resolution, report.max_pieces) == (1e-3, 100_000)
     elbow, wrist = report.events
     assert elbow.kind == wrist.kind == "crossing"
     assert elbow.index == pytest.approx(0.375, abs=1e-12)
@@ -100,6 +101,7 @@ def test_bad_trajectories_raise_typed_errors(ur5: singid.Robot) -> None:
 
 def test_a_budget_too_small_is_unresolved_and_fails(ur5: singid.Robot) -> None:
     report = ur5.check_trajectory(jump((-0.3, 0.5), (-0.6, 0.2)), max_pieces=2)
+    assert report.max_pieces == 2
     (segment,) = report.unresolved
     assert segment["samples"] == (0, 1)
     assert segment["finest"] < segment["length"]

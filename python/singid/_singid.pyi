@@ -540,6 +540,13 @@ class TrajectoryReport:
     def longest_segment(self) -> float:
         """The longest segment: the largest joint-space distance between consecutive samples."""
     @property
+    def resolution(self) -> float:
+        """The resolution the segments were searched to (the ``resolution`` option, or its
+        default)."""
+    @property
+    def max_pieces(self) -> int:
+        """The budget of pieces per segment (the ``max_pieces`` option, or its default)."""
+    @property
     def passes(self) -> bool:
         """Whether the trajectory passes: no infeasible crossing and no unresolved segment."""
 

@@ -239,6 +239,19 @@ impl PyTrajectoryReport {
         self.inner.longest_segment
     }
 
+    /// The resolution the segments were searched to (the ``resolution`` option, or its
+    /// default).
+    #[getter]
+    fn resolution(&self) -> f64 {
+        self.inner.resolution
+    }
+
+    /// The budget of pieces per segment (the ``max_pieces`` option, or its default).
+    #[getter]
+    fn max_pieces(&self) -> usize {
+        self.inner.max_pieces
+    }
+
     /// Whether the trajectory passes: no infeasible crossing and no unresolved segment.
     #[getter]
     fn passes(&self) -> bool {

@@ -344,6 +344,10 @@ pub struct TrajectoryReport {
     pub evaluations: usize,
     /// The longest segment (joint-space length between consecutive samples).
     pub longest_segment: f64,
+    /// The resolution searched to ([`TrajectoryOptions::resolution`]).
+    pub resolution: f64,
+    /// The budget of pieces per segment ([`TrajectoryOptions::max_pieces`]).
+    pub max_pieces: usize,
 }
 
 impl TrajectoryReport {
@@ -655,6 +659,8 @@ impl Robot {
             unresolved,
             evaluations: prober.evaluations,
             longest_segment,
+            resolution: options.resolution,
+            max_pieces: options.max_pieces,
         })
     }
 }

@@ -37,10 +37,6 @@ from .common import (
 from .describe import describe_direction
 
 TRAJECTORY_SCHEMA = "singid-check-trajectory/2"
-#: Default of ``--resolution`` (``Robot.check_trajectory``'s ``resolution``).
-DEFAULT_RESOLUTION = 1e-3
-#: Default of ``--max-pieces``.
-DEFAULT_MAX_PIECES = 100_000
 
 
 def add_parser(commands: Any) -> None:
@@ -72,18 +68,16 @@ def add_parser(commands: Any) -> None:
     check.add_argument(
         "--resolution",
         type=positive_float,
-        default=DEFAULT_RESOLUTION,
         metavar="STEP",
         help="shortest joint step (Euclidean, radians and metres) the search between samples "
-        f"cuts a segment into (default {DEFAULT_RESOLUTION:g})",
+        "cuts a segment into (default: Robot.check_trajectory's, 0.001)",
     )
     check.add_argument(
         "--max-pieces",
         type=positive_int,
-        default=DEFAULT_MAX_PIECES,
         metavar="N",
         help="most pieces per segment; a segment that needs more fails the check "
-        f"(default {DEFAULT_MAX_PIECES})",
+        "(default: Robot.check_trajectory's, 100000)",
     )
     check.add_argument("--json", action="store_true", help="machine-readable output")
     check.set_defaults(run=run_check_trajectory)
@@ -314,7 +308,7 @@ def run_check_trajectory(args: argparse.Namespace, out: TextIO) -> int:
                 "time_column": trajectory.time_column,
                 "threshold": threshold,
                 "rank_rtol": RANK_RTOL,
-                "resolution": args.resolution,
+                "resolution": report.resolution,
                 "longest_segment": report.longest_segment,
                 "evaluations": report.evaluations,
                 "events": events,
@@ -333,7 +327,7 @@ def run_check_trajectory(args: argparse.Namespace, out: TextIO) -> int:
         file=out,
     )
     print(
-        f"searched between samples to a joint step of {args.resolution:g} (longest segment "
+        f"searched between samples to a joint step of {report.resolution:g} (longest segment "
         f"{num(report.longest_segment, 3)}; {report.evaluations} configurations evaluated)",
         file=out,
     )
@@ -368,7 +362,7 @@ def run_check_trajectory(args: argparse.Namespace, out: TextIO) -> int:
         print(
             f"segment between samples {first} and {last} (joint step "
             f"{num(segment['length'], 3)}) not searched to the resolution (finest piece "
-            f"{num(segment['finest'], 3)} after --max-pieces {args.max_pieces}): FAILED; "
+            f"{num(segment['finest'], 3)} after --max-pieces {report.max_pieces}): FAILED; "
             "resample the trajectory more densely",
             file=out,
         )
