@@ -937,3 +937,25 @@ def test_report_warns_about_a_configuration_outside_the_joint_limits(capsys):
     inside = run_json(capsys, ["report", "--robot", "panda", "--q", "0,0,0,-1,0,2,0.5"])
     assert inside["configuration"]["limit_violations"] == []
     assert "warning" not in capsys.readouterr().err
+
+
+def test_check_trajectory_warns_about_samples_outside_the_joint_limits(capsys, tmp_path):
+    robot = singid.Robot.catalog("panda")
+    q = np.tile([0.0, 0.3, 0.0, -1.5, 0.0, 1.8, 0.5], (21, 1))
+    q[:, 6] = np.linspace(2.5, 3.3, 21)  # joint 7 stops at 2.8973 rad
+    path = tmp_path / "past_the_stop.csv"
+    np.savetxt(path, q, delimiter=",")
+    status = main(["check-trajectory", str(path), "--robot", "panda"])
+    captured = capsys.readouterr()
+    assert "samples are outside the robot's joint limits" in captured.err
+    assert "warning:" in captured.out
+    document = json.loads(
+        _json_of(capsys, ["check-trajectory", str(path), "--robot", "panda"], status)
+    )
+    expected = np.flatnonzero(q[:, 6] > robot.limits[6, 1])
+    assert [entry["index"] for entry in document["outside_limits"]] == list(expected)
+    assert {entry["name"] for entry in document["outside_limits"]} == {"panda_joint7"}
+    assert f"{len(expected)} of 21 samples" in captured.err
+    inside = write_trajectory(tmp_path / "avoid.csv", 2, 0.3, 1.0)
+    document = json.loads(_json_of(capsys, ["check-trajectory", str(inside), "--robot", "ur5"], 0))
+    assert document["outside_limits"] == []

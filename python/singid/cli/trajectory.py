@@ -4,6 +4,7 @@ printing the report; the search and the verdict are the core's (``Robot.check_tr
 from __future__ import annotations
 
 import argparse
+import sys
 import textwrap
 from dataclasses import dataclass
 from typing import Any, TextIO
@@ -138,7 +139,10 @@ JSON (--json), schema "singid-check-trajectory/2" ("/1" had no search between sa
                "infeasible", "undecided"; null for a near approach), ydot, coefficients
                [A, B, C], roots, trajectory_dddot (d'' of the trajectory itself along u),
                reason}],
-   "crossings", "infeasible", "unresolved" [{samples, length, finest}], "exit_status"}
+   "crossings", "infeasible", "unresolved" [{samples, length, finest}], "outside_limits"
+   [{index, joint, name, value, lower, upper}: the samples with a joint outside the robot's
+   limits, the first such joint of each; also a warning on stderr, not a failure],
+   "exit_status"}
 """
 
 
@@ -281,6 +285,38 @@ def _require_robot(args: argparse.Namespace) -> None:
         )
 
 
+def samples_outside_limits(robot: Robot, q: np.ndarray) -> list[JsonDict]:
+    """The samples (rows of ``q``) with a joint outside the robot's limits: index, joint name,
+    value and limits of the first such joint of each."""
+    limits = robot.limits
+    outside = (q < limits[:, 0]) | (q > limits[:, 1])
+    found = []
+    for index in np.flatnonzero(outside.any(axis=1)):
+        joint = int(np.flatnonzero(outside[index])[0])
+        found.append(
+            {
+                "index": int(index),
+                "joint": joint,
+                "name": robot.joint_names[joint],
+                "value": float(q[index, joint]),
+                "lower": float(limits[joint, 0]),
+                "upper": float(limits[joint, 1]),
+            }
+        )
+    return found
+
+
+def _limits_warning(outside: list[JsonDict], samples: int) -> str | None:
+    if not outside:
+        return None
+    first = outside[0]
+    return (
+        f"{len(outside)} of {samples} samples are outside the robot's joint limits (first: "
+        f"sample {first['index']}, {first['name']} = {num(first['value'])}, limits "
+        f"{num(first['lower'])} .. {num(first['upper'])})"
+    )
+
+
 def run_check_trajectory(args: argparse.Namespace, out: TextIO) -> int:
     """The ``check-trajectory`` command."""
     _require_robot(args)
@@ -298,6 +334,10 @@ def run_check_trajectory(args: argparse.Namespace, out: TextIO) -> int:
     events = [_event_json(robot, event) for event in report.events]
     unresolved = report.unresolved
     status = 0 if report.passes else 1
+    outside = samples_outside_limits(robot, trajectory.q)
+    warning = _limits_warning(outside, report.samples)
+    if warning is not None:
+        print(f"singid: warning: {warning}", file=sys.stderr)
     if args.json:
         print_json(
             {
@@ -315,6 +355,7 @@ def run_check_trajectory(args: argparse.Namespace, out: TextIO) -> int:
                 "crossings": report.crossings,
                 "infeasible": report.infeasible,
                 "unresolved": unresolved,
+                "outside_limits": outside,
                 "exit_status": status,
             },
             out,
@@ -331,6 +372,8 @@ def run_check_trajectory(args: argparse.Namespace, out: TextIO) -> int:
         f"{num(report.longest_segment, 3)}; {report.evaluations} configurations evaluated)",
         file=out,
     )
+    if warning is not None:
+        print(f"warning: {warning}", file=out)
     names = robot.joint_names
     for event in events:
         where = f"t = {num(event['time'], 6)} (sample {num(event['index'], 6)})"
