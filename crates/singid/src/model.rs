@@ -124,6 +124,28 @@ impl Limits {
     }
 }
 
+/// A joint speed limit as [`Robot::with_velocity_limits`] takes it: positive, `+∞` meaning none.
+///
+/// # Errors
+/// [`Error::NonFinite`] for NaN, [`Error::InvalidParameter`] for a limit that is not positive.
+pub(crate) fn checked_velocity_limit(joint: &str, index: usize, limit: Option<f64>) -> Result<Option<f64>> {
+    match limit {
+        None => Ok(None),
+        Some(value) if value.is_nan() => Err(Error::NonFinite {
+            what: format!("velocity limit of joint '{joint}'"),
+            index,
+            value,
+        }),
+        Some(value) if value <= 0.0 => Err(Error::InvalidParameter {
+            name: format!("velocity limit of joint '{joint}'"),
+            reason: format!("{value} is not positive"),
+        }),
+        // Past the two tests above, an infinite limit is +∞.
+        Some(value) if value.is_infinite() => Ok(None),
+        Some(value) => Ok(Some(value)),
+    }
+}
+
 /// One joint of the chain.
 ///
 /// The joint frame sits at `origin` in the frame of the previous joint (after that joint's
@@ -205,6 +227,8 @@ pub struct Robot {
     flange: Isometry3<f64>,
     tool: Isometry3<f64>,
     task: Task,
+    /// Joint speed limits, one entry per joint (see [`Robot::velocity_limits`]).
+    velocity_limits: Vec<Option<f64>>,
 }
 
 impl Robot {
@@ -230,6 +254,7 @@ impl Robot {
         check_isometry("flange", &flange)?;
         Ok(Self {
             name: name.into(),
+            velocity_limits: vec![None; joints.len()],
             joints,
             base: Isometry3::identity(),
             flange,
@@ -304,6 +329,42 @@ impl Robot {
             joint.limits = *limit;
         }
         Ok(self)
+    }
+
+    /// The same robot with other joint speed limits, one entry per joint (rad/s for a revolute
+    /// joint, m/s for a prismatic one; `None`: no limit known). [`crate::servo::Servo`] scales
+    /// its rates to them unless its options give limits of their own. A URDF's
+    /// `<limit velocity="…"/>` sets them ([`Robot::from_urdf_str`]).
+    ///
+    /// ```
+    /// use singid::catalog;
+    /// let robot = catalog::ur5().with_velocity_limits(&[Some(3.15); 6])?;
+    /// assert_eq!(robot.velocity_limits()[0], Some(3.15));
+    /// # Ok::<(), singid::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`Error::Shape`] when `limits` does not have one entry per joint,
+    /// [`Error::NonFinite`] for a NaN limit, [`Error::InvalidParameter`] for a limit that is not
+    /// positive (`+∞` is taken as no limit).
+    pub fn with_velocity_limits(mut self, limits: &[Option<f64>]) -> Result<Self> {
+        if limits.len() != self.dof() {
+            return Err(Error::Shape {
+                what: "velocity limits".into(),
+                expected: format!("({},) (one per joint)", self.dof()),
+                got: format!("({},)", limits.len()),
+            });
+        }
+        for (index, (slot, limit)) in self.velocity_limits.iter_mut().zip(limits).enumerate() {
+            *slot = checked_velocity_limit(&self.joints[index].name, index, *limit)?;
+        }
+        Ok(self)
+    }
+
+    /// Joint speed limits, one entry per joint (rad/s or m/s; `None` where none is known).
+    #[must_use]
+    pub fn velocity_limits(&self) -> &[Option<f64>] {
+        &self.velocity_limits
     }
 
     /// The robot's name.

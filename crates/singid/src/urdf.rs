@@ -37,7 +37,10 @@ impl Robot {
     /// that joint's origin, fixed joints after the last one into [`Robot::flange`], and
     /// [`Robot::base`] is the identity. Joint names are the URDF joint names, the robot's name
     /// is the URDF robot name. A revolute or prismatic joint without a `<limit>` element, or
-    /// with both bounds infinite (URDF 1.2 omitted bounds), has no limits.
+    /// with both bounds infinite (URDF 1.2 omitted bounds), has no limits. A joint's
+    /// `<limit velocity="…"/>` (rad/s, m/s) becomes its entry of [`Robot::velocity_limits`],
+    /// the servo's default joint speed limit; a velocity of `0` (what exporters write for "not
+    /// set") or an absent `<limit>` leaves it `None`.
     ///
     /// ```
     /// use singid::Robot;
@@ -54,6 +57,7 @@ impl Robot {
     /// </robot>"#;
     /// let robot = Robot::from_urdf_str(urdf, None, None)?;
     /// assert_eq!(robot.joints()[0].name, "shoulder");
+    /// assert_eq!(robot.velocity_limits(), &[Some(1.0)]);
     /// let pose = robot.fk(&[std::f64::consts::FRAC_PI_2])?;
     /// assert!((pose.translation.vector - nalgebra::Vector3::new(0.0, 1.0, 0.5)).norm() < 1e-15);
     /// # Ok::<(), singid::Error>(())
@@ -70,9 +74,10 @@ impl Robot {
     /// - [`Error::NoPath`]: `tip` does not lie below `base`;
     /// - [`Error::UnsupportedJoint`]: a floating, planar or spherical joint on the chain;
     /// - [`Error::MimicJoint`]: a movable joint on the chain that mimics another;
-    /// - [`Error::NonFinite`]: a non-finite origin, axis or limit on the chain;
-    /// - [`Error::InvalidParameter`]: a zero axis, `lower > upper`, or a chain without a
-    ///   movable joint.
+    /// - [`Error::NonFinite`]: a non-finite origin, axis or limit (a NaN velocity included) on
+    ///   the chain;
+    /// - [`Error::InvalidParameter`]: a zero axis, `lower > upper`, a negative velocity limit, or
+    ///   a chain without a movable joint.
     pub fn from_urdf_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<Self> {
         let urdf = parse(text)?;
         let tree = Tree::new(&urdf)?;
@@ -390,6 +395,7 @@ impl<'a> Tree<'a> {
 fn build(tree: &Tree<'_>, path: &[usize], base: usize, tip: usize) -> Result<Robot> {
     let urdf = tree.urdf;
     let mut joints = Vec::new();
+    let mut velocity_limits = Vec::new();
     // Fixed transforms since the last movable joint.
     let mut carry = Isometry3::identity();
     for &j in path {
@@ -435,6 +441,7 @@ fn build(tree: &Tree<'_>, path: &[usize], base: usize, tip: usize) -> Result<Rob
         } else {
             limits(name, &joint.limit)?
         };
+        velocity_limits.push(velocity_limit(name, joints.len(), &joint.limit)?);
         joints.push(Joint {
             name: name.clone(),
             kind,
@@ -453,7 +460,20 @@ fn build(tree: &Tree<'_>, path: &[usize], base: usize, tip: usize) -> Result<Rob
             ),
         });
     }
-    Robot::new(urdf.name.clone(), joints, carry)
+    Robot::new(urdf.name.clone(), joints, carry)?.with_velocity_limits(&velocity_limits)
+}
+
+/// The speed limit `<limit velocity="…"/>` of the movable joint `joint` (number `index` of the
+/// chain): `None` when the `<limit>` element is absent, or its velocity is `0` (the value
+/// exporters write for "not set"; a joint that cannot move is a fixed joint) or `+∞`.
+///
+/// # Errors
+/// [`Error::NonFinite`] for NaN, [`Error::InvalidParameter`] for a negative velocity.
+fn velocity_limit(joint: &str, index: usize, limit: &JointLimit) -> Result<Option<f64>> {
+    if *limit == JointLimit::default() || limit.velocity == 0.0 {
+        return Ok(None);
+    }
+    crate::model::checked_velocity_limit(joint, index, Some(limit.velocity))
 }
 
 /// The limits of a revolute or prismatic joint: `None` when the `<limit>` element is absent

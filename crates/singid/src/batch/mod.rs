@@ -27,6 +27,7 @@ use crate::partition::PartitionChoice;
 pub(crate) use chain::FixedChain;
 use kernel::{Classify, Kernel, Outcome};
 pub use lanes::Level;
+pub(crate) use small::{back_transform, Extremes, Mat, MAX, ZERO};
 
 /// The result for one configuration.
 #[derive(Debug, Clone, Copy, PartialEq)]

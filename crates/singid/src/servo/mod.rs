@@ -25,6 +25,8 @@
 //! and accelerations are limited by scaling the whole rate (its direction kept), and no joint
 //! is commanded past a position limit.
 
+mod fixed;
+
 use nalgebra::{DMatrix, DVector};
 
 use crate::analysis::{rounding_level, symmetric_eigen, Tolerances};
@@ -51,9 +53,12 @@ pub struct ServoOptions {
     /// self-motion while the command is misaligned with the range of J (rad/s or m/s);
     /// positive, default `3.0`. It slows as the command turns into the range.
     pub reconfiguration_speed: f64,
-    /// Per-joint speed limits (length n, positive), `None` for none.
+    /// Per-joint speed limits (length n, positive, `+∞` for none on that joint; rad/s, m/s);
+    /// `None` takes the robot's [`Robot::velocity_limits`] (a URDF's `<limit velocity>`), and
+    /// no limit where the robot has none.
     pub max_joint_speed: Option<Vec<f64>>,
-    /// Per-joint acceleration limits (length n, positive), `None` for none.
+    /// Per-joint acceleration limits (length n, positive, `+∞` for none on that joint),
+    /// `None` for none.
     pub max_joint_acceleration: Option<Vec<f64>>,
     /// Whether the robot's joint position limits are respected (default true).
     pub position_limits: bool,
@@ -90,6 +95,32 @@ const MISALIGNED: f64 = 0.1;
 fn smoothstep(x: f64, lo: f64, hi: f64) -> f64 {
     let t = ((x - lo) / (hi - lo)).clamp(0.0, 1.0);
     t * t * (3.0 - 2.0 * t)
+}
+
+/// A corank-1 band at one configuration, as the SVD or the stack step found it.
+struct Line {
+    /// The lost direction `u` (unit, length m; either sign).
+    u: DVector<f64>,
+    /// `σ_min`.
+    sigma_min: f64,
+    /// `σ_min / σ_1`.
+    sigma_ratio: f64,
+    /// The band's absolute width `b`.
+    band: f64,
+    /// The exact rate of the command's regular part, `Σ_{i<m} v_i u_iᵀ v / σ_i`.
+    regular: DVector<f64>,
+    /// `J_tᵀ u = σ_min v_m`.
+    lost_rate: DVector<f64>,
+}
+
+/// The null motions of a corank-1 band.
+struct NullTerms {
+    /// Orthonormal basis (n × p) of the null space of the regular rows.
+    basis: DMatrix<f64>,
+    /// `A = basisᵀ Θ_sym basis` (p × p) for the lost direction.
+    form: DMatrix<f64>,
+    /// The Hessian's scale ([`Derivatives::hessian_scale`]).
+    hessian_scale: f64,
 }
 
 /// What one step did.
@@ -173,7 +204,15 @@ pub struct Servo {
     robot: Robot,
     rows: Vec<usize>,
     options: ServoOptions,
-    previous: Option<DVector<f64>>,
+    /// The speed limits in force: the options', else the robot's velocity limits (`+∞` where
+    /// a joint has none), `None` where neither gives one.
+    speed_limits: Option<Vec<f64>>,
+    /// The stack step outside the band and in a corank-1 band (chains of up to 7 joints).
+    stack: fixed::Stack,
+    /// The previous step's rate (length n), meaningful while `moving`.
+    previous: Vec<f64>,
+    /// Whether a step has been taken since construction or [`Servo::reset`].
+    moving: bool,
     null_sign: Option<DVector<f64>>,
     cone_start: Option<DVector<f64>>,
     /// While reconfiguring along a self-motion: whether a way was found (`follow_self_motion`).
@@ -203,7 +242,13 @@ fn per_joint(name: &str, values: Option<&Vec<f64>>, n: usize) -> Result<()> {
         });
     }
     for (i, &v) in values.iter().enumerate() {
-        positive(&format!("{name}[{i}]"), v)?;
+        // +∞: no limit on that joint.
+        if v.is_nan() || v <= 0.0 {
+            return Err(Error::InvalidParameter {
+                name: format!("{name}[{i}]"),
+                reason: format!("{v} must be positive"),
+            });
+        }
     }
     Ok(())
 }
@@ -213,7 +258,7 @@ impl Servo {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for a band outside `(0, 1)`, a non-positive ramp time or
-    /// reconfiguration speed, non-positive limits, bad tolerances or a task with more rows than
+    /// reconfiguration speed, limits that are not positive (or NaN), bad tolerances or a task with more rows than
     /// joints; [`Error::Shape`] for limits of the wrong length.
     pub fn new(robot: &Robot, options: ServoOptions) -> Result<Self> {
         let n = robot.dof();
@@ -239,11 +284,21 @@ impl Servo {
                 reason: format!("the task has {} rows but the robot only {n} joints", rows.len()),
             });
         }
+        let speed_limits = options.max_joint_speed.clone().or_else(|| {
+            let known = robot.velocity_limits();
+            known
+                .iter()
+                .any(Option::is_some)
+                .then(|| known.iter().map(|l| l.unwrap_or(f64::INFINITY)).collect())
+        });
         Ok(Self {
+            speed_limits,
+            stack: fixed::Stack::new(robot, &rows),
             robot: robot.clone(),
             rows,
             options,
-            previous: None,
+            previous: vec![0.0; n],
+            moving: false,
             null_sign: None,
             cone_start: None,
             reconfiguring: None,
@@ -262,9 +317,17 @@ impl Servo {
         &self.options
     }
 
+    /// The joint speed limits in force (length n, `+∞` where a joint has none):
+    /// [`ServoOptions::max_joint_speed`], else the robot's [`Robot::velocity_limits`]; `None`
+    /// where neither gives one.
+    #[must_use]
+    pub fn max_joint_speed(&self) -> Option<&[f64]> {
+        self.speed_limits.as_deref()
+    }
+
     /// Forgets the previous rate and the null motion's sign (a new motion starts from rest).
     pub fn reset(&mut self) {
-        self.previous = None;
+        self.moving = false;
         self.null_sign = None;
         self.cone_start = None;
         self.reconfiguring = None;
@@ -329,33 +392,55 @@ impl Servo {
                 got: format!("({},)", qdot.len()),
             });
         }
-        // The Jacobian alone decides the regular case; the Hessian is computed inside the band.
-        let jacobian6 = self.robot.jacobian(q, crate::Frame::Base)?;
-        let jacobian = DMatrix::from_fn(m, n, |i, j| jacobian6[(self.rows[i], j)]);
-        let v = DVector::from_column_slice(twist);
-        // Outside the band nalgebra's thin SVD gives the exact (minimum-norm) rate; inside it
-        // the full SVD (with the null space) decides.
-        let thin = jacobian.clone().svd(true, true);
-        let sigma_max = thin.singular_values.max();
-        let sigma_min = thin.singular_values.min();
-        let band = (self.options.band * sigma_max).max(rounding_level(&jacobian6));
-        let (rate, status) = if sigma_min > band {
-            self.null_sign = None;
-            self.cone_start = None;
-            self.reconfiguring = None;
-            let rate = thin.solve(&v, 0.0).map_err(|e| Error::InvalidParameter {
-                name: "Jacobian".into(),
-                reason: format!("SVD solve failed: {e}"),
-            })?;
-            (rate, ServoStatus::Tracking)
-        } else {
-            let svd = Svd::new(&jacobian)?;
-            self.resolve(q, &jacobian6, &svd, &v)?
+        // Outside the band (the common case) and in a corank-1 band, the stack step; elsewhere,
+        // or for longer chains, the full SVD decides.
+        let status = match self.stack.step(q, twist, self.options.band, qdot) {
+            fixed::Fixed::Regular => {
+                self.forget_null_motion();
+                ServoStatus::Tracking
+            }
+            fixed::Fixed::Line(terms) => {
+                let v = DVector::from_column_slice(twist);
+                let line = Line {
+                    u: DVector::from_column_slice(&terms.u[..m]),
+                    sigma_min: terms.sigma_min,
+                    sigma_ratio: terms.sigma_min / terms.sigma_max.max(f64::MIN_POSITIVE),
+                    band: terms.band,
+                    regular: DVector::from_column_slice(&terms.regular[..n]),
+                    lost_rate: DVector::from_column_slice(&terms.lost_rate[..n]),
+                };
+                let p = terms.null_dim;
+                let (rate, status) = self.line(q, &v, &line, |_, _| {
+                    Ok(NullTerms {
+                        basis: DMatrix::from_fn(n, p, |i, c| terms.null_basis[i][c]),
+                        form: DMatrix::from_fn(p, p, |a, b| terms.form[a][b]),
+                        hessian_scale: terms.hessian_scale,
+                    })
+                })?;
+                qdot.copy_from_slice(rate.as_slice());
+                status
+            }
+            fixed::Fixed::General => {
+                let jacobian6 = self.robot.jacobian(q, crate::Frame::Base)?;
+                let jacobian = DMatrix::from_fn(m, n, |i, j| jacobian6[(self.rows[i], j)]);
+                let svd = Svd::new(&jacobian)?;
+                let (rate, status) = self.resolve(q, &jacobian6, &svd, &DVector::from_column_slice(twist))?;
+                qdot.copy_from_slice(rate.as_slice());
+                status
+            }
         };
-        let (rate, scale, limit) = self.limit(q, rate, dt);
-        qdot.copy_from_slice(rate.as_slice());
-        self.previous = Some(rate);
+        let (scale, limit) = self.limit(q, qdot, dt);
+        self.previous.copy_from_slice(qdot);
+        self.moving = true;
         Ok((status, scale, limit))
+    }
+
+    /// Forgets the null motion's sign, the cone's start and the reconfiguration plan (the
+    /// configuration is outside the band).
+    fn forget_null_motion(&mut self) {
+        self.null_sign = None;
+        self.cone_start = None;
+        self.reconfiguring = None;
     }
 
     /// The unlimited joint rate and the status.
@@ -377,13 +462,32 @@ impl Servo {
             regular += svd.v.column(i) * (svd.u.column(i).dot(v) / svd.sigma[i]);
         }
         if lost == 0 {
-            self.null_sign = None;
-            self.cone_start = None;
-            self.reconfiguring = None;
+            self.forget_null_motion();
             return Ok((regular, ServoStatus::Tracking));
         }
-        let mut rate = DVector::zeros(n);
         let sigma_ratio = svd.sigma_min() / sigma1.max(f64::MIN_POSITIVE);
+        if lost == 1 {
+            let line = Line {
+                u: svd.u.column(m - 1).into_owned(),
+                sigma_min: svd.sigma[m - 1],
+                sigma_ratio,
+                band,
+                regular,
+                lost_rate: svd.v.column(m - 1) * svd.sigma[m - 1],
+            };
+            return self.line(q, v, &line, |robot, rows| {
+                let derivatives = Derivatives::new(robot, q, rows.to_vec())?;
+                // The null space of the regular rows: v_m … v_n.
+                let basis = svd.v.columns(m - 1, n - m + 1).into_owned();
+                let theta = symmetric_part(&derivatives.theta(&line.u));
+                Ok(NullTerms {
+                    form: basis.transpose() * theta * &basis,
+                    basis,
+                    hessian_scale: derivatives.hessian_scale(),
+                })
+            });
+        }
+        let mut rate = DVector::zeros(n);
         // First-order terms of the lost directions, joining the exact inverse at the edge.
         for i in m - lost..m {
             let delta = svd.u.column(i).dot(v);
@@ -405,27 +509,6 @@ impl Servo {
                 null_basis.transpose() * theta * &null_basis
             })
             .collect();
-        if lost == 1 {
-            let u = svd.u.column(m - 1).into_owned();
-            let delta = lost_part[0];
-            let (null_rate, status) =
-                self.corank_one(q, &u, delta, v, &null_basis, &forms[0], hscale, sigma_ratio);
-            // While reconfiguring along a self-motion the tool is held at rest: the command's
-            // regular part (which, with u misaligned, is not along the command) is let in only
-            // as the command turns into the range of J.
-            if !matches!(status, ServoStatus::Reconfiguring { .. })
-                && !matches!(status, ServoStatus::Blocked { .. })
-            {
-                self.reconfiguring = None;
-            }
-            let gain = match &status {
-                ServoStatus::Reconfiguring { alignment, .. } => {
-                    1.0 - weight * smoothstep(*alignment, ALIGNED, MISALIGNED)
-                }
-                _ => 1.0,
-            };
-            return Ok((regular * gain + rate + null_rate * weight, status));
-        }
         let mut lost_directions = svd.u.columns(m - lost, lost).into_owned();
         for mut c in lost_directions.column_iter_mut() {
             let mut owned = c.clone_owned();
@@ -489,6 +572,56 @@ impl Servo {
                 )
             }
         })
+    }
+
+    /// The rate and status in a corank-1 band (`line`) for the command `v`; `null_terms` gives
+    /// the null space and `A` on it where the command has a lost component to realise.
+    fn line(
+        &mut self,
+        q: &[f64],
+        v: &DVector<f64>,
+        line: &Line,
+        null_terms: impl FnOnce(&Robot, &[usize]) -> Result<NullTerms>,
+    ) -> Result<(DVector<f64>, ServoStatus)> {
+        let delta = line.u.dot(v);
+        // The first-order term of the lost direction, `v_m δ σ_m / b²`, joining the exact
+        // inverse at the edge.
+        let first_order = &line.lost_rate * (delta / (line.band * line.band));
+        // Weight of the null motions: 1 at the singularity, 0 at the band's edge.
+        let weight = 1.0 - (line.sigma_min / line.band).powi(2);
+        let sigma_ratio = line.sigma_ratio;
+        if delta.abs() <= ALIGNED * v.norm() || v.norm() == 0.0 {
+            return Ok((
+                &line.regular + first_order,
+                ServoStatus::NearSingular { sigma_ratio },
+            ));
+        }
+        let null = null_terms(&self.robot, &self.rows)?;
+        let (null_rate, status) = self.corank_one(
+            q,
+            &line.u,
+            delta,
+            v,
+            &null.basis,
+            &null.form,
+            null.hessian_scale,
+            sigma_ratio,
+        );
+        // While reconfiguring along a self-motion the tool is held at rest: the command's
+        // regular part (which, with u misaligned, is not along the command) is let in only as
+        // the command turns into the range of J.
+        if !matches!(status, ServoStatus::Reconfiguring { .. })
+            && !matches!(status, ServoStatus::Blocked { .. })
+        {
+            self.reconfiguring = None;
+        }
+        let gain = match &status {
+            ServoStatus::Reconfiguring { alignment, .. } => {
+                1.0 - weight * smoothstep(*alignment, ALIGNED, MISALIGNED)
+            }
+            _ => 1.0,
+        };
+        Ok((&line.regular * gain + first_order + null_rate * weight, status))
     }
 
     /// The null motion of a corank-1 band (unweighted) and the status.
@@ -629,31 +762,34 @@ impl Servo {
             .fold(f64::INFINITY, f64::min)
     }
 
-    /// The rate scaled to the speed and acceleration limits and stopped at the position limits.
-    fn limit(&self, q: &[f64], mut rate: DVector<f64>, dt: f64) -> (DVector<f64>, f64, Option<usize>) {
+    /// Scales `rate` in place to the speed and acceleration limits and stops it at the position
+    /// limits; the limits' scale and the joint whose position limit stopped it.
+    fn limit(&self, q: &[f64], rate: &mut [f64], dt: f64) -> (f64, Option<usize>) {
         let mut scale = 1.0_f64;
-        if let Some(max) = &self.options.max_joint_speed {
+        if let Some(max) = &self.speed_limits {
             for (r, &limit) in rate.iter().zip(max) {
                 if r.abs() > limit {
                     scale = scale.min(limit / r.abs());
                 }
             }
-            rate *= scale;
+            for r in rate.iter_mut() {
+                *r *= scale;
+            }
         }
         if let Some(max) = &self.options.max_joint_acceleration {
-            let previous = self
-                .previous
-                .clone()
-                .unwrap_or_else(|| DVector::zeros(rate.len()));
-            let change = &rate - &previous;
+            // From rest on the first step.
+            let previous = |i: usize| if self.moving { self.previous[i] } else { 0.0 };
             let mut factor = 1.0_f64;
-            for (c, &limit) in change.iter().zip(max) {
-                if c.abs() > limit * dt {
-                    factor = factor.min(limit * dt / c.abs());
+            for (i, (r, &limit)) in rate.iter().zip(max).enumerate() {
+                let change = (r - previous(i)).abs();
+                if change > limit * dt {
+                    factor = factor.min(limit * dt / change);
                 }
             }
             if factor < 1.0 {
-                rate = &previous + change * factor;
+                for (i, r) in rate.iter_mut().enumerate() {
+                    *r = previous(i) + (*r - previous(i)) * factor;
+                }
                 scale = scale.min(factor);
             }
         }
@@ -675,9 +811,11 @@ impl Servo {
                     stopped = Some(i);
                 }
             }
-            rate *= factor;
+            for r in rate.iter_mut() {
+                *r *= factor;
+            }
         }
-        (rate, scale, stopped)
+        (scale, stopped)
     }
 }
 
