@@ -1,6 +1,9 @@
-//! Servo latency: one `Servo::step` on a UR5, at a regular configuration and at singular ones
-//! (the stretched elbow, a fold; the wrist, a self-motion), beside one damped-least-squares step
-//! written with nalgebra (Jacobian, `J Jᵀ + λ² I`, Cholesky solve), the first-order baseline.
+//! Servo latency: one `Servo::step_into` on a UR5, at a regular configuration and at singular
+//! ones (the stretched elbow, a fold; the wrist, a self-motion), beside one damped-least-squares
+//! step written with nalgebra (Jacobian, `J Jᵀ + λ² I`, Cholesky solve), the first-order
+//! baseline. "singid step" is a first step (the servo reset before each: at a self-motion it
+//! plans the reconfiguration); "singid step, continuing" one cycle of a running servo (its null
+//! motion's sign and plan kept), the cost a control loop pays every cycle.
 //!
 //! `cargo bench -p singid-bench --bench servo`; read the ratios within one group.
 
@@ -44,6 +47,18 @@ fn servo(c: &mut Criterion) {
                 )
             });
         });
+        if name != "regular" {
+            let mut s = Servo::new(&robot, ServoOptions::default()).expect("valid options");
+            s.step_into(&q, v.as_slice(), DT, &mut out).expect("valid step");
+            g.bench_function(format!("singid step, continuing, {name}"), |b| {
+                b.iter(|| {
+                    black_box(
+                        s.step_into(black_box(&q), v.as_slice(), DT, &mut out)
+                            .expect("valid step"),
+                    )
+                });
+            });
+        }
         g.bench_function(format!("nalgebra DLS step, {name}"), |b| {
             b.iter(|| black_box(dls_step(&robot, black_box(&q), &v)));
         });

@@ -27,7 +27,7 @@ use crate::model::Robot;
 
 /// Relative margin around the band's edge inside which the general path decides: the stack
 /// path's own error there is under `1e-10` of the band.
-pub(super) const SCREEN_MARGIN: f64 = 1e-6;
+const SCREEN_MARGIN: f64 = 1e-6;
 
 /// Under this trace of `J_t J_tᵀ` (`‖J_t‖_F²`) the Gram matrix's products underflow past its
 /// rounding: the general path decides (as in the batch loop).
@@ -37,6 +37,8 @@ const TRACE_FLOOR: f64 = f64::MIN_POSITIVE / f64::EPSILON;
 const INVERSE_ITERATION_FLOOR: f64 = f64::EPSILON * 1e-3;
 
 /// What the stack step found at one configuration.
+// Returned by value once a step and never stored: the large variant stays on the stack.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy)]
 pub(super) enum Fixed {
     /// Outside the band: the exact rate was written.
@@ -125,6 +127,12 @@ impl Stack {
         })
     }
 
+    /// No stack step: every configuration to the general path (for tests against it).
+    #[cfg(test)]
+    pub(super) fn general_only() -> Self {
+        Self(None)
+    }
+
     /// [`FixedStep::step`]; [`Fixed::General`] where there is no stack step.
     pub(super) fn step(&self, q: &[f64], twist: &[f64], band: f64, qdot: &mut [f64]) -> Fixed {
         self.0
@@ -175,10 +183,17 @@ impl<const N: usize> FixedStep for Chain<N> {
                 *x /= trace;
             }
         }
+        let width = |sigma1: f64| (band * sigma1).max(rounding);
+        // A certificate first, the common case's whole screen: `G/trace − s I` positive definite
+        // for the band at `‖J_t‖_F = √trace ≥ σ_1` (the band grows with σ_1, so that is the
+        // cautious side). Its Cholesky costs a tenth of the eigenvalue screen below.
+        let certified = width(trace.sqrt()) * (1.0 + SCREEN_MARGIN);
+        if positive_definite_above(&g, m, certified * certified / trace) {
+            return regular(&jt, m, N, twist, qdot);
+        }
         let extremes = Extremes::new(&mut g, m);
         let lo = extremes.smallest_of_gram();
         let screened = (lo.max(0.0) * trace).sqrt();
-        let width = |sigma1: f64| (band * sigma1).max(rounding);
         // First at Gershgorin's upper bound of σ_1 (the band grows with σ_1, so that is the
         // cautious side), then at σ_1 itself.
         let bound = (extremes.upper_bound().min(1.0) * trace).sqrt();
@@ -214,6 +229,25 @@ impl<const N: usize> FixedStep for Chain<N> {
         self.line(&jac, &jt, &u, twist, sigma_min, sigma_max, band, lost_rate)
             .map_or(Fixed::General, Fixed::Line)
     }
+}
+
+/// Whether the symmetric `g` (size m) minus `shift·I` is positive definite, by its Cholesky
+/// factorisation: every pivot positive. Backward stable, so a success certifies that the
+/// smallest eigenvalue exceeds `shift` to within `(m + 1) ε` of the largest.
+fn positive_definite_above(g: &Mat, m: usize, shift: f64) -> bool {
+    let mut l: Mat = ZERO;
+    for j in 0..m {
+        let pivot = g[j][j] - shift - (0..j).map(|k| l[j][k] * l[j][k]).sum::<f64>();
+        if pivot.is_nan() || pivot <= 0.0 {
+            return false;
+        }
+        let d = pivot.sqrt();
+        l[j][j] = d;
+        for i in j + 1..m {
+            l[i][j] = (g[i][j] - (0..j).map(|k| l[i][k] * l[j][k]).sum::<f64>()) / d;
+        }
+    }
+    true
 }
 
 /// [`Fixed::Regular`] with the exact rate in `qdot`, or [`Fixed::General`] where the QR fails.
@@ -465,6 +499,28 @@ mod tests {
                 let q = DMatrix::from_fn(n, p, |r, c| basis[r][c]);
                 assert!((q.transpose() * &q - DMatrix::identity(p, p)).amax() < 1e-14);
                 assert!((&jm * &q).amax() < 1e-14, "m {m} n {n}");
+            }
+        }
+    }
+
+    /// The Cholesky certificate against nalgebra's smallest eigenvalue, on random Gram matrices
+    /// shifted just below and just above it.
+    #[test]
+    fn the_certificate_agrees_with_the_smallest_eigenvalue() {
+        let mut next = random();
+        for m in 1..=6 {
+            for _ in 0..20 {
+                let b = DMatrix::from_fn(m, MAX, |_, _| next());
+                let gram = &b * b.transpose();
+                let lo = gram.clone().symmetric_eigen().eigenvalues.min();
+                let mut g: Mat = ZERO;
+                for i in 0..m {
+                    for j in 0..m {
+                        g[i][j] = gram[(i, j)];
+                    }
+                }
+                assert!(positive_definite_above(&g, m, lo * (1.0 - 1e-6)), "m {m}");
+                assert!(!positive_definite_above(&g, m, lo * (1.0 + 1e-6)), "m {m}");
             }
         }
     }

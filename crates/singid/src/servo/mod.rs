@@ -728,7 +728,8 @@ impl Servo {
     }
 
     /// `direction` (a null vector) flipped, if needed, to continue the previous step's null
-    /// motion; on the first step, toward the side farther from the joint limits.
+    /// motion; on the first step, toward the side farther from the joint limits (on a tie, its
+    /// largest entry positive).
     fn continue_sign(&mut self, q: &[f64], mut direction: DVector<f64>) -> DVector<f64> {
         let norm = direction.norm();
         if norm > 0.0 {
@@ -738,6 +739,9 @@ impl Servo {
             Some(previous) if previous.dot(&direction) < 0.0 => direction.neg_mut(),
             Some(_) => {}
             None => {
+                // Where the limits do not tell (equal margins), the canonical sign: the choice
+                // does not depend on the basis the null space came in.
+                canonical_sign(direction.as_mut_slice());
                 if self.limit_margin(q, &(-&direction)) > self.limit_margin(q, &direction) {
                     direction.neg_mut();
                 }
@@ -836,5 +840,49 @@ mod tests {
         let j = DMatrix::from_fn(6, 6, |r, c| j[(r, c)]);
         let exact = j.lu().solve(&DVector::from_column_slice(&twist)).unwrap();
         assert!((&step.qdot - &exact).norm() <= 1e-12 * exact.norm());
+    }
+
+    /// In a corank-1 band the stack step (inverse iteration for u, a QR of K) and the general
+    /// path (faer's full SVD, `Derivatives`) give the same rates and statuses, step after step
+    /// along the integrated motion: at the UR5's elbow fold and wrist self-motion, on and near
+    /// the singularity, under commands along ±u, a mixed one and rest.
+    #[test]
+    fn the_stack_band_step_agrees_with_the_full_svd() {
+        let robot = catalog::ur5();
+        let mut lines = 0;
+        for (name, q0) in [
+            ("elbow", [0.3, -1.0, 0.0, 0.4, 1.1, 0.2]),
+            ("elbow near", [0.3, -1.0, 2e-3, 0.4, 1.1, 0.2]),
+            ("wrist", [0.3, -1.0, 0.7, 0.4, 0.0, 0.2]),
+            ("wrist near", [0.3, -1.0, 0.7, 0.4, -3e-3, 0.2]),
+        ] {
+            let analysis = robot.analyze(&q0, &crate::AnalysisOptions::default()).unwrap();
+            let u = analysis.singular_directions.column(0).into_owned();
+            let mixed = DVector::from_vec(vec![0.01, -0.02, 0.03, 0.1, 0.0, -0.1]);
+            for twist in [&u * 0.05, &u * -0.05, mixed, DVector::zeros(6)] {
+                let mut stack = Servo::new(&robot, ServoOptions::default()).unwrap();
+                let mut general = stack.clone();
+                general.stack = fixed::Stack::general_only();
+                let mut q = q0.to_vec();
+                for k in 0..150 {
+                    let mut scratch = [0.0; 6];
+                    lines += usize::from(matches!(
+                        stack.stack.step(&q, twist.as_slice(), 1e-2, &mut scratch),
+                        fixed::Fixed::Line(_)
+                    ));
+                    let a = stack.step(&q, twist.as_slice(), 0.002).unwrap();
+                    let b = general.step(&q, twist.as_slice(), 0.002).unwrap();
+                    assert_eq!(a.status.name(), b.status.name(), "{name} step {k}");
+                    // Rates under 1e-3 rad/s (a blocked command: rounding around zero) are compared absolutely.
+                    let scale = a.qdot.norm().max(b.qdot.norm()).max(1e-3);
+                    let diff = (&a.qdot - &b.qdot).norm() / scale;
+                    assert!(diff < 1e-7, "{name} {twist} step {k}: {} vs {}", a.qdot, b.qdot);
+                    for (qi, r) in q.iter_mut().zip(a.qdot.iter()) {
+                        *qi += r * 0.002;
+                    }
+                }
+            }
+        }
+        assert!(lines > 500, "only {lines} steps went through the stack band step");
     }
 }
