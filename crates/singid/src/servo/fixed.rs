@@ -101,28 +101,28 @@ impl fmt::Debug for Stack {
 impl Stack {
     /// The stack step of `robot` with the task `rows` (`m ≤ n`), if `n ≤ 7`.
     pub(super) fn new(robot: &Robot, rows: &[usize]) -> Self {
-        fn make<const N: usize>(robot: &Robot, rows: &[usize]) -> Option<Arc<dyn FixedStep>> {
+        fn make<const N: usize>(robot: &Robot, rows: &[usize]) -> Arc<dyn FixedStep> {
             let mut task = [0; 6];
             task[..rows.len()].copy_from_slice(rows);
             let mut in_task = [0.0; 6];
             for &r in rows {
                 in_task[r] = 1.0;
             }
-            Some(Arc::new(Chain::<N> {
+            Arc::new(TaskChain::<N> {
                 chain: FixedChain::new(robot),
                 rows: task,
                 in_task,
                 m: rows.len(),
-            }))
+            })
         }
         Self(match robot.dof() {
-            1 => make::<1>(robot, rows),
-            2 => make::<2>(robot, rows),
-            3 => make::<3>(robot, rows),
-            4 => make::<4>(robot, rows),
-            5 => make::<5>(robot, rows),
-            6 => make::<6>(robot, rows),
-            7 => make::<7>(robot, rows),
+            1 => Some(make::<1>(robot, rows)),
+            2 => Some(make::<2>(robot, rows)),
+            3 => Some(make::<3>(robot, rows)),
+            4 => Some(make::<4>(robot, rows)),
+            5 => Some(make::<5>(robot, rows)),
+            6 => Some(make::<6>(robot, rows)),
+            7 => Some(make::<7>(robot, rows)),
             _ => None,
         })
     }
@@ -142,7 +142,7 @@ impl Stack {
 }
 
 /// The stack step of a chain of `N` joints.
-struct Chain<const N: usize> {
+struct TaskChain<const N: usize> {
     chain: FixedChain<N>,
     /// The task rows of `[v; ω]`, the first `m` entries used.
     rows: [usize; 6],
@@ -151,7 +151,7 @@ struct Chain<const N: usize> {
     m: usize,
 }
 
-impl<const N: usize> FixedStep for Chain<N> {
+impl<const N: usize> FixedStep for TaskChain<N> {
     fn step(&self, q: &[f64], twist: &[f64], band: f64, qdot: &mut [f64]) -> Fixed {
         let m = self.m;
         let jac = self.chain.jacobian(q);
@@ -261,7 +261,7 @@ fn regular(jt: &Mat, m: usize, n: usize, twist: &[f64], qdot: &mut [f64]) -> Fix
     }
 }
 
-impl<const N: usize> Chain<N> {
+impl<const N: usize> TaskChain<N> {
     /// The corank-1 terms from the Jacobian `jac`, its task rows `jt`, the lost direction `u`
     /// and `J_tᵀ u` (`lost_rate`); `None` where a factorisation fails.
     #[allow(clippy::too_many_arguments)]
