@@ -317,7 +317,10 @@ class Servo:
     robot : Robot
     task : the task rows (``"full"``, ``"position"``, ``"orientation"`` or row indices); by
         default the robot's.
-    max_joint_speed, max_joint_acceleration : float or (n,) positive limits, or None.
+    max_joint_speed : float or (n,) positive limits (``inf``: none on that joint), or None for
+        the robot's velocity limits (a URDF's ``<limit velocity>``), none where it has none.
+    max_joint_acceleration : float or (n,) positive limits (``inf``: none on that joint), or
+        None.
     band : float in (0, 1), the singular band relative to ``sigma_1`` (default 1e-2).
     ramp_time : seconds in which the second-order motion builds the commanded speed along a
         lost direction (default 0.1).
@@ -352,6 +355,10 @@ class Servo:
     @property
     def task_rows(self) -> list[int]:
         """The rows of ``[vx, vy, vz, wx, wy, wz]`` the twist is given in."""
+    @property
+    def max_joint_speed(self) -> npt.NDArray[np.float64] | None:
+        """The joint speed limits in force (n,), ``inf`` where a joint has none: the option's,
+        else the robot's velocity limits; None where neither gives one."""
     def reset(self) -> None:
         """Forget the previous rate and the null motion's sign (a new motion from rest)."""
     def step(self, q: npt.ArrayLike, twist: npt.ArrayLike, dt: float) -> ServoStep:

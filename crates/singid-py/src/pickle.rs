@@ -12,13 +12,16 @@
 //! {"format": 1, "name": str,
 //!  "joints": [{"name": str, "kind": "revolute" | "prismatic",
 //!              "origin": transform, "axis": [x, y, z],
-//!              "limits": (lower, upper) | None}, ...],
+//!              "limits": (lower, upper) | None,
+//!              "velocity_limit": float | None}, ...],
 //!  "flange": transform, "base": transform, "tool": transform,
 //!  "task": "full" | "position" | "orientation" | [row, ...]}
 //! ```
 //!
 //! where a transform is `([x, y, z], [qx, qy, qz, qw])`: translation in metres, then the unit
-//! quaternion with its scalar part last.
+//! quaternion with its scalar part last. `velocity_limit` (the joint's speed limit,
+//! [`singid::Robot::velocity_limits`]) may be absent from a state written before it was carried:
+//! no limit.
 
 use nalgebra::{Isometry3, Quaternion, Translation3, Unit, UnitQuaternion, Vector3};
 use pyo3::prelude::*;
@@ -46,6 +49,8 @@ struct JointState {
     origin: TransformState,
     axis: [f64; 3],
     limits: Option<(f64, f64)>,
+    #[pyo3(default)]
+    velocity_limit: Option<f64>,
 }
 
 /// The default task: a name or explicit rows.
@@ -103,12 +108,14 @@ impl From<&singid::Robot> for RobotState {
         let joints = robot
             .joints()
             .iter()
-            .map(|joint| JointState {
+            .zip(robot.velocity_limits())
+            .map(|(joint, &velocity_limit)| JointState {
                 name: joint.name.clone(),
                 kind: joint.kind.as_str().to_owned(),
                 origin: transform_state(&joint.origin),
                 axis: [joint.axis.x, joint.axis.y, joint.axis.z],
                 limits: joint.limits.map(|l| (l.lower, l.upper)),
+                velocity_limit,
             })
             .collect();
         let task = match robot.task() {
@@ -138,6 +145,7 @@ impl RobotState {
                 self.format
             )));
         }
+        let velocity_limits: Vec<Option<f64>> = self.joints.iter().map(|j| j.velocity_limit).collect();
         let joints = self
             .joints
             .into_iter()
@@ -166,7 +174,8 @@ impl RobotState {
         singid::Robot::new(self.name, joints, transform("the flange", self.flange)?)?
             .with_base(transform("the base", self.base)?)?
             .with_tool(transform("the tool", self.tool)?)?
-            .with_task(task)
+            .with_task(task)?
+            .with_velocity_limits(&velocity_limits)
     }
 }
 
@@ -213,6 +222,10 @@ mod tests {
             .with_task(Task::Rows(vec![5, 0, 2]))
             .unwrap();
         assert_eq!(RobotState::from(&rows).into_robot().unwrap(), rows);
+        let speeds = rows
+            .with_velocity_limits(&[Some(3.15), None, Some(2.0), None, None, Some(1.0)])
+            .unwrap();
+        assert_eq!(RobotState::from(&speeds).into_robot().unwrap(), speeds);
     }
 
     #[test]

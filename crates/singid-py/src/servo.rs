@@ -27,7 +27,10 @@ use crate::robot::PyRobot;
 /// robot : Robot
 /// task : the task rows (``"full"``, ``"position"``, ``"orientation"`` or row indices); by
 ///     default the robot's.
-/// max_joint_speed, max_joint_acceleration : float or (n,) positive limits, or None.
+/// max_joint_speed : float or (n,) positive limits (``inf``: none on that joint), or None for
+///     the robot's velocity limits (a URDF's ``<limit velocity>``), none where it has none.
+/// max_joint_acceleration : float or (n,) positive limits (``inf``: none on that joint), or
+///     None.
 /// band : float in (0, 1), the singular band relative to ``sigma_1`` (default 1e-2).
 /// ramp_time : seconds in which the second-order motion builds the commanded speed along a
 ///     lost direction (default 0.1).
@@ -105,6 +108,15 @@ impl PyServo {
     #[getter]
     fn task_rows(&self) -> Vec<usize> {
         self.inner.task_rows().to_vec()
+    }
+
+    /// The joint speed limits in force (n,), ``inf`` where a joint has none: the option's,
+    /// else the robot's velocity limits; None where neither gives one.
+    #[getter]
+    fn max_joint_speed<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.inner
+            .max_joint_speed()
+            .map(|limits| PyArray1::from_slice(py, limits))
     }
 
     /// Forget the previous rate and the null motion's sign (a new motion from rest).
