@@ -167,3 +167,18 @@ pub fn check_finite(what: &str, values: &[f64]) -> Result<()> {
         }),
     }
 }
+
+/// Checks that the parameter `name` is positive and finite.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] naming `name` and its value.
+pub(crate) fn check_positive(name: &str, value: f64) -> Result<()> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::InvalidParameter {
+            name: name.into(),
+            reason: format!("{value} must be positive and finite"),
+        })
+    }
+}

@@ -6,7 +6,7 @@ use nalgebra::DVector;
 use crate::analysis::{symmetric_eigen, Analysis, AnalysisOptions, Tolerances};
 use crate::classification::Classification;
 use crate::cone::ConeReach;
-use crate::error::{check_finite, Error, Result};
+use crate::error::{check_finite, check_positive, Error, Result};
 use crate::fibre::{follow_self_motion, Reconfiguration};
 use crate::model::Robot;
 
@@ -299,12 +299,7 @@ fn escape_motion(robot: &Robot, analysis: &Analysis, direction: &[f64], magnitud
         });
     }
     check_finite("direction", direction)?;
-    if !(magnitude.is_finite() && magnitude > 0.0) {
-        return Err(Error::InvalidParameter {
-            name: "magnitude".into(),
-            reason: format!("{magnitude} must be positive and finite"),
-        });
-    }
+    check_positive("magnitude", magnitude)?;
     let dir = DVector::from_column_slice(direction);
     // Scaled by its largest entry first, so that the norm neither overflows nor underflows.
     let largest = dir.amax();

@@ -39,7 +39,7 @@ use nalgebra::{DMatrix, DVector, Matrix6xX};
 
 use crate::analysis::{rounding_level, symmetric_eigen, Analysis, AnalysisOptions};
 use crate::classification::Classification;
-use crate::error::{check_finite, Error, Result};
+use crate::error::{check_finite, check_positive, Error, Result};
 use crate::escape::acceleration_roots;
 use crate::kinematics::{base_hessian, base_jacobian};
 use crate::model::Robot;
@@ -89,18 +89,8 @@ impl TrajectoryOptions {
     /// [`Error::InvalidParameter`] naming the offending option.
     pub fn validate(&self) -> Result<()> {
         self.analysis.tolerances.validate()?;
-        let positive = |name: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(Error::InvalidParameter {
-                    name: name.into(),
-                    reason: format!("{v} must be positive and finite"),
-                })
-            }
-        };
-        positive("resolution", self.resolution)?;
-        positive("max_step", self.max_step)?;
+        check_positive("resolution", self.resolution)?;
+        check_positive("max_step", self.max_step)?;
         if self.max_step < self.resolution {
             return Err(Error::InvalidParameter {
                 name: "max_step".into(),

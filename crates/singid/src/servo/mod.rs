@@ -31,7 +31,7 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::analysis::{rounding_level, symmetric_eigen, Tolerances};
 use crate::cone::{ConeReach, ReachableCone};
-use crate::error::{check_finite, Error, Result};
+use crate::error::{check_finite, check_positive, Error, Result};
 use crate::fibre::follow_self_motion;
 use crate::kinematics::Task;
 use crate::model::Robot;
@@ -219,17 +219,6 @@ pub struct Servo {
     reconfiguring: Option<bool>,
 }
 
-fn positive(name: &str, v: f64) -> Result<()> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(Error::InvalidParameter {
-            name: name.into(),
-            reason: format!("{v} must be positive and finite"),
-        })
-    }
-}
-
 fn per_joint(name: &str, values: Option<&Vec<f64>>, n: usize) -> Result<()> {
     let Some(values) = values else {
         return Ok(());
@@ -269,8 +258,8 @@ impl Servo {
                 reason: format!("{} is outside (0, 1)", options.band),
             });
         }
-        positive("ramp_time", options.ramp_time)?;
-        positive("reconfiguration_speed", options.reconfiguration_speed)?;
+        check_positive("ramp_time", options.ramp_time)?;
+        check_positive("reconfiguration_speed", options.reconfiguration_speed)?;
         per_joint("max_joint_speed", options.max_joint_speed.as_ref(), n)?;
         per_joint(
             "max_joint_acceleration",
@@ -384,7 +373,7 @@ impl Servo {
             });
         }
         check_finite("twist", twist)?;
-        positive("dt", dt)?;
+        check_positive("dt", dt)?;
         if qdot.len() != n {
             return Err(Error::Shape {
                 what: "qdot".into(),
