@@ -14,9 +14,8 @@ use nalgebra::{DMatrix, DVector, Isometry3, Vector3};
 use singid::analysis::rounding_level;
 use singid::batch::{self, BatchResults};
 use singid::{
-    catalog, AccelerationRoots, Analysis, AnalysisOptions, Classification, DhConvention, DhRow,
-    Error, Escape, Feasibility, Frame, JointKind, PartitionChoice, Robot, Task, Tolerances,
-    TwoSidedCause,
+    catalog, AccelerationRoots, Analysis, AnalysisOptions, ClassCode, Classification, DhConvention, DhRow,
+    Error, Escape, Feasibility, Frame, JointKind, PartitionChoice, Robot, Task, Tolerances, TwoSidedCause,
 };
 
 /// Values that sit on the edges of what singid accepts, or where singularities live.
@@ -639,7 +638,15 @@ fn exercise_batch(
             &out.feasible_direction[i * m..(i + 1) * m],
         );
         let a_unit = out.a_unit[i];
-        if matches!(class, 2..=4) {
+        // `A_unit` exists where the corank is 1: folds, two-sided points, degenerate points and
+        // self-motions; NaN elsewhere.
+        let corank_one = [
+            ClassCode::Fold,
+            ClassCode::TwoSided,
+            ClassCode::Degenerate,
+            ClassCode::SelfMotion,
+        ];
+        if corank_one.iter().any(|&code| code as u8 == class) {
             finite("batch a_unit", &[a_unit]);
         } else {
             assert!(a_unit.is_nan(), "a_unit {a_unit} for class {class}");
