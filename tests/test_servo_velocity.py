@@ -32,13 +32,14 @@ def planar(shoulder: str, elbow: str) -> str:
 
 def test_the_urdf_velocity_limits_scale_the_rate():
     robot = singid.Robot.from_urdf(planar("0.2", "0.3"))
-    q, twist = np.array([0.3, 0.8]), np.array([0.4, -0.3])
+    q, twist = np.array([0.3, 0.8]), np.array([0.8, -0.6])
     limited = singid.Servo(robot, task=[0, 1])
     np.testing.assert_array_equal(limited.max_joint_speed, [0.2, 0.3])
     free = singid.Servo(robot, task=[0, 1], max_joint_speed=np.inf)
     np.testing.assert_array_equal(free.max_joint_speed, [np.inf, np.inf])
     exact = free.step(q, twist, DT)
-    assert exact.status == "tracking" and exact.limit_scale == 1.0
+    assert exact.status == "tracking"
+    assert exact.limit_scale == 1.0
     scale = min(0.2 / abs(exact.qdot[0]), 0.3 / abs(exact.qdot[1]))
     assert scale < 1.0
     step = limited.step(q, twist, DT)
@@ -53,7 +54,9 @@ def test_the_urdf_velocity_limits_scale_the_rate():
 def test_a_robot_without_velocity_limits_has_no_default():
     assert singid.Servo(singid.Robot.catalog("ur5")).max_joint_speed is None
     # velocity="0" is what exporters write for "not set".
-    assert singid.Servo(singid.Robot.from_urdf(planar("0", "0"))).max_joint_speed is None
+    assert (
+        singid.Servo(singid.Robot.from_urdf(planar("0", "0")), task=[0, 1]).max_joint_speed is None
+    )
 
 
 def test_bad_velocity_limits_get_typed_errors():
