@@ -34,7 +34,7 @@ use crate::robot::PyRobot;
 /// band : float in (0, 1), the singular band relative to ``sigma_1`` (default 1e-2).
 /// ramp_time : seconds in which the second-order motion builds the commanded speed along a
 ///     lost direction (default 0.1).
-/// reconfiguration_speed : joint-space speed of a self-motion reconfiguration (default 3.0).
+/// reconfiguration_speed : largest joint speed of a self-motion reconfiguration (default 3.0).
 /// position_limits : whether the robot's joint limits are respected (default True).
 ///
 /// Examples

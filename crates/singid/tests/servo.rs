@@ -1,6 +1,10 @@
 //! The servo judged on integrated motion (THEORY.md §11): `q ← q + q̇ dt` under a constant task
 //! twist, the tool's displacement read from forward kinematics alone.
 
+#[allow(dead_code)]
+mod common;
+
+use common::cusp::{cusp, cuspidal_arm};
 use nalgebra::DVector;
 use singid::servo::{Servo, ServoOptions, ServoStatus, SERVO_A_RTOL};
 use singid::{catalog, Error, Frame, Robot, SearchOptions};
@@ -156,6 +160,49 @@ fn every_catalog_family_is_left_the_way_the_identification_says() {
     }
     eprintln!("{}\n{weak_folds} weak folds checked on the far side only, {no_way} self-motions with no way within the limits", checked.join("\n"));
     assert!(checked.len() >= 12, "only {} runs", checked.len());
+}
+
+/// At a cusp (THEORY.md §6, `A = 0`, `κ ≠ 0`) both sides of `u` are open: commanded along
+/// either, the servo walks the fibre of the regular rows (`d ≈ κ s³/6`) and the tool moves at
+/// least half the distance commanded over 1 s, along the command and not across it.
+#[test]
+fn both_sides_of_a_cusp_are_left_along_the_command() {
+    let robot = cuspidal_arm();
+    let rows = [0, 1, 2];
+    for (theta2, theta3) in [(-1.37175, -3.00083), (2.26513, 1.15864)] {
+        let q0 = cusp(&robot, theta2, theta3);
+        let analysis = robot.analyze(&q0, &singid::AnalysisOptions::default()).unwrap();
+        assert!(
+            matches!(
+                analysis.classification,
+                singid::Classification::TwoSided {
+                    cause: singid::TwoSidedCause::Cusp { .. }
+                }
+            ),
+            "{q0:?}: {}",
+            analysis.classification
+        );
+        let u = analysis.singular_directions.column(0).into_owned();
+        for side in [1.0, -1.0] {
+            let direction = &u * side;
+            let mut servo = Servo::new(&robot, ServoOptions::default()).unwrap();
+            let (q, peak, statuses, ran) = run(&mut servo, &q0, &(&direction * SPEED), 1.0);
+            let moved = displacement(&robot, &rows, &q0, &q);
+            let along = moved.dot(&direction);
+            let across = (&moved - &direction * along).norm();
+            let commanded = SPEED * ran;
+            eprintln!(
+                "cusp {q0:?} side {side}: {along:.5} of {commanded} along, {across:.2e} across, \
+                 peak {peak:.3} rad/s, {statuses:?}"
+            );
+            assert!(
+                along >= 0.5 * commanded,
+                "{q0:?} side {side}: {along:.5} of {commanded} along the command, statuses {statuses:?}"
+            );
+            assert!(across <= 0.1 * along, "{across:e} across for {along:e} along");
+            assert!(statuses.contains(&"escaping"), "{statuses:?}");
+        }
+    }
 }
 
 /// Across the band's edge the rate is continuous: along a line of configurations that crosses

@@ -25,6 +25,7 @@
 //! and accelerations are limited by scaling the whole rate (its direction kept), and no joint
 //! is commanded past a position limit.
 
+mod cusp;
 mod fixed;
 
 use nalgebra::{DMatrix, DVector};
@@ -49,9 +50,10 @@ pub struct ServoOptions {
     /// Time τ (seconds) in which the second-order motion builds the commanded speed along the
     /// lost direction; positive, default `0.1`.
     pub ramp_time: f64,
-    /// Joint-space speed (the norm of the joint rate) of the reconfiguration along a
-    /// self-motion while the command is misaligned with the range of J (rad/s or m/s);
-    /// positive, default `3.0`. It slows as the command turns into the range.
+    /// The largest joint speed of the reconfiguration along a self-motion while the command is
+    /// misaligned with the range of J (rad/s or m/s; the tool is at rest meanwhile, so it runs
+    /// as fast as this allows); positive, default `3.0`. It slows as the command turns into the
+    /// range. Also the cap on the joint-space speed (norm) of the other null motions.
     pub reconfiguration_speed: f64,
     /// Per-joint speed limits (length n, positive, `+∞` for none on that joint; rad/s, m/s);
     /// `None` takes the robot's [`Robot::velocity_limits`] (a URDF's `<limit velocity>`), and
@@ -138,7 +140,8 @@ pub enum ServoStatus {
     Escaping {
         /// The task direction being realised (unit, length m).
         direction: DVector<f64>,
-        /// 2 for the second-order motion of a fold or a corank ≥ 2 cone.
+        /// 2 for the second-order motion of a fold or a corank ≥ 2 cone, 3 for the walk along
+        /// the fibre out of a cusp.
         order: u8,
         /// `σ_min / σ_1`.
         sigma_ratio: f64,
@@ -217,6 +220,8 @@ pub struct Servo {
     cone_start: Option<DVector<f64>>,
     /// While reconfiguring along a self-motion: whether a way was found (`follow_self_motion`).
     reconfiguring: Option<bool>,
+    /// While leaving a cusp (`A = 0`, `κ ≠ 0`): the walk along its fibre.
+    cusp: Option<cusp::CuspWalk>,
 }
 
 fn per_joint(name: &str, values: Option<&Vec<f64>>, n: usize) -> Result<()> {
@@ -291,6 +296,7 @@ impl Servo {
             null_sign: None,
             cone_start: None,
             reconfiguring: None,
+            cusp: None,
         })
     }
 
@@ -320,6 +326,7 @@ impl Servo {
         self.null_sign = None;
         self.cone_start = None;
         self.reconfiguring = None;
+        self.cusp = None;
     }
 
     /// The joint rate for the task twist `twist` (length m, the task's rows of `[v; ω]` in the
@@ -430,6 +437,7 @@ impl Servo {
         self.null_sign = None;
         self.cone_start = None;
         self.reconfiguring = None;
+        self.cusp = None;
     }
 
     /// The unlimited joint rate and the status.
@@ -642,11 +650,27 @@ impl Servo {
             // The second-order rate grows as |A| falls toward the threshold under which A counts
             // as vanishing: it is capped at the reconfiguration speed and faded out over the last
             // factor of four, so that the rate stays bounded and continuous at that threshold.
+            let fade = smoothstep(lambda.abs(), zero, 4.0 * zero);
             let rho = (delta.abs() / (lambda.abs() * self.options.ramp_time))
                 .sqrt()
                 .min(self.options.reconfiguration_speed)
-                * smoothstep(lambda.abs(), zero, 4.0 * zero);
-            let null_rate = self.continue_sign(q, direction) * rho;
+                * fade;
+            let direction = self.continue_sign(q, direction);
+            let mut null_rate = &direction * rho;
+            // Leaving a cusp, `A ≈ κ s` grows from zero with the sign of δ: the cubic walk's
+            // rate hands over to the fold's as `A` clears its threshold.
+            if let Some(walk) = self.cusp.as_mut() {
+                let cubic = walk.rate(
+                    q,
+                    u,
+                    &direction,
+                    v,
+                    self.options.ramp_time,
+                    self.options.reconfiguration_speed,
+                );
+                null_rate += cubic * (1.0 - fade);
+                self.null_sign = Some(walk.sense());
+            }
             return (
                 null_rate,
                 ServoStatus::Escaping {
@@ -656,7 +680,8 @@ impl Servo {
                 },
             );
         }
-        if eig.eigenvalues.iter().any(|l| l.abs() > zero) {
+        let within_cusp = self.cusp.is_some() && eig.eigenvalues.iter().all(|l| l.abs() <= 4.0 * zero);
+        if eig.eigenvalues.iter().any(|l| l.abs() > zero) && !within_cusp {
             // A definite with the other sign: the far side of a fold.
             self.null_sign = None;
             return (
@@ -674,6 +699,36 @@ impl Servo {
         let x = eig.eigenvectors.column(eig.eigenvalues.iamin()).into_owned();
         let mut direction = null_basis * x;
         direction /= direction.norm();
+        // A cusp (κ ≠ 0, THEORY.md §6): both sides are open along the fibre, at third order.
+        // Read only where the configuration is singular by the rank tolerance: off the singular
+        // set `κ` is not that of a singular point (next to a self-motion it grows with σ_min).
+        if self.cusp.is_none()
+            && self.reconfiguring.is_none()
+            && sigma_ratio <= self.options.tolerances.rank_rtol
+        {
+            self.cusp = cusp::start(&self.robot, &self.rows, q, &direction, zero)
+                .ok()
+                .flatten();
+        }
+        if let Some(walk) = self.cusp.as_mut() {
+            let null_rate = walk.rate(
+                q,
+                u,
+                &direction,
+                v,
+                self.options.ramp_time,
+                self.options.reconfiguration_speed,
+            );
+            self.null_sign = Some(walk.sense());
+            return (
+                null_rate,
+                ServoStatus::Escaping {
+                    direction: toward,
+                    order: 3,
+                    sigma_ratio,
+                },
+            );
+        }
         let vhat = v / v.norm();
         let alignment = u.dot(&vhat).abs();
         if self.reconfiguring.is_none() {
@@ -705,7 +760,8 @@ impl Servo {
             );
         }
         let direction = self.continue_sign(q, direction);
-        let speed = self.options.reconfiguration_speed * (alignment / MISALIGNED).min(1.0);
+        // Its largest joint rate at the reconfiguration speed.
+        let speed = self.options.reconfiguration_speed / direction.amax() * (alignment / MISALIGNED).min(1.0);
         let null_rate = &direction * speed;
         (
             null_rate,

@@ -10,6 +10,7 @@
 //! - [`fibre_displacement`]: the same integral along the fibre `U_rᵀJ(q) q' = 0` (THEORY.md §4),
 //!   integrated with RK4.
 
+pub mod cusp;
 pub mod fibre;
 
 use std::f64::consts::PI;

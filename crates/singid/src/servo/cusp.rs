@@ -1,0 +1,129 @@
+//! The way out of a genuinely two-sided point (THEORY.md §6 and §11, `A = 0`, `κ ≠ 0`: a cusp
+//! of the singular surface): along the fibre of the regular rows `q(s) = q₀ + s n + ½ s² w₀`
+//! the lost component is `d(s) ≈ κ s³/6`, so `ḋ = ½ κ s² ṡ` and both signs of `u` are open:
+//! the sign of `ṡ` that gives the commanded sign of `ḋ` is `sign(κ δ)`, `δ = uᵀv`, on either
+//! side of the cusp.
+//!
+//! The servo follows that curve across steps: the null direction is re-read at every step (the
+//! fibre's tangent, its sign kept by continuity), and the parameter `s` walked so far sets the
+//! null speed `|ṡ| = min(ρ, 2|δ|/(|κ| s²))`, `ρ = (2|δ|/(|κ| τ²))^{1/3}`: from rest the tool's
+//! speed along the command reaches `|δ|` at the ramp time τ and then stays there, until the
+//! fold's second-order motion (where `A ≈ κ s` has grown) and at the band's edge the
+//! first-order solution take over.
+
+use nalgebra::DVector;
+
+use crate::error::Result;
+use crate::model::Robot;
+use crate::second_order::{kappa_tolerance, Derivatives, ThirdOrder};
+use crate::svd::Svd;
+
+/// A cusp being left: its cubic coefficient, the frame it was measured in, and where it is.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct CuspWalk {
+    /// `κ` for the lost direction `lost` and the fibre tangent `tangent`.
+    kappa: f64,
+    /// The lost direction `u` (unit, length m) of the previous step; its sign is carried by
+    /// continuity so that `κ`'s sign keeps its meaning.
+    lost: DVector<f64>,
+    /// The fibre's unit tangent (length n) of the previous step, its sign carried likewise.
+    tangent: DVector<f64>,
+    /// The configuration of the cusp (length n).
+    start: DVector<f64>,
+    /// The fibre's unit tangent there: `s = n₀ᵀ(q − q₀)` to second order along the fibre.
+    start_tangent: DVector<f64>,
+    /// The sign of `ṡ` at the last step, `sign(κ δ)`.
+    forward: f64,
+}
+
+impl CuspWalk {
+    /// The null rate (length n) for the command `v` at `q`, where the lost direction is `u`
+    /// (either sign) and the fibre's tangent `dir` (either sign): along the tangent, with the
+    /// sign `sign(κ δ)` and the speed of the module's schedule for the ramp time `ramp`, at
+    /// most `cap`.
+    pub fn rate(
+        &mut self,
+        q: &[f64],
+        u: &DVector<f64>,
+        dir: &DVector<f64>,
+        v: &DVector<f64>,
+        ramp: f64,
+        cap: f64,
+    ) -> DVector<f64> {
+        let u_sign = if u.dot(&self.lost) < 0.0 { -1.0 } else { 1.0 };
+        self.lost = u * u_sign;
+        let mut tangent = dir.normalize();
+        if tangent.dot(&self.tangent) < 0.0 {
+            tangent.neg_mut();
+        }
+        self.tangent = tangent;
+        let delta = self.lost.dot(v);
+        let s: f64 = q
+            .iter()
+            .zip(self.start.iter())
+            .zip(self.start_tangent.iter())
+            .map(|((x, x0), t)| (x - x0) * t)
+            .sum();
+        let kappa = self.kappa.abs();
+        let from_rest = (2.0 * delta.abs() / (kappa * ramp * ramp)).cbrt();
+        let steady = 2.0 * delta.abs() / (kappa * s * s);
+        self.forward = (self.kappa * delta).signum();
+        &self.tangent * (self.forward * from_rest.min(steady).min(cap))
+    }
+
+    /// The unit null direction (length n) of the last [`CuspWalk::rate`]: the fibre's tangent
+    /// in the sense walked.
+    pub fn sense(&self) -> DVector<f64> {
+        &self.tangent * self.forward
+    }
+}
+
+/// The cusp walk that starts at `q` along the least-curved null direction `dir` (length n)
+/// where `A` vanishes, or `None` where `κ` is under its tolerance ([`kappa_tolerance`] of
+/// `zero`, the servo's zero of `A`): not a cusp (a self-motion, or undecided at third order).
+///
+/// `κ` comes from [`ThirdOrder`] with the lost direction and the regular rows of the SVD at
+/// `q`.
+///
+/// # Errors
+/// The errors of the kinematics and of the SVD.
+pub(super) fn start(
+    robot: &Robot,
+    rows: &[usize],
+    q: &[f64],
+    dir: &DVector<f64>,
+    zero: f64,
+) -> Result<Option<CuspWalk>> {
+    let (m, n) = (rows.len(), robot.dof());
+    let derivatives = Derivatives::new(robot, q, rows.to_vec())?;
+    let svd = Svd::new(&derivatives.jacobian())?;
+    let u = svd.u.column(m - 1).into_owned();
+    let u_r = svd.u.columns(0, m - 1).into_owned();
+    // K = U_rᵀJ = Σ_r V_rᵀ: M = V_r Σ_r⁻¹ solves K M = I, and V's last columns span K's null
+    // space.
+    let mut partition_m = svd.v.columns(0, m - 1).into_owned();
+    for (mut column, sigma) in partition_m.column_iter_mut().zip(svd.sigma.iter()) {
+        column /= *sigma;
+    }
+    let null_basis = svd.v.columns(m - 1, n - m + 1).into_owned();
+    let theta = derivatives.theta(&u);
+    let third = ThirdOrder::new(
+        &derivatives,
+        &u,
+        &u_r,
+        (&partition_m, &null_basis),
+        &theta,
+        dir.normalize(),
+    );
+    if third.kappa.abs() <= kappa_tolerance(zero, third.w0.norm()) {
+        return Ok(None);
+    }
+    Ok(Some(CuspWalk {
+        kappa: third.kappa,
+        lost: u,
+        start: DVector::from_column_slice(q),
+        start_tangent: third.direction.clone(),
+        tangent: third.direction,
+        forward: 1.0,
+    }))
+}
