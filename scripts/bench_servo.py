@@ -15,7 +15,8 @@ Scenarios (THEORY.md §11): (a) UR5 stretched elbow commanded toward the feasibl
 (b) the same toward -f; (c) UR5 wrist theta5 = 0 commanded along +u and -u; (d) UR5 at q = 0
 along +-u, and at the upright pose along directions spread over its three lost directions
 (inside or outside the reachable cone); (e) a Panda fold commanded toward f; (f) a
-teleoperation line through a wrist singularity; (g) random regular configurations, against the
+teleoperation line through a wrist singularity, and (f') one whose twist lies in the range of J
+where it crosses; (g) random regular configurations, against the
 exact inverse.
 """
 
@@ -92,6 +93,29 @@ def teleop_line(robot: singid.Robot) -> tuple[np.ndarray, np.ndarray]:
     e5 = np.zeros(6)
     e5[4] = -0.3
     return q0, robot.jacobian(q0) @ e5
+
+
+def line_in_range(robot: singid.Robot) -> tuple[np.ndarray, np.ndarray]:
+    """A constant tool twist that crosses the UR5's wrist singularity where it lies in the range
+    of J: the twist of theta5 turning at -0.3 rad/s at the singular pose, and the start one
+    second before it on the exact inverse's path (RK4 backwards from just off the crossing)."""
+    crossing = np.array([0.3, -1.0, 0.7, 0.4, 0.0, 0.2])
+    e5 = np.zeros(6)
+    e5[4] = -0.3
+    twist = robot.jacobian(crossing) @ e5
+
+    def back(q: np.ndarray) -> np.ndarray:
+        return -np.linalg.solve(robot.jacobian(q), twist)
+
+    h = 1e-3
+    q = crossing - h * e5
+    for _ in range(999):
+        k1 = back(q)
+        k2 = back(q + h / 2 * k1)
+        k3 = back(q + h / 2 * k2)
+        k4 = back(q + h * k3)
+        q = q + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return q, twist
 
 
 def regular_check(robot: singid.Robot, count: int) -> float:
@@ -227,6 +251,8 @@ def main() -> None:
         )
     q_line, v_line = teleop_line(ur5)
     scenario("(f) teleop line", ur5, q_line, v_line, twist=v_line)
+    q_range, v_range = line_in_range(ur5)
+    scenario("(f') line in the range at the crossing", ur5, q_range, v_range, twist=v_range)
     print(table(rows))
     print()
     worst = regular_check(ur5, 200)
