@@ -20,6 +20,20 @@ const ITERATIONS: usize = 400;
 const INSIDE_COSINE: f64 = 1.0 - 1e-9;
 const OUTSIDE_COSINE: f64 = 1.0 - 1e-5;
 
+/// Smallest `|Q(x)|`, relative to the forms' scale ([`ReachableCone::scale`]), of a unit null
+/// rate that counts as reaching a direction.
+///
+/// Where `Q` has a real zero `x₀` on the unit sphere, `Q(x₀ + εt) = 2ε [tᵀA_i x₀]_i + O(ε²)`:
+/// the image tends to the rays `±[tᵀA_i x₀]_i` only as `|Q| → 0`, so those rays lie on the
+/// cone's boundary although the cosine tends to 1 along them, and a direction at an angle `δ`
+/// from one is reached at `|Q(x)| = O(δ)·scale` only. Counted as inside, such a direction asks
+/// for a null rate `√(magnitude/|Q|)` so large that the neglected third-order terms dominate
+/// the motion (measured: a ray of the paper's robot at θ₃ = π/2, θ₄ = θ₅ = 0, met at
+/// `|Q| ≈ 1e-7·scale`, joint rates of 6000 rad/s, the integrated motion against the direction).
+/// Under this floor a direction counts as on the boundary: within about 1e-3 rad of such a ray,
+/// comparable to the angular band between [`INSIDE_COSINE`] and [`OUTSIDE_COSINE`].
+const IMAGE_FLOOR: f64 = 1e-3;
+
 /// The reachable cone of one corank ≥ 2 configuration.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReachableCone {
@@ -119,6 +133,20 @@ impl ReachableCone {
         }
     }
 
+    /// The scale of the forms, `(Σ_i ‖A_i‖_F²)^{1/2}`: unchanged by a rotation of the lost basis
+    /// (`A'_j = Σ_i R_ij A_i`) and of the null basis (`A_i ↦ Sᵀ A_i S`), unlike the largest
+    /// entry, so that thresholds relative to it do not depend on the SVD's basis.
+    #[must_use]
+    pub fn scale(&self) -> f64 {
+        self.forms.iter().map(DMatrix::norm_squared).sum::<f64>().sqrt()
+    }
+
+    /// Whether the image `Q(x)` of a unit null rate is large enough for `x` to reach a direction
+    /// ([`IMAGE_FLOOR`]).
+    fn substantial(&self, image: &DVector<f64>) -> bool {
+        image.norm() >= IMAGE_FLOOR * self.scale()
+    }
+
     /// Number of lost directions `k`.
     #[must_use]
     pub fn corank(&self) -> usize {
@@ -147,16 +175,18 @@ impl ReachableCone {
             return ConeReach::Undecided;
         }
         let y = y / norm;
-        let (cosine, x) = self.best_cosine(&y);
-        if cosine >= INSIDE_COSINE {
-            ConeReach::Inside {
+        let best = self.best_cosine(&y);
+        match best.reaching {
+            Some((cosine, x)) if cosine >= INSIDE_COSINE => ConeReach::Inside {
                 null_rate: &self.null_basis * &x,
                 curvature: self.image(&x).norm(),
-            }
-        } else if cosine < OUTSIDE_COSINE {
-            ConeReach::Outside { best_cosine: cosine }
-        } else {
-            ConeReach::Undecided
+            },
+            // Against the cosine of every null rate tried, however small its image: a boundary
+            // ray reached only as |Q| → 0 is not outside.
+            _ if best.cosine < OUTSIDE_COSINE => ConeReach::Outside {
+                best_cosine: best.cosine,
+            },
+            _ => ConeReach::Undecided,
         }
     }
 
@@ -168,12 +198,11 @@ impl ReachableCone {
         if let Some(x0) = start.filter(|x| x.len() == p && x.norm() > 0.0) {
             let y = self.lost_directions.transpose() * direction;
             let norm = y.norm();
-            let scale = self.forms.iter().map(DMatrix::amax).fold(0.0, f64::max);
             if norm > 0.0 && norm.is_finite() && !self.is_degenerate() {
                 let y = y / norm;
                 if let Some(x) = self.solve_along(&y, &x0.normalize()) {
                     let image = self.image(&x);
-                    if image.norm() > 1e-8 * scale && image.dot(&y) > 0.0 {
+                    if self.substantial(&image) && image.dot(&y) > 0.0 {
                         return ConeReach::Inside {
                             null_rate: &self.null_basis * &x,
                             curvature: image.norm(),
@@ -197,18 +226,21 @@ impl ReachableCone {
         let inside = (0..samples)
             .filter(|_| {
                 let y = draws.unit(k);
-                self.best_cosine(&y).0 >= INSIDE_COSINE
+                self.best_cosine(&y)
+                    .reaching
+                    .is_some_and(|(cosine, _)| cosine >= INSIDE_COSINE)
             })
             .count();
         inside as f64 / samples as f64
     }
 
-    /// The largest cosine between `Q(x)` and the unit lost coordinates `y`, and the unit `x`
-    /// reaching it: Gauss–Newton on `Wᵀ Q(x) = 0` (`W` an orthonormal basis of `y⊥`) on the
-    /// sphere, which converges quadratically onto an exact solution, from the points that
-    /// projected gradient ascent of the cosine reaches from the top eigenvector of
-    /// `Σ y_i A_i` and deterministic random starts.
-    fn best_cosine(&self, y: &DVector<f64>) -> (f64, DVector<f64>) {
+    /// The largest cosine between `Q(x)` and the unit lost coordinates `y` over the unit `x`
+    /// tried, and the largest over those whose image is substantial ([`IMAGE_FLOOR`]) with its
+    /// `x`: Gauss–Newton on `Wᵀ Q(x) = 0` (`W` an orthonormal basis of `y⊥`) on the sphere,
+    /// which converges quadratically onto an exact solution, from the points that projected
+    /// gradient ascent of the cosine reaches from the top eigenvector of `Σ y_i A_i` and
+    /// deterministic random starts.
+    fn best_cosine(&self, y: &DVector<f64>) -> BestCosine {
         let p = self.null_basis.ncols();
         let combined = self
             .forms
@@ -229,8 +261,10 @@ impl ReachableCone {
                 image.dot(y) / norm
             }
         };
-        let scale = self.forms.iter().map(DMatrix::amax).fold(0.0, f64::max);
-        let mut best = (-2.0, starts[0].clone());
+        let mut best = BestCosine {
+            cosine: -2.0,
+            reaching: None,
+        };
         for start in starts {
             let mut x = start;
             let mut value = cosine(&x);
@@ -268,20 +302,23 @@ impl ReachableCone {
                     break;
                 }
             }
-            // A solution whose image is at rounding level has no direction: it does not count.
+            best.cosine = best.cosine.max(value);
+            // The ascent may end near a zero of Q (the cosine tends to 1 along a boundary ray),
+            // where the image is not substantial; an exact solution from there may be.
             if let Some(refined) = self
                 .solve_along(y, &x)
-                .filter(|r| self.image(r).norm() > 1e-8 * scale)
+                .filter(|r| self.substantial(&self.image(r)))
             {
                 let v = cosine(&refined);
-                if v > value {
+                best.cosine = best.cosine.max(v);
+                if v > value || !self.substantial(&self.image(&x)) {
                     (x, value) = (refined, v);
                 }
             }
-            if value > best.0 {
-                best = (value, x);
+            if self.substantial(&self.image(&x)) && best.reaching.as_ref().is_none_or(|(c, _)| value > *c) {
+                best.reaching = Some((value, x));
             }
-            if best.0 >= 1.0 - 1e-14 {
+            if best.reaching.as_ref().is_some_and(|(c, _)| *c >= 1.0 - 1e-14) {
                 break;
             }
         }
@@ -323,6 +360,14 @@ impl ReachableCone {
         }
         None
     }
+}
+
+/// What [`ReachableCone::best_cosine`] finds.
+struct BestCosine {
+    /// The largest cosine between `Q(x)` and the direction over the unit `x` tried.
+    cosine: f64,
+    /// The largest over the `x` with a substantial image, and that `x`.
+    reaching: Option<(f64, DVector<f64>)>,
 }
 
 /// `max over unit v of λ_min(Σ v_i A_i)` and the `v` reaching it, by projected supergradient
