@@ -40,7 +40,7 @@ use rand::Rng;
 use singid::catalog::{self, PaperParams};
 use singid::escape::escape_from;
 use singid::svd::canonical_sign;
-use singid::{Analysis, AnalysisOptions, Classification, Feasibility, ReachableCone, Robot};
+use singid::{Analysis, AnalysisOptions, Classification, ConeReach, Feasibility, ReachableCone, Robot};
 
 /// A random orthogonal matrix (either determinant).
 fn random_orthogonal(rng: &mut StdRng, k: usize) -> DMatrix<f64> {
@@ -312,4 +312,48 @@ fn ur5_at_zero_is_corank_one() {
         .analyze(&[0.0; 6], &AnalysisOptions::default())
         .unwrap();
     assert_eq!(analysis.corank, 1);
+}
+
+/// `Q(x) = (x₁², 2x₁x₂)` has the zero `x = (0, 1)`; its image is the closed half-plane
+/// `Q₁ ≥ 0`, and the boundary rays `±(0, 1)` are approached only as `|Q| → 0`
+/// (`Q(ε, 1) = (ε², 2ε)`). They are undecided, not inside; a direction 0.05 rad into the
+/// half-plane is reached at `|Q| ≈ 0.2`, one outside it is outside, in every basis.
+#[test]
+fn the_rays_at_a_zero_of_q_are_on_the_boundary() {
+    let forms = [
+        DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 0.0]),
+        DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 1.0, 0.0]),
+    ];
+    let mut rng = rng(43);
+    for trial in 0..6 {
+        let (r, s) = if trial == 0 {
+            (DMatrix::identity(2, 2), DMatrix::identity(2, 2))
+        } else {
+            (random_orthogonal(&mut rng, 2), random_orthogonal(&mut rng, 2))
+        };
+        // Lost basis R (task space = R²), null basis S: A'_j = Σ_i R_ij Sᵀ A_i S.
+        let rotated: Vec<DMatrix<f64>> = (0..2)
+            .map(|j| s.transpose() * (&forms[0] * r[(0, j)] + &forms[1] * r[(1, j)]) * &s)
+            .collect();
+        let cone = ReachableCone::new(r.clone(), s.clone(), rotated, 1e-12);
+        for side in [1.0, -1.0] {
+            let ray = DVector::from_vec(vec![0.0, side]);
+            assert_eq!(cone.reach(&ray), ConeReach::Undecided, "trial {trial}");
+            let into = DVector::from_vec(vec![0.05_f64.sin(), side * 0.05_f64.cos()]);
+            match cone.reach(&into) {
+                ConeReach::Inside { null_rate, curvature } => {
+                    assert!(curvature > 0.15, "trial {trial}: |Q| = {curvature}");
+                    let x = null_rate;
+                    let q = DVector::from_vec(vec![x[0] * x[0], 2.0 * x[0] * x[1]]);
+                    assert!((q.normalize() - &into).norm() < 1e-6, "trial {trial}: Q = {q}");
+                }
+                other => panic!("trial {trial}: {other:?}"),
+            }
+            let out = DVector::from_vec(vec![-0.05_f64.sin(), side * 0.05_f64.cos()]);
+            assert!(
+                matches!(cone.reach(&out), ConeReach::Outside { .. }),
+                "trial {trial}"
+            );
+        }
+    }
 }
