@@ -76,8 +76,9 @@ pub enum ConeReach {
         /// Largest cosine between `Q(x)` and the direction.
         best_cosine: f64,
     },
-    /// On the boundary within the search's resolution, or a cone that is `{0}` at second
-    /// order: not decided.
+    /// On the boundary within the search's resolution (including the rays that the image
+    /// tends to at a zero of `Q`, reached only by null rates whose image is under 1e-3 of
+    /// [`ReachableCone::scale`]), or a cone that is `{0}` at second order: not decided.
     Undecided,
 }
 
