@@ -192,7 +192,7 @@ impl PyServoStep {
                 order,
                 sigma_ratio,
             } => {
-                out.set_item("direction", vector(py, direction))?;
+                out.set_item("direction", PyArray1::from_slice(py, direction.as_slice()))?;
                 out.set_item("order", order)?;
                 out.set_item("sigma_ratio", sigma_ratio)?;
             }
@@ -207,10 +207,10 @@ impl PyServoStep {
                 direction,
                 sigma_ratio,
             } => {
-                out.set_item("direction", vector(py, direction))?;
+                out.set_item("direction", PyArray1::from_slice(py, direction.as_slice()))?;
                 out.set_item("sigma_ratio", sigma_ratio)?;
             }
-            ServoStatus::Fallback { reason } => out.set_item("reason", reason)?,
+            ServoStatus::Fallback { reason } => out.set_item("reason", reason.to_string())?,
         }
         Ok(out)
     }

@@ -37,7 +37,7 @@ pub use model::{Joint, JointKind, LimitViolation, Limits, Robot};
 pub use partition::{Partition, PartitionChoice};
 pub use search::{Family, SearchOptions};
 pub use second_order::{Derivatives, ThirdOrder};
-pub use servo::{Servo, ServoOptions, ServoStatus, ServoStep};
+pub use servo::{FallbackReason, Servo, ServoOptions, ServoStatus, ServoStep, TaskVector};
 pub use svd::Svd;
 pub use trajectory::{
     EventKind, PassCause, PassCoefficients, Passage, TrajectoryEvent, TrajectoryOptions, TrajectoryReport,

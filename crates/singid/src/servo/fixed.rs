@@ -7,7 +7,9 @@
 //!   law needs ([`LineTerms`]): `u` by inverse iteration on the screen's tridiagonal form (as the
 //!   batch loop finds it), the regular rate `K⁺ Wᵀ v` and the null space of `K = Wᵀ J_t` (`W` a
 //!   basis of `u⊥`, which spans what the SVD's `U_r` spans) from one QR of `Kᵀ`, and
-//!   `Θ = uᵀ ∂J/∂q` from the Jacobian's columns.
+//!   `Θ = uᵀ ∂J/∂q` from the Jacobian's columns. The servo's corank-1 law runs on these arrays
+//!   as they are (borrowed, the form's eigen-decomposition by Jacobi rotations on the stack):
+//!   no heap allocation in the band either, but for the one-time plan of a self-motion.
 //!
 //! The screen's `σ_min` carries the Gram matrix's rounding error `ε σ_1²/σ_min`, at most
 //! `100 ε σ_1` outside the band (`σ_min > 1e-2 σ_1`), far inside [`SCREEN_MARGIN`]; inside it

@@ -24,7 +24,11 @@
 //! `1 − (σ_k/b)²` has fallen to zero: the joint rate is continuous across the edge. Joint speeds
 //! and accelerations are limited by scaling the whole rate (its direction kept), and no joint
 //! is commanded past a position limit.
+//!
+//! For chains of up to 7 joints a step outside the band and in a corank-1 band runs on stack
+//! arrays and allocates nothing on the heap ([`Servo::step_into`] says what still does).
 
+mod eigen;
 mod fixed;
 
 use nalgebra::{DMatrix, DVector};
@@ -97,30 +101,178 @@ fn smoothstep(x: f64, lo: f64, hi: f64) -> f64 {
     t * t * (3.0 - 2.0 * t)
 }
 
-/// A corank-1 band at one configuration, as the SVD or the stack step found it.
-struct Line {
+/// A corank-1 band at one configuration, as the SVD or the stack step found it (borrowed:
+/// stack arrays or the SVD's vectors).
+struct Line<'a> {
     /// The lost direction `u` (unit, length m; either sign).
-    u: DVector<f64>,
+    u: &'a [f64],
     /// `σ_min`.
     sigma_min: f64,
     /// `σ_min / σ_1`.
     sigma_ratio: f64,
     /// The band's absolute width `b`.
     band: f64,
-    /// The exact rate of the command's regular part, `Σ_{i<m} v_i u_iᵀ v / σ_i`.
-    regular: DVector<f64>,
-    /// `J_tᵀ u = σ_min v_m`.
-    lost_rate: DVector<f64>,
+    /// The exact rate of the command's regular part, `Σ_{i<m} v_i u_iᵀ v / σ_i` (length n).
+    regular: &'a [f64],
+    /// `J_tᵀ u = σ_min v_m` (length n).
+    lost_rate: &'a [f64],
 }
 
-/// The null motions of a corank-1 band.
-struct NullTerms {
+/// The null motions of a corank-1 band: a basis of them and the eigen-decomposition of `A` on
+/// it. `S` stores the column-major matrices (entry `(i, c)` of an `r`-row matrix at
+/// `[c·r + i]`): a stack array `[f64; 49]` for chains of up to 7 joints, a `Vec` on the general
+/// path.
+struct NullTerms<S> {
+    /// Joints n.
+    n: usize,
+    /// Dimension p of the null space (`n − m + 1`).
+    p: usize,
     /// Orthonormal basis (n × p) of the null space of the regular rows.
-    basis: DMatrix<f64>,
-    /// `A = basisᵀ Θ_sym basis` (p × p) for the lost direction.
-    form: DMatrix<f64>,
+    basis: S,
+    /// `A = basisᵀ Θ_sym basis` (p × p) for the lost direction, diagonalised: its diagonal
+    /// holds the eigenvalues.
+    eigenvalues: S,
+    /// The eigenvectors of `A` (p × p, column `i` for eigenvalue `i`).
+    eigenvectors: S,
     /// The Hessian's scale ([`Derivatives::hessian_scale`]).
     hessian_scale: f64,
+}
+
+impl<S: AsRef<[f64]> + AsMut<[f64]>> NullTerms<S> {
+    /// The terms from the basis (n × p) and `A` on it (p × p, symmetric); `scratch` (at least
+    /// p² entries) becomes the eigenvectors.
+    fn new(n: usize, p: usize, basis: S, form: S, scratch: S, hessian_scale: f64) -> Self {
+        let (mut eigenvalues, mut eigenvectors) = (form, scratch);
+        eigen::symmetric_eigen_in_place(eigenvalues.as_mut(), eigenvectors.as_mut(), p);
+        Self {
+            n,
+            p,
+            basis,
+            eigenvalues,
+            eigenvectors,
+            hessian_scale,
+        }
+    }
+
+    /// Eigenvalue `i` of `A`.
+    fn eigenvalue(&self, i: usize) -> f64 {
+        self.eigenvalues.as_ref()[i * self.p + i]
+    }
+
+    /// The null motion of eigenvector `i`, `basis · x_i` (a unit joint rate), into `out`
+    /// (length n).
+    fn motion(&self, i: usize, out: &mut [f64]) {
+        let (basis, x) = (self.basis.as_ref(), self.eigenvectors.as_ref());
+        for (r, o) in out.iter_mut().enumerate().take(self.n) {
+            *o = (0..self.p)
+                .map(|c| basis[c * self.n + r] * x[i * self.p + c])
+                .sum();
+        }
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+fn norm(a: &[f64]) -> f64 {
+    dot(a, a).sqrt()
+}
+
+/// `a ← s·a`.
+fn scale(a: &mut [f64], s: f64) {
+    for x in a {
+        *x *= s;
+    }
+}
+
+/// A task-space vector (length m ≤ 6, the task's rows of `[v; ω]`) held inline: a status
+/// carries one without touching the heap.
+#[derive(Clone, Copy)]
+pub struct TaskVector {
+    values: [f64; 6],
+    len: usize,
+}
+
+impl TaskVector {
+    /// The vector of `values` (at most 6).
+    ///
+    /// # Panics
+    /// For more than 6 values.
+    #[must_use]
+    pub fn from_slice(values: &[f64]) -> Self {
+        let mut inline = [0.0; 6];
+        inline[..values.len()].copy_from_slice(values);
+        Self {
+            values: inline,
+            len: values.len(),
+        }
+    }
+
+    /// `scale · values`.
+    fn scaled(values: &[f64], scale: f64) -> Self {
+        let mut out = Self::from_slice(values);
+        for x in &mut out.values[..out.len] {
+            *x *= scale;
+        }
+        out
+    }
+
+    /// The entries (length m).
+    #[must_use]
+    pub fn as_slice(&self) -> &[f64] {
+        &self.values[..self.len]
+    }
+
+    /// As a nalgebra vector (allocates).
+    #[must_use]
+    pub fn to_dvector(&self) -> DVector<f64> {
+        DVector::from_column_slice(self.as_slice())
+    }
+}
+
+impl PartialEq for TaskVector {
+    fn eq(&self, other: &Self) -> bool {
+        self.as_slice() == other.as_slice()
+    }
+}
+
+impl std::fmt::Debug for TaskVector {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.as_slice().fmt(f)
+    }
+}
+
+impl std::ops::Deref for TaskVector {
+    type Target = [f64];
+    fn deref(&self) -> &[f64] {
+        self.as_slice()
+    }
+}
+
+/// Why a step fell back to the null motion that leaves the singularity fastest
+/// ([`ServoStatus::Fallback`]); its `Display` is the explanation the Python binding reports.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FallbackReason {
+    /// At corank `corank` (≥ 2) the lost part of the command is on the boundary of the
+    /// reachable cone, or the cone is `{0}` at second order.
+    ConeUndecided {
+        /// The number of lost directions.
+        corank: usize,
+    },
+}
+
+impl std::fmt::Display for FallbackReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::ConeUndecided { corank } => write!(
+                f,
+                "corank {corank}: the lost part of the command is on the boundary of the \
+                 reachable cone or the cone is {{0}} at second order; moving along the null \
+                 motion that leaves the singularity fastest"
+            ),
+        }
+    }
 }
 
 /// What one step did.
@@ -137,7 +289,7 @@ pub enum ServoStatus {
     /// Leaving along a lost direction by a null motion.
     Escaping {
         /// The task direction being realised (unit, length m).
-        direction: DVector<f64>,
+        direction: TaskVector,
         /// 2 for the second-order motion of a fold or a corank ≥ 2 cone.
         order: u8,
         /// `σ_min / σ_1`.
@@ -155,8 +307,8 @@ pub enum ServoStatus {
     /// far side of a fold, outside a corank ≥ 2 cone) and is not amplified; the rest is
     /// tracked.
     Blocked {
-        /// The direction that cannot be taken.
-        direction: DVector<f64>,
+        /// The direction that cannot be taken (unit, length m).
+        direction: TaskVector,
         /// `σ_min / σ_1`.
         sigma_ratio: f64,
     },
@@ -164,7 +316,7 @@ pub enum ServoStatus {
     /// direction on its boundary): the null motion that leaves the singularity fastest.
     Fallback {
         /// Why.
-        reason: String,
+        reason: FallbackReason,
     },
 }
 
@@ -213,7 +365,10 @@ pub struct Servo {
     previous: Vec<f64>,
     /// Whether a step has been taken since construction or [`Servo::reset`].
     moving: bool,
-    null_sign: Option<DVector<f64>>,
+    /// The previous null motion's direction (unit, length n), kept in place (no allocation per
+    /// step); meaningful while `null_sign_known`.
+    null_sign: Vec<f64>,
+    null_sign_known: bool,
     cone_start: Option<DVector<f64>>,
     /// While reconfiguring along a self-motion: whether a way was found (`follow_self_motion`).
     reconfiguring: Option<bool>,
@@ -288,7 +443,8 @@ impl Servo {
             options,
             previous: vec![0.0; n],
             moving: false,
-            null_sign: None,
+            null_sign: vec![0.0; n],
+            null_sign_known: false,
             cone_start: None,
             reconfiguring: None,
         })
@@ -317,7 +473,7 @@ impl Servo {
     /// Forgets the previous rate and the null motion's sign (a new motion starts from rest).
     pub fn reset(&mut self) {
         self.moving = false;
-        self.null_sign = None;
+        self.null_sign_known = false;
         self.cone_start = None;
         self.reconfiguring = None;
     }
@@ -352,6 +508,18 @@ impl Servo {
 
     /// [`Servo::step`] writing the joint rate into `qdot` (length n); returns the status, the
     /// limits' scale and the joint whose position limit stopped the rate.
+    ///
+    /// For chains of up to 7 joints a step allocates nothing on the heap, outside the singular
+    /// band and in a corank-1 band alike (tracking, near-singular, escaping, blocked, and
+    /// reconfiguring along a self-motion once under way): it runs on stack arrays, and the
+    /// status carries its direction inline ([`TaskVector`]). What may still allocate:
+    /// - the first step of a self-motion's reconfiguration, which plans it
+    ///   ([`crate::fibre::follow_self_motion`]), once per entry into the band;
+    /// - corank ≥ 2 (the reachable cone, on a full SVD);
+    /// - chains of more than 7 joints (the full SVD at every step);
+    /// - the configurations the stack step leaves to the full SVD: within a relative `1e-6` of
+    ///   the band's edge, a task Jacobian numerically zero (a one-row task in the band), entries
+    ///   too large for the fixed-size chain.
     ///
     /// # Errors
     /// As [`Servo::step`], and [`Error::Shape`] for a `qdot` of the wrong length.
@@ -389,33 +557,40 @@ impl Servo {
                 ServoStatus::Tracking
             }
             fixed::Fixed::Line(terms) => {
-                let v = DVector::from_column_slice(twist);
                 let line = Line {
-                    u: DVector::from_column_slice(&terms.u[..m]),
+                    u: &terms.u[..m],
                     sigma_min: terms.sigma_min,
                     sigma_ratio: terms.sigma_min / terms.sigma_max.max(f64::MIN_POSITIVE),
                     band: terms.band,
-                    regular: DVector::from_column_slice(&terms.regular[..n]),
-                    lost_rate: DVector::from_column_slice(&terms.lost_rate[..n]),
+                    regular: &terms.regular[..n],
+                    lost_rate: &terms.lost_rate[..n],
                 };
                 let p = terms.null_dim;
-                let (rate, status) = self.line(q, &v, &line, |_, _| {
-                    Ok(NullTerms {
-                        basis: DMatrix::from_fn(n, p, |i, c| terms.null_basis[i][c]),
-                        form: DMatrix::from_fn(p, p, |a, b| terms.form[a][b]),
-                        hessian_scale: terms.hessian_scale,
-                    })
-                })?;
-                qdot.copy_from_slice(rate.as_slice());
-                status
+                self.line(
+                    q,
+                    twist,
+                    &line,
+                    |_, _| {
+                        // Column-major copies of the stack step's row-indexed arrays.
+                        let (mut basis, mut form) = ([0.0; 49], [0.0; 49]);
+                        for c in 0..p {
+                            for i in 0..n {
+                                basis[c * n + i] = terms.null_basis[i][c];
+                            }
+                            for a in 0..p {
+                                form[c * p + a] = terms.form[a][c];
+                            }
+                        }
+                        Ok(NullTerms::new(n, p, basis, form, [0.0; 49], terms.hessian_scale))
+                    },
+                    qdot,
+                )?
             }
             fixed::Fixed::General => {
                 let jacobian6 = self.robot.jacobian(q, crate::Frame::Base)?;
                 let jacobian = DMatrix::from_fn(m, n, |i, j| jacobian6[(self.rows[i], j)]);
                 let svd = Svd::new(&jacobian)?;
-                let (rate, status) = self.resolve(q, &jacobian6, &svd, &DVector::from_column_slice(twist))?;
-                qdot.copy_from_slice(rate.as_slice());
-                status
+                self.resolve(q, &jacobian6, &svd, &DVector::from_column_slice(twist), qdot)?
             }
         };
         let (scale, limit) = self.limit(q, qdot, dt);
@@ -427,19 +602,22 @@ impl Servo {
     /// Forgets the null motion's sign, the cone's start and the reconfiguration plan (the
     /// configuration is outside the band).
     fn forget_null_motion(&mut self) {
-        self.null_sign = None;
+        self.null_sign_known = false;
         self.cone_start = None;
         self.reconfiguring = None;
     }
 
-    /// The unlimited joint rate and the status.
+    /// The general path (a full SVD): writes the unlimited joint rate into `out` (length n) and
+    /// returns the status. A corank-1 band goes through the same law as the stack step
+    /// ([`Servo::line`]).
     fn resolve(
         &mut self,
         q: &[f64],
         jacobian6: &nalgebra::Matrix6xX<f64>,
         svd: &Svd,
         v: &DVector<f64>,
-    ) -> Result<(DVector<f64>, ServoStatus)> {
+        out: &mut [f64],
+    ) -> Result<ServoStatus> {
         let (m, n) = (self.rows.len(), self.robot.dof());
         let sigma1 = svd.sigma_max();
         let rounding = rounding_level(jacobian6);
@@ -452,29 +630,43 @@ impl Servo {
         }
         if lost == 0 {
             self.forget_null_motion();
-            return Ok((regular, ServoStatus::Tracking));
+            out.copy_from_slice(regular.as_slice());
+            return Ok(ServoStatus::Tracking);
         }
         let sigma_ratio = svd.sigma_min() / sigma1.max(f64::MIN_POSITIVE);
         if lost == 1 {
+            let u = svd.u.column(m - 1).into_owned();
+            let lost_rate = svd.v.column(m - 1) * svd.sigma[m - 1];
             let line = Line {
-                u: svd.u.column(m - 1).into_owned(),
+                u: u.as_slice(),
                 sigma_min: svd.sigma[m - 1],
                 sigma_ratio,
                 band,
-                regular,
-                lost_rate: svd.v.column(m - 1) * svd.sigma[m - 1],
+                regular: regular.as_slice(),
+                lost_rate: lost_rate.as_slice(),
             };
-            return self.line(q, v, &line, |robot, rows| {
-                let derivatives = Derivatives::new(robot, q, rows.to_vec())?;
-                // The null space of the regular rows: v_m … v_n.
-                let basis = svd.v.columns(m - 1, n - m + 1).into_owned();
-                let theta = symmetric_part(&derivatives.theta(&line.u));
-                Ok(NullTerms {
-                    form: basis.transpose() * theta * &basis,
-                    basis,
-                    hessian_scale: derivatives.hessian_scale(),
-                })
-            });
+            return self.line(
+                q,
+                v.as_slice(),
+                &line,
+                |robot, rows| {
+                    let derivatives = Derivatives::new(robot, q, rows.to_vec())?;
+                    // The null space of the regular rows: v_m … v_n.
+                    let p = n - m + 1;
+                    let basis = svd.v.columns(m - 1, p).into_owned();
+                    let theta = symmetric_part(&derivatives.theta(&u));
+                    let form = basis.transpose() * theta * &basis;
+                    Ok(NullTerms::new(
+                        n,
+                        p,
+                        basis.as_slice().to_vec(),
+                        form.as_slice().to_vec(),
+                        vec![0.0; p * p],
+                        derivatives.hessian_scale(),
+                    ))
+                },
+                out,
+            );
         }
         let mut rate = DVector::zeros(n);
         // First-order terms of the lost directions, joining the exact inverse at the edge.
@@ -486,7 +678,8 @@ impl Servo {
         let weight = 1.0 - (svd.sigma_min() / band).powi(2);
         let lost_part: DVector<f64> = svd.u.columns(m - lost, lost).transpose() * v;
         if lost_part.norm() <= ALIGNED * v.norm() || v.norm() == 0.0 {
-            return Ok((regular + rate, ServoStatus::NearSingular { sigma_ratio }));
+            out.copy_from_slice((regular + rate).as_slice());
+            return Ok(ServoStatus::NearSingular { sigma_ratio });
         }
         let derivatives = Derivatives::new(&self.robot, q, self.rows.clone())?;
         // The null space of the regular rows: v_{m−lost+1} … v_n.
@@ -517,16 +710,19 @@ impl Servo {
         let requested = &lost_directions * (lost_directions.transpose() * v);
         let size = requested.norm();
         let unit = &requested / size;
-        let status_direction = unit.clone();
+        let status_direction = TaskVector::from_slice(unit.as_slice());
         let rate = regular + rate;
-        Ok(match cone.reach_from(&unit, self.cone_start.as_ref()) {
-            ConeReach::Inside { null_rate, curvature } => {
+        let (rate, status) = match cone.reach_from(&unit, self.cone_start.as_ref()) {
+            ConeReach::Inside {
+                mut null_rate,
+                curvature,
+            } => {
                 let x = null_basis.transpose() * &null_rate;
                 self.cone_start = Some(x);
                 let rho = (size / (curvature * self.options.ramp_time)).sqrt();
-                let null_rate = self.continue_sign(q, null_rate) * rho;
+                self.continue_sign(q, null_rate.as_mut_slice());
                 (
-                    rate + null_rate * weight,
+                    rate + null_rate * rho * weight,
                     ServoStatus::Escaping {
                         direction: status_direction,
                         order: 2,
@@ -548,54 +744,50 @@ impl Servo {
                 let eig = symmetric_eigen(&sum);
                 let x = eig.eigenvectors.column(eig.eigenvalues.imax()).into_owned();
                 let speed = self.options.reconfiguration_speed * size / v.norm();
-                let null_rate = self.continue_sign(q, &null_basis * x) * speed;
+                let mut null_rate = &null_basis * x;
+                self.continue_sign(q, null_rate.as_mut_slice());
                 (
-                    rate + null_rate * weight,
+                    rate + null_rate * speed * weight,
                     ServoStatus::Fallback {
-                        reason: format!(
-                            "corank {lost}: the lost part of the command is on the boundary of the \
-                             reachable cone or the cone is {{0}} at second order; moving along the \
-                             null motion that leaves the singularity fastest"
-                        ),
+                        reason: FallbackReason::ConeUndecided { corank: lost },
                     },
                 )
             }
-        })
+        };
+        out.copy_from_slice(rate.as_slice());
+        Ok(status)
     }
 
-    /// The rate and status in a corank-1 band (`line`) for the command `v`; `null_terms` gives
-    /// the null space and `A` on it where the command has a lost component to realise.
-    fn line(
+    /// The law of a corank-1 band (`line`), shared by the stack step and the general path:
+    /// writes the unlimited rate for the command `v` (length m) into `out` (length n) and
+    /// returns the status; `null_terms` gives the null space and `A` on it where the command
+    /// has a lost component to realise. Allocates nothing itself, beyond what `null_terms` does
+    /// and the one-time plan of a self-motion's reconfiguration.
+    fn line<S: AsRef<[f64]> + AsMut<[f64]>>(
         &mut self,
         q: &[f64],
-        v: &DVector<f64>,
-        line: &Line,
-        null_terms: impl FnOnce(&Robot, &[usize]) -> Result<NullTerms>,
-    ) -> Result<(DVector<f64>, ServoStatus)> {
-        let delta = line.u.dot(v);
+        v: &[f64],
+        line: &Line<'_>,
+        null_terms: impl FnOnce(&Robot, &[usize]) -> Result<NullTerms<S>>,
+        out: &mut [f64],
+    ) -> Result<ServoStatus> {
+        let delta = dot(line.u, v);
+        let v_norm = norm(v);
         // The first-order term of the lost direction, `v_m δ σ_m / b²`, joining the exact
         // inverse at the edge.
-        let first_order = &line.lost_rate * (delta / (line.band * line.band));
+        let first_order = delta / (line.band * line.band);
         // Weight of the null motions: 1 at the singularity, 0 at the band's edge.
         let weight = 1.0 - (line.sigma_min / line.band).powi(2);
         let sigma_ratio = line.sigma_ratio;
-        if delta.abs() <= ALIGNED * v.norm() || v.norm() == 0.0 {
-            return Ok((
-                &line.regular + first_order,
-                ServoStatus::NearSingular { sigma_ratio },
-            ));
+        if delta.abs() <= ALIGNED * v_norm || v_norm == 0.0 {
+            for ((o, r), l) in out.iter_mut().zip(line.regular).zip(line.lost_rate) {
+                *o = r + l * first_order;
+            }
+            return Ok(ServoStatus::NearSingular { sigma_ratio });
         }
         let null = null_terms(&self.robot, &self.rows)?;
-        let (null_rate, status) = self.corank_one(
-            q,
-            &line.u,
-            delta,
-            v,
-            &null.basis,
-            &null.form,
-            null.hessian_scale,
-            sigma_ratio,
-        );
+        // The null motion (unweighted) into `out`.
+        let status = self.corank_one(q, line.u, delta, v, &null, sigma_ratio, out);
         // While reconfiguring along a self-motion the tool is held at rest: the command's
         // regular part (which, with u misaligned, is not along the command) is let in only as
         // the command turns into the range of J.
@@ -610,35 +802,34 @@ impl Servo {
             }
             _ => 1.0,
         };
-        Ok((&line.regular * gain + first_order + null_rate * weight, status))
+        for ((o, r), l) in out.iter_mut().zip(line.regular).zip(line.lost_rate) {
+            *o = r * gain + l * first_order + *o * weight;
+        }
+        Ok(status)
     }
 
-    /// The null motion of a corank-1 band (unweighted) and the status.
+    /// The null motion of a corank-1 band (unweighted, into `out`, length n) and the status,
+    /// for the lost direction `u` (length m), `δ = uᵀv` and the command `v` (length m).
     #[allow(clippy::too_many_arguments)]
-    fn corank_one(
+    fn corank_one<S: AsRef<[f64]> + AsMut<[f64]>>(
         &mut self,
         q: &[f64],
-        u: &DVector<f64>,
+        u: &[f64],
         delta: f64,
-        v: &DVector<f64>,
-        null_basis: &DMatrix<f64>,
-        form: &DMatrix<f64>,
-        hscale: f64,
+        v: &[f64],
+        null: &NullTerms<S>,
         sigma_ratio: f64,
-    ) -> (DVector<f64>, ServoStatus) {
-        let n = null_basis.nrows();
-        let eig = symmetric_eigen(form);
-        let zero = SERVO_A_RTOL * hscale;
-        let toward = u * delta.signum();
+        out: &mut [f64],
+    ) -> ServoStatus {
+        let zero = SERVO_A_RTOL * null.hessian_scale;
+        let toward = TaskVector::scaled(u, delta.signum());
         // Second order: the eigenvector whose eigenvalue has the sign of δ, the largest.
-        let best = eig
-            .eigenvalues
-            .iter()
-            .enumerate()
-            .filter(|(_, &l)| l.abs() > zero && l * delta > 0.0)
+        let best = (0..null.p)
+            .map(|i| (i, null.eigenvalue(i)))
+            .filter(|&(_, l)| l.abs() > zero && l * delta > 0.0)
             .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()));
-        if let Some((i, &lambda)) = best {
-            let direction = null_basis * eig.eigenvectors.column(i);
+        if let Some((i, lambda)) = best {
+            null.motion(i, out);
             // The second-order rate grows as |A| falls toward the threshold under which A counts
             // as vanishing: it is capped at the reconfiguration speed and faded out over the last
             // factor of four, so that the rate stays bounded and continuous at that threshold.
@@ -646,109 +837,131 @@ impl Servo {
                 .sqrt()
                 .min(self.options.reconfiguration_speed)
                 * smoothstep(lambda.abs(), zero, 4.0 * zero);
-            let null_rate = self.continue_sign(q, direction) * rho;
-            return (
-                null_rate,
-                ServoStatus::Escaping {
-                    direction: toward,
-                    order: 2,
-                    sigma_ratio,
-                },
-            );
+            self.continue_sign(q, out);
+            scale(out, rho);
+            return ServoStatus::Escaping {
+                direction: toward,
+                order: 2,
+                sigma_ratio,
+            };
         }
-        if eig.eigenvalues.iter().any(|l| l.abs() > zero) {
+        if (0..null.p).any(|i| null.eigenvalue(i).abs() > zero) {
             // A definite with the other sign: the far side of a fold.
-            self.null_sign = None;
-            return (
-                DVector::zeros(n),
-                ServoStatus::Blocked {
-                    direction: toward,
-                    sigma_ratio,
-                },
-            );
+            self.null_sign_known = false;
+            out.fill(0.0);
+            return ServoStatus::Blocked {
+                direction: toward,
+                sigma_ratio,
+            };
         }
-        // A = 0: turn u away from the command along the self-motion (the least-curved null
-        // direction). On entering, the way is planned: the shorter walk along the self-motion
-        // after which the command lies in the range of J (`follow_self_motion`); its starting
-        // sense is kept by continuity. Where no walk gets there, the lost part is blocked.
-        let x = eig.eigenvectors.column(eig.eigenvalues.iamin()).into_owned();
-        let mut direction = null_basis * x;
-        direction /= direction.norm();
-        let vhat = v / v.norm();
-        let alignment = u.dot(&vhat).abs();
+        // A = 0: the self-motions. (A cusp, two-sided at third order, would branch here.)
+        self.self_motion(q, u, v, null, toward, sigma_ratio, out)
+    }
+
+    /// The `A = 0` case of [`Servo::corank_one`] for a self-motion: turn u away from the
+    /// command along it (the least-curved null direction), the null motion into `out`. On
+    /// entering, the way is planned: the shorter walk along the self-motion after which the
+    /// command lies in the range of J (`follow_self_motion`, the one step that allocates); its
+    /// starting sense is kept by continuity. Where no walk gets there, the lost part is blocked.
+    #[allow(clippy::too_many_arguments)]
+    fn self_motion<S: AsRef<[f64]> + AsMut<[f64]>>(
+        &mut self,
+        q: &[f64],
+        u: &[f64],
+        v: &[f64],
+        null: &NullTerms<S>,
+        toward: TaskVector,
+        sigma_ratio: f64,
+        out: &mut [f64],
+    ) -> ServoStatus {
+        // The eigenvalue of smallest |λ| (the first of equals).
+        let least = (0..null.p).fold(0, |best, i| {
+            if null.eigenvalue(i).abs() < null.eigenvalue(best).abs() {
+                i
+            } else {
+                best
+            }
+        });
+        null.motion(least, out);
+        let length = norm(out);
+        for x in out.iter_mut() {
+            *x /= length;
+        }
+        let v_norm = norm(v);
+        let alignment = u.iter().zip(v).map(|(a, b)| a * (b / v_norm)).sum::<f64>().abs();
         if self.reconfiguring.is_none() {
+            let vhat = DVector::from_iterator(v.len(), v.iter().map(|x| x / v_norm));
             let plan = follow_self_motion(
                 &self.robot,
                 &self.rows,
                 q,
-                &direction,
+                &DVector::from_column_slice(out),
                 &vhat,
                 &self.options.tolerances,
             )
             .ok()
             .flatten();
             if let Some(plan) = &plan {
-                if plan.tangent.dot(&direction) < 0.0 {
-                    direction.neg_mut();
+                if dot(plan.tangent.as_slice(), out) < 0.0 {
+                    scale(out, -1.0);
                 }
-                self.null_sign = Some(direction.clone());
+                self.null_sign.copy_from_slice(out);
+                self.null_sign_known = true;
             }
             self.reconfiguring = Some(plan.is_some());
         }
         if self.reconfiguring != Some(true) {
-            return (
-                DVector::zeros(n),
-                ServoStatus::Blocked {
-                    direction: toward,
-                    sigma_ratio,
-                },
-            );
-        }
-        let direction = self.continue_sign(q, direction);
-        let speed = self.options.reconfiguration_speed * (alignment / MISALIGNED).min(1.0);
-        let null_rate = &direction * speed;
-        (
-            null_rate,
-            ServoStatus::Reconfiguring {
-                alignment,
+            out.fill(0.0);
+            return ServoStatus::Blocked {
+                direction: toward,
                 sigma_ratio,
-            },
-        )
+            };
+        }
+        self.continue_sign(q, out);
+        let speed = self.options.reconfiguration_speed * (alignment / MISALIGNED).min(1.0);
+        scale(out, speed);
+        ServoStatus::Reconfiguring {
+            alignment,
+            sigma_ratio,
+        }
     }
 
-    /// `direction` (a null vector) flipped, if needed, to continue the previous step's null
-    /// motion; on the first step, toward the side farther from the joint limits (on a tie, its
-    /// largest entry positive).
-    fn continue_sign(&mut self, q: &[f64], mut direction: DVector<f64>) -> DVector<f64> {
-        let norm = direction.norm();
-        if norm > 0.0 {
-            direction /= norm;
-        }
-        match &self.null_sign {
-            Some(previous) if previous.dot(&direction) < 0.0 => direction.neg_mut(),
-            Some(_) => {}
-            None => {
-                // Where the limits do not tell (equal margins), the canonical sign: the choice
-                // does not depend on the basis the null space came in.
-                canonical_sign(direction.as_mut_slice());
-                if self.limit_margin(q, &(-&direction)) > self.limit_margin(q, &direction) {
-                    direction.neg_mut();
-                }
+    /// Normalises `direction` (a null vector, length n) and flips it, if needed, to continue
+    /// the previous step's null motion; on the first step, toward the side farther from the
+    /// joint limits (on a tie, its largest entry positive). Kept as the sign to continue.
+    fn continue_sign(&mut self, q: &[f64], direction: &mut [f64]) {
+        let length = norm(direction);
+        if length > 0.0 {
+            for x in direction.iter_mut() {
+                *x /= length;
             }
         }
-        self.null_sign = Some(direction.clone());
-        direction
+        if self.null_sign_known {
+            if dot(&self.null_sign, direction) < 0.0 {
+                scale(direction, -1.0);
+            }
+        } else {
+            // Where the limits do not tell (equal margins), the canonical sign: the choice
+            // does not depend on the basis the null space came in.
+            canonical_sign(direction);
+            if self.limit_margin(q, direction, -1.0) > self.limit_margin(q, direction, 1.0) {
+                scale(direction, -1.0);
+            }
+        }
+        self.null_sign.copy_from_slice(direction);
+        self.null_sign_known = true;
     }
 
-    /// The smallest distance to a position limit after a step of 0.1 along `direction`.
-    fn limit_margin(&self, q: &[f64], direction: &DVector<f64>) -> f64 {
+    /// The smallest distance to a position limit after a step of 0.1 along `sign · direction`
+    /// (`sign` ±1).
+    fn limit_margin(&self, q: &[f64], direction: &[f64], sign: f64) -> f64 {
         self.robot
             .joints()
             .iter()
             .enumerate()
             .filter_map(|(i, joint)| {
                 joint.limits.map(|l| {
-                    let x = q[i] + 0.1 * direction[i];
+                    let x = q[i] + 0.1 * (sign * direction[i]);
                     (x - l.lower).min(l.upper - x)
                 })
             })
@@ -829,6 +1042,23 @@ mod tests {
         let j = DMatrix::from_fn(6, 6, |r, c| j[(r, c)]);
         let exact = j.lu().solve(&DVector::from_column_slice(&twist)).unwrap();
         assert!((&step.qdot - &exact).norm() <= 1e-12 * exact.norm());
+    }
+
+    /// The fallback's reason reads as it did when it was a string (the Python binding passes
+    /// it on), and a task vector compares and prints as its entries.
+    #[test]
+    fn status_payloads_read_as_before() {
+        assert_eq!(
+            FallbackReason::ConeUndecided { corank: 2 }.to_string(),
+            "corank 2: the lost part of the command is on the boundary of the reachable cone or \
+             the cone is {0} at second order; moving along the null motion that leaves the \
+             singularity fastest"
+        );
+        let d = TaskVector::from_slice(&[0.6, -0.8, 0.0]);
+        assert_eq!(d.as_slice(), &[0.6, -0.8, 0.0]);
+        assert_eq!(d, TaskVector::scaled(&[-0.6, 0.8, -0.0], -1.0));
+        assert_eq!(format!("{d:?}"), "[0.6, -0.8, 0.0]");
+        assert_eq!(d.to_dvector().len(), 3);
     }
 
     /// In a corank-1 band the stack step (inverse iteration for u, a QR of K) and the general
