@@ -1,13 +1,20 @@
-//! The servo's regular step allocates nothing on the heap once the servo is built: a counting
-//! global allocator (`stats_alloc`, which this test binary alone installs) sees no allocation
-//! over many `Servo::step_into` calls outside the singular band, with and without limits.
+//! The servo's step allocates nothing on the heap once the servo is built, for chains of up to
+//! 7 joints, outside the singular band and in a corank-1 band: a counting global allocator
+//! (`stats_alloc`, which this test binary alone installs) sees no allocation over many
+//! `Servo::step_into` calls tracking (with and without limits), escaping a fold toward `f`,
+//! blocked toward `−f`, near-singular, and reconfiguring along a self-motion after its first
+//! step.
+//!
+//! What may still allocate (`Servo::step_into`'s documentation): the first step of a
+//! self-motion's reconfiguration, which plans it; the corank ≥ 2 path; chains of more than 7
+//! joints; and the rare configurations the stack step leaves to the full SVD.
 //!
 //! One test in its own binary: no other test's thread allocates meanwhile.
 
 use std::alloc::System;
 
-use singid::servo::{Servo, ServoOptions, ServoStatus};
-use singid::{catalog, Robot};
+use singid::servo::{Servo, ServoOptions};
+use singid::{catalog, AnalysisOptions, Classification, Robot};
 use stats_alloc::{Region, StatsAlloc, INSTRUMENTED_SYSTEM};
 
 #[global_allocator]
@@ -15,35 +22,59 @@ static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
 
 const DT: f64 = 0.002;
 
+/// The statuses, in the order of `ServoStatus::name`'s documentation, counted without allocating.
+const NAMES: [&str; 6] = [
+    "tracking",
+    "near_singular",
+    "escaping",
+    "reconfiguring",
+    "blocked",
+    "fallback",
+];
+
 /// Runs `steps` servo cycles from `q0` under `twist`, integrating `q ← q + q̇ dt`, and returns
-/// the heap allocations counted over them (after one warm-up step) and whether every step
-/// tracked.
+/// the heap allocations counted over them (after `warm_up` uncounted steps) and how many steps
+/// had each status of [`NAMES`].
 fn allocations(
     robot: &Robot,
     options: ServoOptions,
     q0: &[f64],
     twist: &[f64],
+    warm_up: usize,
     steps: usize,
-) -> (usize, bool) {
+) -> (usize, [usize; 6]) {
     let mut servo = Servo::new(robot, options).unwrap();
     let mut q = q0.to_vec();
     let mut qdot = vec![0.0; robot.dof()];
-    servo.step_into(&q, twist, DT, &mut qdot).unwrap();
-    let mut tracked = true;
+    let integrate = |q: &mut Vec<f64>, qdot: &[f64]| {
+        for (qi, r) in q.iter_mut().zip(qdot) {
+            *qi += r * DT;
+        }
+    };
+    for _ in 0..warm_up {
+        servo.step_into(&q, twist, DT, &mut qdot).unwrap();
+        integrate(&mut q, &qdot);
+    }
+    let mut seen = [0; 6];
     let region = Region::new(GLOBAL);
     for _ in 0..steps {
         let (status, _, _) = servo.step_into(&q, twist, DT, &mut qdot).unwrap();
-        tracked &= status == ServoStatus::Tracking;
-        for (qi, r) in q.iter_mut().zip(&qdot) {
-            *qi += r * DT;
+        let name = status.name();
+        if let Some(k) = NAMES.iter().position(|&x| x == name) {
+            seen[k] += 1;
         }
+        integrate(&mut q, &qdot);
     }
     let change = region.change();
-    (change.allocations + change.reallocations, tracked)
+    (change.allocations + change.reallocations, seen)
+}
+
+fn count(seen: &[usize; 6], name: &str) -> usize {
+    seen[NAMES.iter().position(|&x| x == name).unwrap()]
 }
 
 #[test]
-fn regular_steps_do_not_allocate() {
+fn regular_and_corank_one_steps_do_not_allocate() {
     let twist = [0.01, -0.02, 0.03, 0.1, 0.0, -0.1];
     let limited = ServoOptions {
         max_joint_speed: Some(vec![2.0; 7]),
@@ -56,31 +87,91 @@ fn regular_steps_do_not_allocate() {
         (catalog::panda(), vec![0.1, -0.5, 0.2, -2.0, 0.3, 1.5, 0.4]),
     ];
     for (robot, q) in &cases {
-        let n = robot.dof();
-        let trimmed = |o: &ServoOptions| ServoOptions {
-            max_joint_speed: o.max_joint_speed.as_ref().map(|v| v[..n].to_vec()),
-            max_joint_acceleration: o.max_joint_acceleration.as_ref().map(|v| v[..n].to_vec()),
-            ..o.clone()
-        };
-        for options in [ServoOptions::default(), trimmed(&limited)] {
-            let (count, tracked) = allocations(robot, options, q, &twist, 200);
-            assert!(tracked, "{}: left the regular region", robot.name());
+        for options in [ServoOptions::default(), trimmed_to(&limited, robot.dof())] {
+            let (allocated, seen) = allocations(robot, options, q, &twist, 1, 200);
             assert_eq!(
-                count,
+                count(&seen, "tracking"),
+                200,
+                "{}: left the regular region",
+                robot.name()
+            );
+            assert_eq!(
+                allocated,
                 0,
-                "{}: {count} heap allocations in 200 steps",
+                "{}: {allocated} heap allocations in 200 steps",
                 robot.name()
             );
         }
     }
-    // The counter counts: a singular step (the UR5's stretched elbow) does allocate, so a zero
-    // above is not the counter missing the servo's allocations.
-    let (count, tracked) = allocations(
-        &cases[0].0,
+
+    // The corank-1 band of the UR5: the stretched elbow (a fold) and the wrist (θ₅ = 0, a
+    // self-motion), with and without limits.
+    let ur5 = &cases[0].0;
+    let elbow = [0.3, -1.0, 0.0, 0.4, 1.1, 0.2];
+    let wrist = [0.3, -1.0, 0.7, 0.4, 0.0, 0.2];
+    let analyze = |q: &[f64]| ur5.analyze(q, &AnalysisOptions::default()).unwrap();
+    let elbow_analysis = analyze(&elbow);
+    let Classification::Fold {
+        feasible_direction: f,
+    } = &elbow_analysis.classification
+    else {
+        panic!("the stretched elbow is a fold");
+    };
+    let u = elbow_analysis.singular_directions.column(0).into_owned();
+    // A command orthogonal to the lost direction: near-singular.
+    let mut across = nalgebra::DVector::from_column_slice(&twist);
+    across -= &u * u.dot(&across);
+    let wrist_u = analyze(&wrist).singular_directions.column(0).into_owned();
+    for options in [ServoOptions::default(), trimmed_to(&limited, 6)] {
+        for (what, q0, command, warm_up, status, at_least) in [
+            ("toward f", &elbow, f * 0.05, 0, "escaping", 20),
+            ("toward -f", &elbow, f * -0.05, 0, "blocked", 200),
+            ("across u", &elbow, across.clone(), 0, "near_singular", 20),
+            // The first step plans the reconfiguration (allocating); the rest follow it.
+            (
+                "along u at the wrist",
+                &wrist,
+                &wrist_u * 0.05,
+                1,
+                "reconfiguring",
+                100,
+            ),
+        ] {
+            let (allocated, seen) = allocations(ur5, options.clone(), q0, command.as_slice(), warm_up, 200);
+            assert!(
+                count(&seen, status) >= at_least,
+                "{what}: only {} of 200 steps {status}: {seen:?}",
+                count(&seen, status)
+            );
+            assert_eq!(
+                allocated, 0,
+                "{what}: {allocated} heap allocations in 200 steps {seen:?}"
+            );
+        }
+    }
+
+    // The counter counts: the first step at the wrist plans the reconfiguration
+    // (`follow_self_motion`) and does allocate, so a zero above is not the counter missing the
+    // servo's allocations.
+    let (allocated, seen) = allocations(
+        ur5,
         ServoOptions::default(),
-        &[0.3, -1.0, 0.0, 0.4, 1.1, 0.2],
-        &[0.0, 0.0, 0.05, 0.0, 0.0, 0.0],
+        &wrist,
+        (&wrist_u * 0.05).as_slice(),
+        0,
         1,
     );
-    assert!(!tracked && count > 0, "{count} allocations at the elbow");
+    assert!(
+        count(&seen, "reconfiguring") == 1 && allocated > 0,
+        "{allocated} allocations planning"
+    );
+}
+
+/// `options` with per-joint limits cut to `n` joints.
+fn trimmed_to(options: &ServoOptions, n: usize) -> ServoOptions {
+    ServoOptions {
+        max_joint_speed: options.max_joint_speed.as_ref().map(|v| v[..n].to_vec()),
+        max_joint_acceleration: options.max_joint_acceleration.as_ref().map(|v| v[..n].to_vec()),
+        ..options.clone()
+    }
 }
