@@ -9,7 +9,7 @@
 //! null speed `|ṡ| = min(ρ, 2|δ|/(|κ| s²))`, `ρ = (2|δ|/(|κ| τ²))^{1/3}`: from rest the tool's
 //! speed along the command reaches `|δ|` at the ramp time τ and then stays there, until the
 //! fold's second-order motion (where `A ≈ κ s` has grown) and at the band's edge the
-//! first-order solution take over.
+//! first-order solution take over. Starting a walk allocates; continuing it does not.
 
 use nalgebra::DVector;
 
@@ -18,6 +18,10 @@ use crate::model::Robot;
 use crate::second_order::{kappa_tolerance, Derivatives, ThirdOrder};
 use crate::svd::Svd;
 
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
 /// A cusp being left: its cubic coefficient, the frame it was measured in, and where it is.
 #[derive(Debug, Clone, PartialEq)]
 pub(super) struct CuspWalk {
@@ -25,56 +29,41 @@ pub(super) struct CuspWalk {
     kappa: f64,
     /// The lost direction `u` (unit, length m) of the previous step; its sign is carried by
     /// continuity so that `κ`'s sign keeps its meaning.
-    lost: DVector<f64>,
+    lost: Vec<f64>,
     /// The fibre's unit tangent (length n) of the previous step, its sign carried likewise.
-    tangent: DVector<f64>,
+    tangent: Vec<f64>,
     /// The configuration of the cusp (length n).
-    start: DVector<f64>,
+    start: Vec<f64>,
     /// The fibre's unit tangent there: `s = n₀ᵀ(q − q₀)` to second order along the fibre.
-    start_tangent: DVector<f64>,
-    /// The sign of `ṡ` at the last step, `sign(κ δ)`.
-    forward: f64,
+    start_tangent: Vec<f64>,
 }
 
 impl CuspWalk {
-    /// The null rate (length n) for the command `v` at `q`, where the lost direction is `u`
-    /// (either sign) and the fibre's tangent `dir` (either sign): along the tangent, with the
-    /// sign `sign(κ δ)` and the speed of the module's schedule for the ramp time `ramp`, at
-    /// most `cap`.
-    pub fn rate(
-        &mut self,
-        q: &[f64],
-        u: &DVector<f64>,
-        dir: &DVector<f64>,
-        v: &DVector<f64>,
-        ramp: f64,
-        cap: f64,
-    ) -> DVector<f64> {
-        let u_sign = if u.dot(&self.lost) < 0.0 { -1.0 } else { 1.0 };
-        self.lost = u * u_sign;
-        let mut tangent = dir.normalize();
-        if tangent.dot(&self.tangent) < 0.0 {
-            tangent.neg_mut();
+    /// The signed null speed along `dir` (a null direction, length n, either sign) for the
+    /// command `v` (length m) at `q`, where the lost direction is `u` (length m, either sign):
+    /// the sign gives `ḋ` the sign of the command's lost component, the size follows the
+    /// module's schedule for the ramp time `ramp`, at most `cap`.
+    pub fn speed_along(&mut self, q: &[f64], u: &[f64], dir: &[f64], v: &[f64], ramp: f64, cap: f64) -> f64 {
+        let u_sign = if dot(u, &self.lost) < 0.0 { -1.0 } else { 1.0 };
+        for (l, x) in self.lost.iter_mut().zip(u) {
+            *l = x * u_sign;
         }
-        self.tangent = tangent;
-        let delta = self.lost.dot(v);
+        let length = dot(dir, dir).sqrt();
+        let t_sign = if dot(dir, &self.tangent) < 0.0 { -1.0 } else { 1.0 };
+        for (t, x) in self.tangent.iter_mut().zip(dir) {
+            *t = x * t_sign / length;
+        }
+        let delta = dot(&self.lost, v);
         let s: f64 = q
             .iter()
-            .zip(self.start.iter())
-            .zip(self.start_tangent.iter())
+            .zip(&self.start)
+            .zip(&self.start_tangent)
             .map(|((x, x0), t)| (x - x0) * t)
             .sum();
         let kappa = self.kappa.abs();
         let from_rest = (2.0 * delta.abs() / (kappa * ramp * ramp)).cbrt();
         let steady = 2.0 * delta.abs() / (kappa * s * s);
-        self.forward = (self.kappa * delta).signum();
-        &self.tangent * (self.forward * from_rest.min(steady).min(cap))
-    }
-
-    /// The unit null direction (length n) of the last [`CuspWalk::rate`]: the fibre's tangent
-    /// in the sense walked.
-    pub fn sense(&self) -> DVector<f64> {
-        &self.tangent * self.forward
+        (self.kappa * delta).signum() * t_sign * from_rest.min(steady).min(cap)
     }
 }
 
@@ -91,7 +80,7 @@ pub(super) fn start(
     robot: &Robot,
     rows: &[usize],
     q: &[f64],
-    dir: &DVector<f64>,
+    dir: &[f64],
     zero: f64,
 ) -> Result<Option<CuspWalk>> {
     let (m, n) = (rows.len(), robot.dof());
@@ -113,17 +102,16 @@ pub(super) fn start(
         &u_r,
         (&partition_m, &null_basis),
         &theta,
-        dir.normalize(),
+        DVector::from_column_slice(dir).normalize(),
     );
     if third.kappa.abs() <= kappa_tolerance(zero, third.w0.norm()) {
         return Ok(None);
     }
     Ok(Some(CuspWalk {
         kappa: third.kappa,
-        lost: u,
-        start: DVector::from_column_slice(q),
-        start_tangent: third.direction.clone(),
-        tangent: third.direction,
-        forward: 1.0,
+        lost: u.as_slice().to_vec(),
+        start: q.to_vec(),
+        start_tangent: third.direction.as_slice().to_vec(),
+        tangent: third.direction.as_slice().to_vec(),
     }))
 }
