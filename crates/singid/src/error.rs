@@ -168,6 +168,22 @@ pub fn check_finite(what: &str, values: &[f64]) -> Result<()> {
     }
 }
 
+/// Checks that `values`, named `what`, is a task-space vector: length `m` (the task rows) and
+/// finite.
+///
+/// # Errors
+/// [`Error::Shape`] for another length, [`Error::NonFinite`] for a NaN or infinite entry.
+pub(crate) fn check_task_vector(what: &str, values: &[f64], m: usize) -> Result<()> {
+    if values.len() != m {
+        return Err(Error::Shape {
+            what: what.into(),
+            expected: format!("({m},) (the task rows)"),
+            got: format!("({},)", values.len()),
+        });
+    }
+    check_finite(what, values)
+}
+
 /// Checks that the parameter `name` is positive and finite.
 ///
 /// # Errors

@@ -6,7 +6,7 @@ use nalgebra::DVector;
 use crate::analysis::{symmetric_eigen, Analysis, AnalysisOptions, Tolerances};
 use crate::classification::Classification;
 use crate::cone::ConeReach;
-use crate::error::{check_finite, check_positive, Error, Result};
+use crate::error::{check_finite, check_positive, check_task_vector, Error, Result};
 use crate::fibre::{follow_self_motion, Reconfiguration};
 use crate::model::Robot;
 
@@ -166,14 +166,7 @@ impl Robot {
         let analysis = self.analyze(q, options)?;
         require_singular(&analysis)?;
         let m = analysis.task_rows.len();
-        if twist.len() != m {
-            return Err(Error::Shape {
-                what: "twist".into(),
-                expected: format!("({m},) (the task rows)"),
-                got: format!("({},)", twist.len()),
-            });
-        }
-        check_finite("twist", twist)?;
+        check_task_vector("twist", twist, m)?;
         let twist = DVector::from_column_slice(twist);
         let lost = analysis.singular_directions.transpose() * &twist;
         if lost.amax() > 1e-9 * twist.amax() {
@@ -291,14 +284,7 @@ pub fn escape_from(robot: &Robot, analysis: &Analysis, direction: &[f64], magnit
 fn escape_motion(robot: &Robot, analysis: &Analysis, direction: &[f64], magnitude: f64) -> Result<Escape> {
     require_singular(analysis)?;
     let m = analysis.task_rows.len();
-    if direction.len() != m {
-        return Err(Error::Shape {
-            what: "direction".into(),
-            expected: format!("({m},) (the task rows)"),
-            got: format!("({},)", direction.len()),
-        });
-    }
-    check_finite("direction", direction)?;
+    check_task_vector("direction", direction, m)?;
     check_positive("magnitude", magnitude)?;
     let dir = DVector::from_column_slice(direction);
     // Scaled by its largest entry first, so that the norm neither overflows nor underflows.

@@ -36,7 +36,7 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::analysis::{rounding_level, symmetric_eigen, Tolerances};
 use crate::cone::{ConeReach, ReachableCone};
-use crate::error::{check_finite, check_positive, Error, Result};
+use crate::error::{check_positive, check_task_vector, Error, Result};
 use crate::fibre::follow_self_motion;
 use crate::kinematics::Task;
 use crate::model::Robot;
@@ -557,14 +557,7 @@ impl Servo {
         let n = self.robot.dof();
         let m = self.rows.len();
         self.robot.check_q(q)?;
-        if twist.len() != m {
-            return Err(Error::Shape {
-                what: "twist".into(),
-                expected: format!("({m},) (the task rows)"),
-                got: format!("({},)", twist.len()),
-            });
-        }
-        check_finite("twist", twist)?;
+        check_task_vector("twist", twist, m)?;
         check_positive("dt", dt)?;
         if qdot.len() != n {
             return Err(Error::Shape {
