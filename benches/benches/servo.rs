@@ -1,9 +1,11 @@
 //! Servo latency: one `Servo::step_into` on a UR5, at a regular configuration and at singular
-//! ones (the stretched elbow, a fold; the wrist, a self-motion), beside one damped-least-squares
-//! step written with nalgebra (Jacobian, `J Jᵀ + λ² I`, Cholesky solve), the first-order
-//! baseline. "singid step" is a first step (the servo reset before each: at a self-motion it
-//! plans the reconfiguration); "singid step, continuing" one cycle of a running servo (its null
-//! motion's sign and plan kept), the cost a control loop pays every cycle.
+//! ones (the stretched elbow, a fold, commanded toward its feasible side `f`; the wrist, a
+//! self-motion, commanded along its lost direction `u`), beside one damped-least-squares step
+//! written with nalgebra (Jacobian, `J Jᵀ + λ² I`, Cholesky solve), the first-order baseline.
+//! "singid step" is a first step (the servo reset before each: at the fold it escapes, at the
+//! self-motion it plans the reconfiguration); "singid step, continuing" one cycle of a running
+//! servo (escaping, or reconfiguring with its null motion's sign and plan kept), the cost a
+//! control loop pays every cycle.
 //!
 //! `cargo bench -p singid-bench --bench servo`; read the ratios within one group.
 
@@ -12,7 +14,7 @@ use std::hint::black_box;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use nalgebra::{DMatrix, DVector};
 use singid::servo::{Servo, ServoOptions};
-use singid::{catalog, Frame, Robot};
+use singid::{catalog, AnalysisOptions, Classification, Frame, Robot};
 
 const DT: f64 = 0.002;
 
@@ -27,7 +29,18 @@ fn dls_step(robot: &Robot, q: &[f64], v: &DVector<f64>) -> DVector<f64> {
 
 fn servo(c: &mut Criterion) {
     let robot = catalog::ur5();
-    let v = DVector::from_vec(vec![0.0, 0.0, 0.05, 0.0, 0.0, 0.0]);
+    // 5 cm/s upward where regular; 5 cm/s along `f` or `u` at the singular configurations, so
+    // that the step has a lost component to realise.
+    let command = |q: &[f64]| {
+        let analysis = robot.analyze(q, &AnalysisOptions::default()).expect("valid q");
+        match analysis.classification {
+            Classification::Regular | Classification::NearSingular { .. } => {
+                DVector::from_vec(vec![0.0, 0.0, 0.05, 0.0, 0.0, 0.0])
+            }
+            Classification::Fold { feasible_direction } => feasible_direction * 0.05,
+            _ => analysis.singular_directions.column(0) * 0.05,
+        }
+    };
     let cases = [
         ("regular", [0.3, -1.1, 0.9, 0.4, 1.1, 0.2]),
         ("elbow fold", [0.3, -1.0, 0.0, 0.4, 1.1, 0.2]),
@@ -36,6 +49,7 @@ fn servo(c: &mut Criterion) {
     let mut g = c.benchmark_group("servo");
     g.throughput(Throughput::Elements(1));
     for (name, q) in cases {
+        let v = command(&q);
         let mut s = Servo::new(&robot, ServoOptions::default()).expect("valid options");
         let mut out = [0.0; 6];
         g.bench_function(format!("singid step, {name}"), |b| {
