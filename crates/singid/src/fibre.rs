@@ -366,7 +366,8 @@ pub fn follow_self_motion(
         let mut walked = 0.0;
         let alignment = |p: &WalkPoint| p.lost.dot(&target);
         let initial = alignment(&point);
-        while walked < WALK_LENGTH {
+        // The second sense only matters while it could still give the shorter walk.
+        while walked < WALK_LENGTH && best.as_ref().is_none_or(|b| walked < b.arc_length) {
             let Some(next) = step(&map, &point, WALK_STEP, floor, tol) else {
                 break;
             };
