@@ -177,4 +177,4 @@ def test_servo_constructor_signature() -> None:
     signature = inspect.signature(singid.Servo)
     assert list(signature.parameters)[:2] == ["robot", "task"]
     assert signature.parameters["task"].kind is inspect.Parameter.KEYWORD_ONLY
-    assert signature.parameters["band"].default == pytest.approx(1e-2)
+    assert signature.parameters["band"].default == pytest.approx(2e-2)

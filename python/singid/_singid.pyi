@@ -348,8 +348,9 @@ class Servo:
     exactly, and its component along a lost direction is realised the way the singularity
     allows: at a fold toward ``f = sign(A) u`` by the second-order null motion (the component
     toward ``-f`` is not amplified: ``"blocked"``), at a self-motion by reconfiguring along it
-    with the tool at rest until the command lies in the range of J, at corank >= 2 through the
-    reachable cone. The rate is continuous across the band's edge; speed and acceleration limits
+    with the tool at rest until the command lies in the range of J, near a self-motion but off
+    it by turning the lost direction away from the command while the regular rows are tracked
+    (``"turning"``), at corank >= 2 through the reachable cone. The rate is continuous across the band's edge; speed and acceleration limits
     scale the whole rate; no joint is commanded past a position limit.
 
     Parameters
@@ -361,7 +362,7 @@ class Servo:
         the robot's velocity limits (a URDF's ``<limit velocity>``), none where it has none.
     max_joint_acceleration : float or (n,) positive limits (``inf``: none on that joint), or
         None.
-    band : float in (0, 1), the singular band relative to ``sigma_1`` (default 1e-2).
+    band : float in (0, 1), the singular band relative to ``sigma_1`` (default 2e-2).
     ramp_time : seconds in which the second-order motion builds the commanded speed along a
         lost direction (default 0.1).
     reconfiguration_speed : largest joint speed of a self-motion reconfiguration (default 3.0).
@@ -384,7 +385,7 @@ class Servo:
         task: str | Sequence[int] | None = None,
         max_joint_speed: float | npt.ArrayLike | None = None,
         max_joint_acceleration: float | npt.ArrayLike | None = None,
-        band: float = 1e-2,
+        band: float = 2e-2,
         ramp_time: float = 0.1,
         reconfiguration_speed: float = 3.0,
         position_limits: bool = True,
@@ -415,12 +416,12 @@ class ServoStep:
     @property
     def status(self) -> str:
         """``"tracking"``, ``"near_singular"``, ``"escaping"``, ``"reconfiguring"``,
-        ``"blocked"`` or ``"fallback"``."""
+        ``"turning"``, ``"blocked"`` or ``"fallback"``."""
     @property
     def details(self) -> dict[str, Any]:
         """The status's values: ``sigma_ratio``, ``direction`` and ``order`` (escaping),
-        ``direction`` (blocked: the one that cannot be taken), ``alignment`` (reconfiguring:
-        ``|u . v|/|v|``), ``reason`` (fallback)."""
+        ``direction`` (blocked: the one that cannot be taken), ``alignment`` (reconfiguring,
+        turning: ``|u . v|/|v|``), ``reason`` (fallback)."""
     @property
     def limit_scale(self) -> float:
         """The factor (<= 1) by which the speed and acceleration limits scaled the rate."""

@@ -18,8 +18,9 @@ use crate::robot::PyRobot;
 /// exactly, and its component along a lost direction is realised the way the singularity
 /// allows: at a fold toward ``f = sign(A) u`` by the second-order null motion (the component
 /// toward ``-f`` is not amplified: ``"blocked"``), at a self-motion by reconfiguring along it
-/// with the tool at rest until the command lies in the range of J, at corank >= 2 through the
-/// reachable cone. The rate is continuous across the band's edge; speed and acceleration limits
+/// with the tool at rest until the command lies in the range of J, near a self-motion but off
+/// it by turning the lost direction away from the command while the regular rows are tracked
+/// (``"turning"``), at corank >= 2 through the reachable cone. The rate is continuous across the band's edge; speed and acceleration limits
 /// scale the whole rate; no joint is commanded past a position limit.
 ///
 /// Parameters
@@ -31,7 +32,7 @@ use crate::robot::PyRobot;
 ///     the robot's velocity limits (a URDF's ``<limit velocity>``), none where it has none.
 /// max_joint_acceleration : float or (n,) positive limits (``inf``: none on that joint), or
 ///     None.
-/// band : float in (0, 1), the singular band relative to ``sigma_1`` (default 1e-2).
+/// band : float in (0, 1), the singular band relative to ``sigma_1`` (default 2e-2).
 /// ramp_time : seconds in which the second-order motion builds the commanded speed along a
 ///     lost direction (default 0.1).
 /// reconfiguration_speed : largest joint speed of a self-motion reconfiguration (default 3.0).
@@ -55,7 +56,7 @@ pub struct PyServo {
 impl PyServo {
     #[new]
     #[pyo3(signature = (robot, *, task = None, max_joint_speed = None, max_joint_acceleration = None,
-                        band = 1e-2, ramp_time = 0.1, reconfiguration_speed = 3.0,
+                        band = 2e-2, ramp_time = 0.1, reconfiguration_speed = 3.0,
                         position_limits = true))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -160,7 +161,7 @@ impl PyServoStep {
     }
 
     /// ``"tracking"``, ``"near_singular"``, ``"escaping"``, ``"reconfiguring"``,
-    /// ``"blocked"`` or ``"fallback"``.
+    /// ``"turning"``, ``"blocked"`` or ``"fallback"``.
     #[getter]
     fn status(&self) -> &'static str {
         self.inner.status.name()
@@ -179,8 +180,8 @@ impl PyServoStep {
     }
 
     /// The status's values: ``sigma_ratio``, ``direction`` and ``order`` (escaping),
-    /// ``direction`` (blocked: the one that cannot be taken), ``alignment`` (reconfiguring:
-    /// ``|u . v|/|v|``), ``reason`` (fallback).
+    /// ``direction`` (blocked: the one that cannot be taken), ``alignment`` (reconfiguring,
+    /// turning: ``|u . v|/|v|``), ``reason`` (fallback).
     #[getter]
     fn details<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let out = PyDict::new(py);
@@ -197,6 +198,10 @@ impl PyServoStep {
                 out.set_item("sigma_ratio", sigma_ratio)?;
             }
             ServoStatus::Reconfiguring {
+                alignment,
+                sigma_ratio,
+            }
+            | ServoStatus::Turning {
                 alignment,
                 sigma_ratio,
             } => {

@@ -205,29 +205,130 @@ fn both_sides_of_a_cusp_are_left_along_the_command() {
     }
 }
 
-/// Across the band's edge the rate is continuous: along a line of configurations that crosses
-/// `σ_min = band·σ_1` at the UR5's elbow, the rate changes in proportion to the step.
+/// Across the band's edge the rate is continuous: along lines of configurations that cross
+/// `σ_min = band·σ_1` at the UR5's elbow fold and next to its wrist self-motion (where the lost
+/// direction is being turned), the rate changes in proportion to the step.
 #[test]
 fn the_rate_is_continuous_across_the_band_edge() {
     let robot = catalog::ur5();
+    let band = ServoOptions::default().band;
     let v = DVector::from_vec(vec![0.02, 0.01, 0.03, 0.0, 0.05, 0.0]);
-    let rates: Vec<DVector<f64>> = (0..400)
-        .map(|i| {
-            let mut servo = Servo::new(&robot, ServoOptions::default()).unwrap();
-            let q = [0.3, -1.0, 1e-4 * f64::from(i), 0.4, 1.1, 0.2];
-            servo.step(&q, v.as_slice(), DT).unwrap().qdot
-        })
-        .collect();
-    let jumps: Vec<f64> = rates.windows(2).map(|w| (&w[1] - &w[0]).norm()).collect();
-    let median = {
-        let mut sorted = jumps.clone();
-        sorted.sort_by(f64::total_cmp);
-        sorted[sorted.len() / 2]
+    let elbow = |t: f64| [0.3, -1.0, 0.4 * t, 0.4, 1.1, 0.2];
+    // Off the wrist's singular set, where the reconfiguration with the tool at rest takes over.
+    let wrist = |t: f64| [0.3, -1.0, 0.7, 0.4, 0.005 + 0.095 * t, 0.2];
+    for (name, line) in [("elbow", &elbow as &dyn Fn(f64) -> [f64; 6]), ("wrist", &wrist)] {
+        let ratio = |q: &[f64]| {
+            let j = robot.jacobian(q, Frame::Base).unwrap();
+            let s = j.singular_values();
+            s.min() / s.max()
+        };
+        assert!(
+            ratio(&line(0.0)) < band && ratio(&line(1.0)) > band,
+            "{name}: no edge"
+        );
+        let mut statuses = std::collections::BTreeSet::new();
+        let rates: Vec<DVector<f64>> = (0..400)
+            .map(|i| {
+                let mut servo = Servo::new(&robot, ServoOptions::default()).unwrap();
+                let step = servo.step(&line(f64::from(i) / 399.0), v.as_slice(), DT).unwrap();
+                statuses.insert(step.status.name());
+                step.qdot
+            })
+            .collect();
+        let jumps: Vec<f64> = rates.windows(2).map(|w| (&w[1] - &w[0]).norm()).collect();
+        let median = {
+            let mut sorted = jumps.clone();
+            sorted.sort_by(f64::total_cmp);
+            sorted[sorted.len() / 2]
+        };
+        let largest = jumps.iter().copied().fold(0.0, f64::max);
+        assert!(
+            largest < 20.0 * median.max(1e-6),
+            "{name}: largest jump {largest:e}, median {median:e}, statuses {statuses:?}"
+        );
+        if name == "wrist" {
+            assert!(statuses.contains("turning"), "{statuses:?}");
+        }
+    }
+}
+
+/// A teleoperation line through the UR5's wrist singularity (the tool twist of θ5 turning at
+/// −0.3 rad/s from θ5 = 0.3, held constant: the line meets the singularity with a component
+/// along u): turning the lost direction away from the command in the band tracks the twist at
+/// least twice as well as damped least squares (λ = 0.05, the best first-order baseline of
+/// `scripts/bench_servo.py`), both under a π rad/s joint speed limit (uniform scaling), judged
+/// on the integrated motion; and where it crosses, the command lies in the range of J.
+#[test]
+fn a_line_through_a_wrist_singularity_is_tracked_better_than_damped_least_squares() {
+    let robot = catalog::ur5();
+    let limit = std::f64::consts::PI;
+    let q0 = [0.3, -1.0, 0.7, 0.4, 0.3, 0.2];
+    let j0 = robot.jacobian(&q0, Frame::Base).unwrap();
+    let v = j0.column(4) * -0.3;
+    let jac = |q: &[f64]| {
+        let j = robot.jacobian(q, Frame::Base).unwrap();
+        nalgebra::Matrix6::from_fn(|r, c| j[(r, c)])
     };
-    let largest = jumps.iter().copied().fold(0.0, f64::max);
+    let dls = |q: &[f64]| {
+        let j = jac(q);
+        let gram = j * j.transpose() + nalgebra::Matrix6::identity() * 0.05_f64.powi(2);
+        j.transpose() * gram.lu().solve(&v).unwrap()
+    };
+    let mut servo = Servo::new(
+        &robot,
+        ServoOptions {
+            max_joint_speed: Some(vec![limit; 6]),
+            ..ServoOptions::default()
+        },
+    )
+    .unwrap();
+    let steps = 1000;
+    let mut rms = [0.0_f64; 2];
+    let mut peak = 0.0_f64;
+    let mut turning = 0;
+    let mut closest = (f64::INFINITY, 0.0);
+    for (k, rms) in rms.iter_mut().enumerate() {
+        let mut q = q0.to_vec();
+        for _ in 0..steps {
+            let qdot = if k == 0 {
+                let step = servo.step(&q, v.as_slice(), DT).unwrap();
+                turning += usize::from(step.status.name() == "turning");
+                peak = peak.max(step.qdot.amax());
+                nalgebra::Vector6::from_column_slice(step.qdot.as_slice())
+            } else {
+                let r = dls(&q);
+                r * (limit / r.amax()).min(1.0)
+            };
+            let j = jac(&q);
+            *rms += (j * qdot - v).norm_squared();
+            if k == 0 {
+                let svd = j.svd(true, false);
+                let i = svd.singular_values.imin();
+                let ratio = svd.singular_values[i] / svd.singular_values.max();
+                if ratio < closest.0 {
+                    let u = svd.u.unwrap().column(i).into_owned();
+                    closest = (ratio, u.dot(&v).abs() / v.norm());
+                }
+            }
+            for (qi, r) in q.iter_mut().zip(qdot.iter()) {
+                *qi += r * DT;
+            }
+        }
+        *rms = (*rms / f64::from(steps)).sqrt();
+    }
     assert!(
-        largest < 20.0 * median.max(1e-6),
-        "largest jump {largest:e}, median {median:e}"
+        rms[0] <= 0.5 * rms[1],
+        "RMS twist error {:e} against DLS {:e}",
+        rms[0],
+        rms[1]
+    );
+    assert!(peak <= limit * (1.0 + 1e-12), "peak joint speed {peak}");
+    assert!(turning > 50, "{turning} turning steps");
+    assert!(closest.0 < 1e-3, "closest sigma ratio {:e}", closest.0);
+    assert!(
+        closest.1 < 0.02,
+        "|u.v|/|v| = {:e} where the line crosses",
+        closest.1
     );
 }
 

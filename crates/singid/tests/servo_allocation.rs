@@ -2,8 +2,8 @@
 //! 7 joints, outside the singular band and in a corank-1 band: a counting global allocator
 //! (`stats_alloc`, which this test binary alone installs) sees no allocation over many
 //! `Servo::step_into` calls tracking (with and without limits), escaping a fold toward `f`,
-//! blocked toward `−f`, near-singular, and reconfiguring along a self-motion after its first
-//! step.
+//! blocked toward `−f`, near-singular, turning next to a self-motion, and reconfiguring along
+//! a self-motion after its first step.
 //!
 //! What may still allocate (`Servo::step_into`'s documentation): the first step of a
 //! self-motion's reconfiguration, which plans it; the corank ≥ 2 path; chains of more than 7
@@ -23,11 +23,12 @@ static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
 const DT: f64 = 0.002;
 
 /// The statuses, in the order of `ServoStatus::name`'s documentation, counted without allocating.
-const NAMES: [&str; 6] = [
+const NAMES: [&str; 7] = [
     "tracking",
     "near_singular",
     "escaping",
     "reconfiguring",
+    "turning",
     "blocked",
     "fallback",
 ];
@@ -42,7 +43,7 @@ fn allocations(
     twist: &[f64],
     warm_up: usize,
     steps: usize,
-) -> (usize, [usize; 6]) {
+) -> (usize, [usize; 7]) {
     let mut servo = Servo::new(robot, options).unwrap();
     let mut q = q0.to_vec();
     let mut qdot = vec![0.0; robot.dof()];
@@ -55,7 +56,7 @@ fn allocations(
         servo.step_into(&q, twist, DT, &mut qdot).unwrap();
         integrate(&mut q, &qdot);
     }
-    let mut seen = [0; 6];
+    let mut seen = [0; 7];
     let region = Region::new(GLOBAL);
     for _ in 0..steps {
         let (status, _, _) = servo.step_into(&q, twist, DT, &mut qdot).unwrap();
@@ -69,7 +70,7 @@ fn allocations(
     (change.allocations + change.reallocations, seen)
 }
 
-fn count(seen: &[usize; 6], name: &str) -> usize {
+fn count(seen: &[usize; 7], name: &str) -> usize {
     seen[NAMES.iter().position(|&x| x == name).unwrap()]
 }
 
@@ -122,11 +123,28 @@ fn regular_and_corank_one_steps_do_not_allocate() {
     let mut across = nalgebra::DVector::from_column_slice(&twist);
     across -= &u * u.dot(&across);
     let wrist_u = analyze(&wrist).singular_directions.column(0).into_owned();
+    // The teleoperation line of `tests/servo.rs` from θ₅ = 0.02, in the band next to the wrist:
+    // the lost direction is turned away from the command.
+    let near_wrist = [0.3, -1.0, 0.7, 0.4, 0.02, 0.2];
+    let line = ur5
+        .jacobian(&[0.3, -1.0, 0.7, 0.4, 0.3, 0.2], singid::Frame::Base)
+        .unwrap()
+        .column(4)
+        * -0.3;
+    let line = nalgebra::DVector::from_column_slice(line.as_slice());
     for options in [ServoOptions::default(), trimmed_to(&limited, 6)] {
         for (what, q0, command, warm_up, status, at_least) in [
             ("toward f", &elbow, f * 0.05, 0, "escaping", 20),
             ("toward -f", &elbow, f * -0.05, 0, "blocked", 200),
             ("across u", &elbow, across.clone(), 0, "near_singular", 20),
+            (
+                "a line next to the wrist",
+                &near_wrist,
+                line.clone(),
+                0,
+                "turning",
+                60,
+            ),
             // The first step plans the reconfiguration (allocating); the rest follow it.
             (
                 "along u at the wrist",

@@ -75,6 +75,8 @@ pub(super) struct LineTerms {
     pub form: Mat,
     /// The Hessian's scale (largest task-row Frobenius norm of `∂J/∂q_k`).
     pub hessian_scale: f64,
+    /// `Θ q̇_r` (n entries, `Θ[k][j] = u₆ · ∂J_j/∂q_k`, `q̇_r` = `regular`).
+    pub turning: [f64; MAX],
 }
 
 /// The stack step of one robot and task.
@@ -344,6 +346,10 @@ impl<const N: usize> TaskChain<N> {
                 form[a][b] = (0..N).map(|i| null_basis[i][a] * tq[i][b]).sum();
             }
         }
+        let mut turning = [0.0; MAX];
+        for kk in 0..N {
+            turning[kk] = (0..N).map(|j| theta[kk][j] * regular[j]).sum();
+        }
         let mut unit = [0.0; 6];
         unit[..m].copy_from_slice(&u[..m]);
         Some(LineTerms {
@@ -357,6 +363,7 @@ impl<const N: usize> TaskChain<N> {
             null_dim,
             form,
             hessian_scale: hscale2.sqrt(),
+            turning,
         })
     }
 }

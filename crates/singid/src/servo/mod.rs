@@ -49,7 +49,10 @@ pub struct ServoOptions {
     /// The task; `None` uses the robot's default task.
     pub task: Option<Task>,
     /// Width of the singular band relative to `σ_1`: inside `σ_min ≤ band·σ_1` the singular
-    /// mechanisms blend in. In `(0, 1)`; default `1e-2` (the analysis' near-singular threshold).
+    /// mechanisms blend in. In `(0, 1)`; default `2e-2` (a condition number of 50): near a
+    /// self-motion the lost direction is turned away from the command across the band, and a
+    /// wider band leaves more time for that; a wider one also takes in more second singular
+    /// values (the UR5's at `q = 0` is `0.033 σ_1`), which then count as lost.
     pub band: f64,
     /// Time τ (seconds) in which the second-order motion builds the commanded speed along the
     /// lost direction; positive, default `0.1`.
@@ -76,7 +79,7 @@ impl Default for ServoOptions {
     fn default() -> Self {
         Self {
             task: None,
-            band: 1e-2,
+            band: 2e-2,
             ramp_time: 0.1,
             reconfiguration_speed: 3.0,
             max_joint_speed: None,
@@ -96,6 +99,15 @@ pub const SERVO_A_RTOL: f64 = 1e-3;
 /// runs at full speed with the tool at rest.
 const ALIGNED: f64 = 0.02;
 const MISALIGNED: f64 = 0.1;
+
+/// The distance along the null motion (rad, or m for a prismatic joint) past which the singular
+/// set counts as far: a near-singular configuration is near a self-motion, not a fold, where
+/// `σ_min` exceeds `|A|` times it ([`Servo::turning_rate`]).
+const SELF_MOTION_REACH: f64 = 1.0;
+
+/// `g₀` of [`Servo::turning_rate`] relative to the Hessian's scale times `‖q̇_r‖`: where the
+/// lost direction turns more slowly than this along the null motion, the turning rate falls.
+const TURNING_FLOOR: f64 = 0.05;
 
 /// `0` under `lo`, `1` over `hi`, the cubic smoothstep between.
 fn smoothstep(x: f64, lo: f64, hi: f64) -> f64 {
@@ -138,12 +150,17 @@ struct NullTerms<S> {
     eigenvectors: S,
     /// The Hessian's scale ([`Derivatives::hessian_scale`]).
     hessian_scale: f64,
+    /// `Θ q̇_r` (leading n entries; `Θ_kj = uᵀ ∂J_j/∂q_k`, `q̇_r` the regular part's rate):
+    /// along a null motion `x` the command's lost component `δ = uᵀv` changes at
+    /// `∂δ/∂s = −xᵀ Θ q̇_r` (the derivative of the smallest singular pair, to first order in
+    /// `σ_min/σ_i`).
+    turning: S,
 }
 
 impl<S: AsRef<[f64]> + AsMut<[f64]>> NullTerms<S> {
-    /// The terms from the basis (n × p) and `A` on it (p × p, symmetric); `scratch` (at least
-    /// p² entries) becomes the eigenvectors.
-    fn new(n: usize, p: usize, basis: S, form: S, scratch: S, hessian_scale: f64) -> Self {
+    /// The terms from the basis (n × p), `A` on it (p × p, symmetric) and `Θ q̇_r` (n);
+    /// `scratch` (at least p² entries) becomes the eigenvectors.
+    fn new(n: usize, p: usize, basis: S, form: S, scratch: S, hessian_scale: f64, turning: S) -> Self {
         let (mut eigenvalues, mut eigenvectors) = (form, scratch);
         eigen::symmetric_eigen_in_place(eigenvalues.as_mut(), eigenvectors.as_mut(), p);
         Self {
@@ -153,6 +170,7 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> NullTerms<S> {
             eigenvalues,
             eigenvectors,
             hessian_scale,
+            turning,
         }
     }
 
@@ -323,6 +341,15 @@ pub enum ServoStatus {
         /// `σ_min / σ_1`.
         sigma_ratio: f64,
     },
+    /// Near a self-motion but off its singular set: the regular part tracked, the lost
+    /// direction turned away from the command along the near-self-motion, so that the command
+    /// lies in the range of J where the singularity is crossed.
+    Turning {
+        /// `|uᵀv̂|`: the command's alignment with the lost direction.
+        alignment: f64,
+        /// `σ_min / σ_1`.
+        sigma_ratio: f64,
+    },
     /// The command's component along `direction` (unit, length m) cannot be realised here (the
     /// far side of a fold, outside a corank ≥ 2 cone) and is not amplified; the rest is
     /// tracked.
@@ -341,8 +368,8 @@ pub enum ServoStatus {
 }
 
 impl ServoStatus {
-    /// `"tracking"`, `"near_singular"`, `"escaping"`, `"reconfiguring"`, `"blocked"` or
-    /// `"fallback"`.
+    /// `"tracking"`, `"near_singular"`, `"escaping"`, `"reconfiguring"`, `"turning"`,
+    /// `"blocked"` or `"fallback"`.
     #[must_use]
     pub fn name(&self) -> &'static str {
         match self {
@@ -350,6 +377,7 @@ impl ServoStatus {
             Self::NearSingular { .. } => "near_singular",
             Self::Escaping { .. } => "escaping",
             Self::Reconfiguring { .. } => "reconfiguring",
+            Self::Turning { .. } => "turning",
             Self::Blocked { .. } => "blocked",
             Self::Fallback { .. } => "fallback",
         }
@@ -598,7 +626,17 @@ impl Servo {
                                 form[c * p + a] = terms.form[a][c];
                             }
                         }
-                        Ok(NullTerms::new(n, p, basis, form, [0.0; 49], terms.hessian_scale))
+                        let mut turning = [0.0; 49];
+                        turning[..n].copy_from_slice(&terms.turning[..n]);
+                        Ok(NullTerms::new(
+                            n,
+                            p,
+                            basis,
+                            form,
+                            [0.0; 49],
+                            terms.hessian_scale,
+                            turning,
+                        ))
                     },
                     qdot,
                 )?
@@ -672,8 +710,9 @@ impl Servo {
                     // The null space of the regular rows: v_m … v_n.
                     let p = n - m + 1;
                     let basis = svd.v.columns(m - 1, p).into_owned();
-                    let theta = symmetric_part(&derivatives.theta(&u));
-                    let form = basis.transpose() * theta * &basis;
+                    let theta = derivatives.theta(&u);
+                    let turning = &theta * &regular;
+                    let form = basis.transpose() * symmetric_part(&theta) * &basis;
                     Ok(NullTerms::new(
                         n,
                         p,
@@ -681,6 +720,7 @@ impl Servo {
                         form.as_slice().to_vec(),
                         vec![0.0; p * p],
                         derivatives.hessian_scale(),
+                        turning.as_slice().to_vec(),
                     ))
                 },
                 out,
@@ -797,13 +837,25 @@ impl Servo {
         // Weight of the null motions: 1 at the singularity, 0 at the band's edge.
         let weight = 1.0 - (line.sigma_min / line.band).powi(2);
         let sigma_ratio = line.sigma_ratio;
+        let null = null_terms(&self.robot, &self.rows)?;
+        if let Some(turn) = self.turning_rate(line, delta, &null) {
+            // Near a self-motion: the regular rows tracked, u turned away from the command.
+            let basis = &null.basis.as_ref()[..null.n];
+            for (((o, r), l), x) in out.iter_mut().zip(line.regular).zip(line.lost_rate).zip(basis) {
+                *o = r + l * first_order + x * turn * weight;
+            }
+            let alignment = if v_norm > 0.0 { delta.abs() / v_norm } else { 0.0 };
+            return Ok(ServoStatus::Turning {
+                alignment,
+                sigma_ratio,
+            });
+        }
         if delta.abs() <= ALIGNED * v_norm || v_norm == 0.0 {
             for ((o, r), l) in out.iter_mut().zip(line.regular).zip(line.lost_rate) {
                 *o = r + l * first_order;
             }
             return Ok(ServoStatus::NearSingular { sigma_ratio });
         }
-        let null = null_terms(&self.robot, &self.rows)?;
         // The null motion (unweighted) into `out`.
         let status = self.corank_one(q, line.u, delta, v, &null, sigma_ratio, out);
         // While reconfiguring along a self-motion the tool is held at rest: the command's
@@ -824,6 +876,49 @@ impl Servo {
             *o = r * gain + l * first_order + *o * weight;
         }
         Ok(status)
+    }
+
+    /// Near a self-motion off its singular set, the rate along the null motion (`null`'s basis
+    /// column, unit) that turns the lost direction away from the command; `None` elsewhere.
+    ///
+    /// Not while a reconfiguration entered on the singular set runs (it holds until the band is
+    /// left or another law takes over). Near a self-motion means: one null motion x (`p = 1`),
+    /// `σ_min` over the rank tolerance,
+    /// and the singular set farther than [`SELF_MOTION_REACH`] along x (`σ_min > |A|·reach`,
+    /// `σ_min ≈ |A| s` at a fold). There, realising `δ = uᵀv` at first order (`δ/σ_min` along
+    /// x) turns u toward the command and needs ever larger rates as `σ_min → 0`; instead
+    /// `δ` is zeroed in about the ramp time τ, at `−δ g/((g² + g₀²) τ)` with
+    /// `g = ∂δ/∂s = −xᵀ Θ q̇_r` and `g₀ = TURNING_FLOOR·h·‖q̇_r‖` (h the Hessian's scale),
+    /// capped at the reconfiguration speed (largest joint rate) and faded in over a decade past
+    /// the rank tolerance, so that the command lies in the range of J where the singularity is
+    /// crossed.
+    fn turning_rate<S: AsRef<[f64]> + AsMut<[f64]>>(
+        &self,
+        line: &Line<'_>,
+        delta: f64,
+        null: &NullTerms<S>,
+    ) -> Option<f64> {
+        if null.p != 1
+            || self.reconfiguring.is_some()
+            || line.sigma_ratio <= self.options.tolerances.rank_rtol
+            || null.eigenvalue(0).abs() * SELF_MOTION_REACH >= line.sigma_min
+        {
+            return None;
+        }
+        let x = &null.basis.as_ref()[..null.n];
+        let g = -dot(x, &null.turning.as_ref()[..null.n]);
+        let floor = TURNING_FLOOR * null.hessian_scale * norm(line.regular);
+        let denominator = (g * g + floor * floor) * self.options.ramp_time;
+        if denominator <= 0.0 || !denominator.is_finite() {
+            return Some(0.0);
+        }
+        let largest = x.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+        let cap = self.options.reconfiguration_speed / largest;
+        // Faded in over a decade past the rank tolerance, where the singular set's own law
+        // takes over.
+        let rank = self.options.tolerances.rank_rtol;
+        let fade = smoothstep(line.sigma_ratio, rank, 10.0 * rank);
+        Some((-delta * g / denominator).clamp(-cap, cap) * fade)
     }
 
     /// The null motion of a corank-1 band (unweighted, into `out`, length n) and the status,
@@ -1146,5 +1241,52 @@ mod tests {
             }
         }
         assert!(lines > 500, "only {lines} steps went through the stack band step");
+    }
+
+    /// The turning rate's derivative `∂δ/∂s = −xᵀ Θ q̇_r` (the stack step's `turning`) against
+    /// central differences of `δ = uᵀv` along the null motion x, u from faer's SVD, next to the
+    /// UR5's wrist self-motion: they agree to first order in `σ_min/σ_i`.
+    #[test]
+    fn the_lost_direction_turns_as_the_singular_vector_derivative_says() {
+        let robot = catalog::ur5();
+        let servo = Servo::new(&robot, ServoOptions::default()).unwrap();
+        let lost = |q: &[f64]| {
+            let j = robot.jacobian(q, crate::Frame::Base).unwrap();
+            let svd = Svd::new(&DMatrix::from_fn(6, 6, |r, c| j[(r, c)])).unwrap();
+            svd.u.column(5).into_owned()
+        };
+        let twist = [0.0246, 0.0, 0.0024, -0.0286, -0.0089, 0.2985];
+        let mut errors = Vec::new();
+        for theta5 in [1e-2, 1e-3, 1e-4] {
+            let q = [0.3, -1.0, 0.7, 0.4, theta5, 0.2];
+            let mut scratch = [0.0; 6];
+            let fixed::Fixed::Line(terms) = servo.stack.step(&q, &twist, 4e-2, &mut scratch) else {
+                panic!("no corank-1 band at theta5 = {theta5}");
+            };
+            let x: Vec<f64> = (0..6).map(|i| terms.null_basis[i][0]).collect();
+            let g = -dot(&x, &terms.turning[..6]);
+            let u0 = lost(&q);
+            let h = 1e-6;
+            let delta_at = |s: f64| {
+                let qs: Vec<f64> = q.iter().zip(&x).map(|(a, b)| a + s * b).collect();
+                let u = lost(&qs);
+                u.dot(&DVector::from_column_slice(&twist)) * u.dot(&u0).signum()
+            };
+            // δ in the stack step's sign of u.
+            let same = (0..6).map(|i| terms.u[i] * u0[i]).sum::<f64>().signum();
+            let fd = same * (delta_at(h) - delta_at(-h)) / (2.0 * h);
+            let sigma = norm(&terms.lost_rate[..6]);
+            errors.push((g - fd).abs() / fd.abs());
+            assert!(
+                fd.abs() > 1e-2,
+                "theta5 = {theta5}: the lost direction hardly turns ({fd:e})"
+            );
+            assert!(
+                (g - fd).abs() <= 20.0 * sigma / terms.sigma_max * fd.abs(),
+                "theta5 = {theta5}: g = {g:e}, differences {fd:e}, sigma_min {sigma:e}"
+            );
+        }
+        // First order: the error falls with σ_min.
+        assert!(errors[2] < 0.2 * errors[0], "errors {errors:?}");
     }
 }
