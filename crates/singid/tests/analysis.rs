@@ -24,8 +24,8 @@ use std::f64::consts::{FRAC_PI_2, PI};
 
 use common::cusp::{cusp, cuspidal_arm};
 use common::{
-    fibre_displacement, line_displacement, locate_singular, random_q, richardson, richardson2, rng, svd,
-    task_jacobian, within_limits,
+    fibre_displacement, line_displacement, locate_singular, random_q, richardson, richardson2, rng,
+    spherical_wrist_poses, svd, task_jacobian, within_limits,
 };
 use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, UnitQuaternion, Vector3};
 use rand::rngs::StdRng;
@@ -1251,28 +1251,15 @@ fn ur5_elbow_with_wrist_singularity_is_corank_one_and_a_self_motion() {
     eprintln!("UR5 θ₃ = θ₅ = 0: σ₅ in [{low:.3}, {high:.3}]; a self-motion, the tool at rest on the fibre");
 }
 
-/// PUMA 560 on the elbow `a₃s₃ + d₄c₃ = 0` with θ₅ = 0, and the paper's robot with θ₃ = π/2
-/// and θ₅ = 0. The Jacobian is block-triangular (spherical wrist at the tool point), so
-/// `det J = det J_arm · det J_wrist` vanishes twice; but the rank drops to 4 only when the arm's
-/// null motion rotates the tool about an axis the wrist can also produce, which happens for
-/// `sin θ₄ = 0`. For other θ₄ the rank is 5.
+/// [`spherical_wrist_poses`] for θ₄ ∈ {0, π} (corank 2) and two other θ₄ (rank 5): the rank
+/// drops to 4 only when the arm's null motion rotates the tool about an axis the wrist can also
+/// produce, which happens for `sin θ₄ = 0`.
 fn corank_two_cases(rng: &mut StdRng) -> Vec<(Robot, Vec<f64>, bool)> {
-    let puma = catalog::puma560();
-    let paper = catalog::paper(PaperParams::default()).unwrap();
-    let elbow = (-0.4318_f64).atan2(0.0203);
     let mut cases = Vec::new();
     for (theta4, corank_two) in [(0.0, true), (PI, true), (0.7, false), (-2.0, false)] {
-        let q = vec![
-            rng.random_range(-2.0..2.0),
-            rng.random_range(-1.5..1.5),
-            elbow,
-            theta4,
-            0.0,
-            0.3,
-        ];
-        cases.push((puma.clone(), q, corank_two));
-        let q = vec![0.1, rng.random_range(-PI..PI), FRAC_PI_2, theta4, 0.0, -0.4];
-        cases.push((paper.clone(), q, corank_two));
+        for (robot, q) in spherical_wrist_poses(rng, theta4) {
+            cases.push((robot, q, corank_two));
+        }
     }
     cases
 }

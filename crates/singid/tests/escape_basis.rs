@@ -33,11 +33,11 @@ mod common;
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
-use common::{line_displacement, rng};
+use common::{line_displacement, rng, spherical_wrist_poses};
 use nalgebra::{DMatrix, DVector};
 use rand::rngs::StdRng;
 use rand::Rng;
-use singid::catalog::{self, PaperParams};
+use singid::catalog;
 use singid::escape::escape_from;
 use singid::svd::canonical_sign;
 use singid::{Analysis, AnalysisOptions, Classification, ConeReach, Feasibility, ReachableCone, Robot};
@@ -107,24 +107,11 @@ fn rebased(analysis: &Analysis, lost_rotation: &DMatrix<f64>, null_rotation: &DM
 /// The corank ≥ 2 configurations: the PUMA 560 and the paper's robot with the arm singular and
 /// θ₄ ∈ {0, π}, θ₅ = 0 (as in tests/analysis.rs), and the UR5 at its upright pose (rank 3).
 fn cases() -> Vec<(Robot, Vec<f64>)> {
-    let puma = catalog::puma560();
-    let paper = catalog::paper(PaperParams::default()).unwrap();
-    let elbow = (-0.4318_f64).atan2(0.0203);
     let mut out = Vec::new();
     for seed in [23, 15] {
         let mut rng = rng(seed);
         for theta4 in [0.0, PI] {
-            let q = vec![
-                rng.random_range(-2.0..2.0),
-                rng.random_range(-1.5..1.5),
-                elbow,
-                theta4,
-                0.0,
-                0.3,
-            ];
-            out.push((puma.clone(), q));
-            let q = vec![0.1, rng.random_range(-PI..PI), FRAC_PI_2, theta4, 0.0, -0.4];
-            out.push((paper.clone(), q));
+            out.extend(spherical_wrist_poses(&mut rng, theta4));
         }
     }
     out.push((catalog::ur5(), vec![0.0, -FRAC_PI_2, 0.0, -FRAC_PI_2, 0.0, 0.0]));

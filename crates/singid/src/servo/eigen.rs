@@ -87,15 +87,7 @@ mod tests {
     use nalgebra::DMatrix;
 
     fn random() -> impl FnMut() -> f64 {
-        let mut state = 987_654_321_u64;
-        move || {
-            state = state
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            #[allow(clippy::cast_precision_loss)]
-            let x = (state >> 11) as f64 / (1_u64 << 53) as f64;
-            x - 0.5
-        }
+        super::super::tests::uniform(987_654_321_u64)
     }
 
     /// The stack decomposition of `m` against nalgebra's `symmetric_eigen`: the same sorted

@@ -1013,7 +1013,6 @@ impl Servo {
     /// entering, the way is planned: the shorter walk along the self-motion after which the
     /// command lies in the range of J (`follow_self_motion`, the one step that allocates); its
     /// starting sense is kept by continuity. Where no walk gets there, the lost part is blocked.
-    #[allow(clippy::too_many_arguments)]
     fn self_motion(
         &mut self,
         q: &[f64],
@@ -1167,6 +1166,20 @@ impl Servo {
 mod tests {
     use super::*;
     use crate::catalog;
+
+    /// A seeded generator of uniform numbers in `[−½, ½)` (a 64-bit LCG's top 53 bits), for the
+    /// servo modules' tests.
+    pub(super) fn uniform(seed: u64) -> impl FnMut() -> f64 {
+        let mut state = seed;
+        move || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            #[allow(clippy::cast_precision_loss)]
+            let x = (state >> 11) as f64 / (1_u64 << 53) as f64;
+            x - 0.5
+        }
+    }
 
     #[test]
     fn away_from_singularities_it_is_the_exact_inverse() {

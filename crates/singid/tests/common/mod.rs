@@ -9,6 +9,8 @@
 //!   THEORY.md §4–§6.
 //! - [`fibre_displacement`]: the same integral along the fibre `U_rᵀJ(q) q' = 0` (THEORY.md §4),
 //!   integrated with RK4.
+//! - [`spherical_wrist_poses`]: the PUMA 560's and the paper's robot's arm-and-wrist
+//!   singularities (corank 2 where `sin θ₄ = 0`).
 
 pub mod cusp;
 pub mod fibre;
@@ -23,6 +25,30 @@ use singid::{Frame, Robot};
 /// A seeded generator.
 pub fn rng(seed: u64) -> StdRng {
     StdRng::seed_from_u64(seed)
+}
+
+/// The PUMA 560 on its elbow singularity `a₃s₃ + d₄c₃ = 0` and the paper's robot with
+/// θ₃ = π/2, both with the given θ₄ and θ₅ = 0 (the other angles drawn from `rng`, PUMA first):
+/// a spherical wrist at the tool point makes `det J = det J_arm · det J_wrist` vanish twice, and
+/// the rank drops to 4 where `sin θ₄ = 0`.
+pub fn spherical_wrist_poses(rng: &mut StdRng, theta4: f64) -> [(Robot, Vec<f64>); 2] {
+    let elbow = (-0.4318_f64).atan2(0.0203);
+    let puma = vec![
+        rng.random_range(-2.0..2.0),
+        rng.random_range(-1.5..1.5),
+        elbow,
+        theta4,
+        0.0,
+        0.3,
+    ];
+    let paper = vec![0.1, rng.random_range(-PI..PI), PI / 2.0, theta4, 0.0, -0.4];
+    [
+        (singid::catalog::puma560(), puma),
+        (
+            singid::catalog::paper(singid::catalog::PaperParams::default()).unwrap(),
+            paper,
+        ),
+    ]
 }
 
 /// A uniformly random configuration inside the joint limits, `margin` (a fraction of the range)
