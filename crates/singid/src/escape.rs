@@ -180,7 +180,7 @@ impl Robot {
             });
         }
         let ydot = analysis.svd.u.columns(0, analysis.rank).transpose() * &twist;
-        self.feasible_acceleration(q, ydot.as_slice(), dddot, options)
+        acceleration_roots(&analysis, ydot.as_slice(), dddot)
     }
 }
 
