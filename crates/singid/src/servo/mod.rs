@@ -15,6 +15,9 @@
 //! - `A = 0` (self-motions, every wrist singularity of the common 6R arms, and cusps): a null
 //!   motion in the sense that turns the lost direction away from the command, the tool at rest
 //!   along it and the regular rows tracked, until the command lies in the range of J;
+//! - near a self-motion but off its singular set (`σ_min > |A|·1 rad`): the regular rows
+//!   tracked and the lost direction turned away from the command (`Turning`), so that the
+//!   command lies in the range of J where the singularity is crossed;
 //! - corank ≥ 2: the reachable cone (THEORY.md §7): a lost component inside it by a null rate
 //!   its second-order map sends onto it, one outside it `Blocked`, a cone that is `{0}` to
 //!   second order by the null motion that leaves the singularity fastest (`Fallback`).
