@@ -252,6 +252,48 @@ fn the_rate_is_continuous_across_the_band_edge() {
     }
 }
 
+/// `blocked` says the command's lost part is not realised: near the stretched elbow, commanded
+/// toward `−f`, the realised twist `J q̇` (read from the Jacobian, not the status) has under 60 %
+/// of the commanded speed along `−f` wherever the step says blocked, and over 40 % where it says
+/// near-singular (the first-order term toward the band's edge); both occur across the band.
+#[test]
+fn blocked_steps_do_not_realise_the_blocked_direction() {
+    let robot = catalog::ur5();
+    let elbow = [0.3, -1.0, 0.0, 0.4, 1.1, 0.2];
+    let analysis = robot
+        .analyze(&elbow, &singid::AnalysisOptions::default())
+        .unwrap();
+    let singid::Classification::Fold { feasible_direction } = &analysis.classification else {
+        panic!("the stretched elbow is a fold");
+    };
+    let toward = -feasible_direction;
+    let twist = &toward * SPEED;
+    let mut seen = std::collections::BTreeSet::new();
+    for i in 0..=60 {
+        let mut q = elbow;
+        q[2] = 0.005 * f64::from(i);
+        let mut servo = Servo::new(&robot, ServoOptions::default()).unwrap();
+        let step = servo.step(&q, twist.as_slice(), DT).unwrap();
+        let j = robot.jacobian(&q, Frame::Base).unwrap();
+        let realised = (j * &step.qdot).dot(&toward) / SPEED;
+        let name = step.status.name();
+        seen.insert(name);
+        match name {
+            "blocked" => assert!(realised <= 0.6, "theta3 = {}: blocked, realised {realised}", q[2]),
+            "near_singular" => assert!(
+                realised >= 0.4,
+                "theta3 = {}: near singular, realised {realised}",
+                q[2]
+            ),
+            _ => {}
+        }
+    }
+    assert!(
+        seen.contains("blocked") && seen.contains("near_singular"),
+        "{seen:?}"
+    );
+}
+
 /// A teleoperation line through the UR5's wrist singularity (the tool twist of θ5 turning at
 /// −0.3 rad/s from θ5 = 0.3, held constant: the line meets the singularity with a component
 /// along u): turning the lost direction away from the command in the band tracks the twist at

@@ -103,6 +103,11 @@ pub const SERVO_A_RTOL: f64 = 1e-3;
 const ALIGNED: f64 = 0.02;
 const MISALIGNED: f64 = 0.1;
 
+/// Over this fraction of the lost part realised by the first-order terms (off the singular
+/// set, toward the band's edge) a step whose second-order reading is `Blocked` reports
+/// `NearSingular`: the tool does move along the command.
+const REALISED: f64 = 0.5;
+
 /// The distance along the null motion (rad, or m for a prismatic joint) past which the singular
 /// set counts as far: a near-singular configuration is near a self-motion, not a fold, where
 /// `σ_min` exceeds `|A|` times it ([`Servo::turning_rate`]).
@@ -320,7 +325,8 @@ impl std::fmt::Display for FallbackReason {
 pub enum ServoStatus {
     /// Outside the singular band: the exact inverse.
     Tracking,
-    /// Inside the band, the command's component along the lost directions is under 2 % of it:
+    /// Inside the band, the command's component along the lost directions is under 2 % of it,
+    /// or the first-order term realises over half of a component that second order cannot:
     /// the regular part tracked, the lost part by the first-order term alone.
     NearSingular {
         /// `σ_min / σ_1`.
@@ -355,7 +361,8 @@ pub enum ServoStatus {
     },
     /// The command's component along `direction` (unit, length m) cannot be realised here (the
     /// far side of a fold, outside a corank ≥ 2 cone) and is not amplified; the rest is
-    /// tracked.
+    /// tracked. Where the first-order terms realise over half of it (off the singular set,
+    /// toward the band's edge) the step says `NearSingular` instead.
     Blocked {
         /// The direction that cannot be taken (unit, length m).
         direction: TaskVector,
@@ -791,13 +798,23 @@ impl Servo {
                     },
                 )
             }
-            ConeReach::Outside { .. } => (
-                rate,
-                ServoStatus::Blocked {
-                    direction: status_direction,
-                    sigma_ratio,
-                },
-            ),
+            ConeReach::Outside { .. } => {
+                // Of the lost part, the first-order terms realise Σ δ_i² (σ_i/b)² / Σ δ_i².
+                let realised = (m - lost..m)
+                    .zip(lost_part.iter())
+                    .map(|(i, d)| d * d * (svd.sigma[i] / band).powi(2))
+                    .sum::<f64>()
+                    / lost_part.norm_squared();
+                let status = if realised > REALISED {
+                    ServoStatus::NearSingular { sigma_ratio }
+                } else {
+                    ServoStatus::Blocked {
+                        direction: status_direction,
+                        sigma_ratio,
+                    }
+                };
+                (rate, status)
+            }
             ConeReach::Undecided => {
                 // The null motion that leaves fastest: the top eigenvector of Σ A_k².
                 let p = null_basis.ncols();
@@ -877,6 +894,10 @@ impl Servo {
         };
         for ((o, r), l) in out.iter_mut().zip(line.regular).zip(line.lost_rate) {
             *o = r * gain + l * first_order + *o * weight;
+        }
+        // Off the singular set the first-order term realises `(σ_min/b)²` of the lost part.
+        if matches!(status, ServoStatus::Blocked { .. }) && (line.sigma_min / line.band).powi(2) > REALISED {
+            return Ok(ServoStatus::NearSingular { sigma_ratio });
         }
         Ok(status)
     }
