@@ -158,17 +158,18 @@ struct NullTerms<S> {
     eigenvectors: S,
     /// The Hessian's scale ([`Derivatives::hessian_scale`]).
     hessian_scale: f64,
-    /// `Θ q̇_r` (leading n entries; `Θ_kj = uᵀ ∂J_j/∂q_k`, `q̇_r` the regular part's rate):
-    /// along a null motion `x` the command's lost component `δ = uᵀv` changes at
-    /// `∂δ/∂s = −xᵀ Θ q̇_r` (the derivative of the smallest singular pair, to first order in
+    /// `g = ∂δ/∂s = −xᵀ Θ q̇_r` along the basis' first column x: how the command's lost
+    /// component `δ = uᵀv` changes along that null motion (`Θ_kj = uᵀ ∂J_j/∂q_k`, `q̇_r` the
+    /// regular part's rate; the derivative of the smallest singular pair, to first order in
     /// `σ_min/σ_i`).
-    turning: S,
+    slope: f64,
 }
 
 impl<S: AsRef<[f64]> + AsMut<[f64]>> NullTerms<S> {
-    /// The terms from the basis (n × p), `A` on it (p × p, symmetric) and `Θ q̇_r` (n);
+    /// The terms from the basis (n × p), `A` on it (p × p, symmetric) and `Θ q̇_r` (length n);
     /// `scratch` (at least p² entries) becomes the eigenvectors.
-    fn new(n: usize, p: usize, basis: S, form: S, scratch: S, hessian_scale: f64, turning: S) -> Self {
+    fn new(n: usize, p: usize, basis: S, form: S, scratch: S, hessian_scale: f64, turning: &[f64]) -> Self {
+        let slope = -dot(&basis.as_ref()[..n], &turning[..n]);
         let (mut eigenvalues, mut eigenvectors) = (form, scratch);
         eigen::symmetric_eigen_in_place(eigenvalues.as_mut(), eigenvectors.as_mut(), p);
         Self {
@@ -178,7 +179,7 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> NullTerms<S> {
             eigenvalues,
             eigenvectors,
             hessian_scale,
-            turning,
+            slope,
         }
     }
 
@@ -636,8 +637,6 @@ impl Servo {
                                 form[c * p + a] = terms.form[a][c];
                             }
                         }
-                        let mut turning = [0.0; 49];
-                        turning[..n].copy_from_slice(&terms.turning[..n]);
                         Ok(NullTerms::new(
                             n,
                             p,
@@ -645,7 +644,7 @@ impl Servo {
                             form,
                             [0.0; 49],
                             terms.hessian_scale,
-                            turning,
+                            &terms.turning,
                         ))
                     },
                     qdot,
@@ -730,7 +729,7 @@ impl Servo {
                         form.as_slice().to_vec(),
                         vec![0.0; p * p],
                         derivatives.hessian_scale(),
-                        turning.as_slice().to_vec(),
+                        turning.as_slice(),
                     ))
                 },
                 out,
@@ -930,7 +929,7 @@ impl Servo {
             return None;
         }
         let x = &null.basis.as_ref()[..null.n];
-        let g = -dot(x, &null.turning.as_ref()[..null.n]);
+        let g = null.slope;
         let floor = TURNING_FLOOR * null.hessian_scale * norm(line.regular);
         let denominator = (g * g + floor * floor) * self.options.ramp_time;
         if denominator <= 0.0 || !denominator.is_finite() {
