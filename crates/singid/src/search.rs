@@ -47,6 +47,7 @@ use crate::batch::{self, BatchOutput};
 use crate::error::{Error, Result};
 use crate::kinematics::{base_jacobian, hessian_column};
 use crate::model::{JointKind, Robot};
+use crate::svd::Hestenes;
 
 /// A joint belongs to a family's support when its component of the normalised normal exceeds
 /// this.
@@ -461,102 +462,6 @@ fn hessian_scale(jac: &Matrix6xX<f64>, rows: &[usize]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// One-sided Jacobi (Hestenes) SVD of a small column-major matrix `a` (`rows × cols`): plane
-/// rotations of column pairs until every pair is orthogonal to working precision, so that
-/// `a V = B` with orthogonal columns `b_i`, `σ_i = ‖b_i‖` accurate to `ε‖a‖`, and V orthogonal
-/// to `ε`. Columns are sorted by decreasing norm.
-///
-/// Applied to `Jᵀ` it gives the left singular vectors `u_i` (columns of V) and `Jᵀu_i`;
-/// applied to `J`, the right singular vectors `v_i`.
-struct Hestenes {
-    cols: usize,
-    rows: usize,
-    /// `V`, column-major `cols × cols`.
-    v: Vec<f64>,
-    /// `B = a V`, column-major `rows × cols`.
-    b: Vec<f64>,
-    /// `‖b_i‖`, decreasing.
-    norms: Vec<f64>,
-}
-
-impl Hestenes {
-    const MAX_SWEEPS: usize = 60;
-
-    fn new(mut b: Vec<f64>, rows: usize, cols: usize) -> Self {
-        let mut v = vec![0.0; cols * cols];
-        for i in 0..cols {
-            v[i * cols + i] = 1.0;
-        }
-        for _ in 0..Self::MAX_SWEEPS {
-            let mut rotated = false;
-            for p in 0..cols {
-                for q in p + 1..cols {
-                    let (bp, bq) = (&b[p * rows..(p + 1) * rows], &b[q * rows..(q + 1) * rows]);
-                    let alpha: f64 = bp.iter().map(|x| x * x).sum();
-                    let beta: f64 = bq.iter().map(|x| x * x).sum();
-                    let gamma: f64 = bp.iter().zip(bq).map(|(x, y)| x * y).sum();
-                    if gamma.abs() <= f64::EPSILON * (alpha * beta).sqrt() {
-                        continue;
-                    }
-                    rotated = true;
-                    let zeta = (beta - alpha) / (2.0 * gamma);
-                    let t = zeta.signum() / (zeta.abs() + zeta.hypot(1.0));
-                    let c = 1.0 / t.hypot(1.0);
-                    let s = c * t;
-                    rotate(&mut b, rows, p, q, c, s);
-                    rotate(&mut v, cols, p, q, c, s);
-                }
-            }
-            if !rotated {
-                break;
-            }
-        }
-        let raw: Vec<f64> = (0..cols)
-            .map(|i| {
-                b[i * rows..(i + 1) * rows]
-                    .iter()
-                    .map(|x| x * x)
-                    .sum::<f64>()
-                    .sqrt()
-            })
-            .collect();
-        let mut order: Vec<usize> = (0..cols).collect();
-        order.sort_by(|&i, &j| raw[j].total_cmp(&raw[i]));
-        let pick = |m: &[f64], len: usize| -> Vec<f64> {
-            order
-                .iter()
-                .flat_map(|&i| m[i * len..(i + 1) * len].iter().copied())
-                .collect()
-        };
-        Self {
-            v: pick(&v, cols),
-            b: pick(&b, rows),
-            norms: order.iter().map(|&i| raw[i]).collect(),
-            cols,
-            rows,
-        }
-    }
-
-    /// Column i of V.
-    fn vector(&self, i: usize) -> &[f64] {
-        &self.v[i * self.cols..(i + 1) * self.cols]
-    }
-
-    /// Column i of `B = a V`.
-    fn image(&self, i: usize) -> &[f64] {
-        &self.b[i * self.rows..(i + 1) * self.rows]
-    }
-}
-
-/// Columns p, q of a column-major matrix with `len` rows ← `(c x − s y, s x + c y)`.
-fn rotate(m: &mut [f64], len: usize, p: usize, q: usize, c: f64, s: f64) {
-    for i in 0..len {
-        let (x, y) = (m[p * len + i], m[q * len + i]);
-        m[p * len + i] = c * x - s * y;
-        m[q * len + i] = s * x + c * y;
-    }
-}
-
 /// A revolute joint value modulo 2π, in `(−π, π]`.
 fn wrap_angle(v: f64) -> f64 {
     let w = v - 2.0 * PI * (v / (2.0 * PI)).round();
@@ -850,39 +755,5 @@ mod tests {
         assert!((mean - 0.5).abs() < 0.05, "{mean}");
         let ys: Vec<f64> = (0..1000).map(|_| b.next_f64()).collect();
         assert!(xs.iter().all(|x| !ys.contains(x)));
-    }
-
-    #[test]
-    fn one_sided_jacobi_is_an_svd() {
-        let mut rng = SplitMix64::for_sample(5, 0);
-        for (rows, cols) in [(4, 6), (6, 4), (6, 6)] {
-            let mut a: Vec<f64> = (0..rows * cols).map(|_| rng.next_f64() - 0.5).collect();
-            // A rank deficiency: the last column is a combination of the first two.
-            for i in 0..rows {
-                a[(cols - 1) * rows + i] = a[i] - 2.0 * a[rows + i];
-            }
-            let h = Hestenes::new(a.clone(), rows, cols);
-            let matrix = DMatrix::from_column_slice(rows, cols, &a);
-            let v = DMatrix::from_column_slice(cols, cols, &h.v);
-            let b = DMatrix::from_column_slice(rows, cols, &h.b);
-            assert!((v.transpose() * &v - DMatrix::identity(cols, cols)).norm() < 1e-14);
-            assert!((&matrix * &v - &b).norm() < 1e-14);
-            let gram = b.transpose() * &b;
-            for i in 0..cols {
-                for j in 0..cols {
-                    if i != j {
-                        assert!(gram[(i, j)].abs() < 1e-14, "{gram}");
-                    }
-                }
-            }
-            let mut expected: Vec<f64> = matrix.singular_values().iter().copied().collect();
-            expected.sort_by(|x, y| y.total_cmp(x));
-            expected.resize(cols, 0.0);
-            for (got, want) in h.norms.iter().zip(&expected) {
-                assert!((got - want).abs() < 1e-14, "{:?} against {expected:?}", h.norms);
-            }
-            assert!(h.norms.windows(2).all(|w| w[0] >= w[1]));
-            assert!(h.norms[cols - 1] < 1e-15);
-        }
     }
 }
