@@ -117,6 +117,20 @@ const SELF_MOTION_REACH: f64 = 1.0;
 /// lost direction turns more slowly than this along the null motion, the turning rate falls.
 const TURNING_FLOOR: f64 = 0.05;
 
+/// A regular part `q̇_r` under `TIE_RTOL·ε‖v‖/σ_min` is the rounding of a command along u
+/// ([`Servo::turning_rate`]).
+const TIE_RTOL: f64 = 64.0;
+
+/// The rate along the null motion that turns u away from the command
+/// ([`Servo::turning_rate`]).
+enum Turn {
+    /// Along the null basis' column as it is.
+    Rate(f64),
+    /// Either sense turns u alike: this rate (non-negative), the sense chosen by
+    /// [`Servo::continue_sign`].
+    Tie(f64),
+}
+
 /// `0` under `lo`, `1` over `hi`, the cubic smoothstep between.
 fn smoothstep(x: f64, lo: f64, hi: f64) -> f64 {
     let t = ((x - lo) / (hi - lo)).clamp(0.0, 1.0);
@@ -857,11 +871,18 @@ impl Servo {
         let weight = 1.0 - (line.sigma_min / line.band).powi(2);
         let sigma_ratio = line.sigma_ratio;
         let null = null_terms(&self.robot, &self.rows)?;
-        if let Some(turn) = self.turning_rate(line, delta, &null) {
+        if let Some(turn) = self.turning_rate(line, delta, v_norm, &null) {
             // Near a self-motion: the regular rows tracked, u turned away from the command.
-            let basis = &null.basis.as_ref()[..null.n];
-            for (((o, r), l), x) in out.iter_mut().zip(line.regular).zip(line.lost_rate).zip(basis) {
-                *o = r + l * first_order + x * turn * weight;
+            out.copy_from_slice(&null.basis.as_ref()[..null.n]);
+            let rate = match turn {
+                Turn::Rate(rate) => rate,
+                Turn::Tie(rate) => {
+                    self.continue_sign(q, out);
+                    rate
+                }
+            };
+            for ((o, r), l) in out.iter_mut().zip(line.regular).zip(line.lost_rate) {
+                *o = r + l * first_order + *o * rate * weight;
             }
             let alignment = if v_norm > 0.0 { delta.abs() / v_norm } else { 0.0 };
             return Ok(ServoStatus::Turning {
@@ -915,12 +936,18 @@ impl Servo {
     /// capped at the reconfiguration speed (largest joint rate) and faded in over a decade past
     /// the rank tolerance, so that the command lies in the range of J where the singularity is
     /// crossed.
+    ///
+    /// Where the command `v` (norm `v_norm`) has no regular part beyond rounding
+    /// (`‖q̇_r‖ ≤ TIE_RTOL·ε‖v‖/σ_min`: `v` along u, `δ` at its extreme along x), both senses
+    /// turn u alike and `g` is rounding: a [`Turn::Tie`] at the capped rate, whose sense the
+    /// caller takes from the limits and the previous step.
     fn turning_rate<S: AsRef<[f64]> + AsMut<[f64]>>(
         &self,
         line: &Line<'_>,
         delta: f64,
+        v_norm: f64,
         null: &NullTerms<S>,
-    ) -> Option<f64> {
+    ) -> Option<Turn> {
         if null.p != 1
             || self.reconfiguring.is_some()
             || line.sigma_ratio <= self.options.tolerances.rank_rtol
@@ -930,18 +957,22 @@ impl Servo {
         }
         let x = &null.basis.as_ref()[..null.n];
         let g = null.slope;
-        let floor = TURNING_FLOOR * null.hessian_scale * norm(line.regular);
-        let denominator = (g * g + floor * floor) * self.options.ramp_time;
-        if denominator <= 0.0 || !denominator.is_finite() {
-            return Some(0.0);
-        }
         let largest = x.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
         let cap = self.options.reconfiguration_speed / largest;
         // Faded in over a decade past the rank tolerance, where the singular set's own law
         // takes over.
         let rank = self.options.tolerances.rank_rtol;
         let fade = smoothstep(line.sigma_ratio, rank, 10.0 * rank);
-        Some((-delta * g / denominator).clamp(-cap, cap) * fade)
+        let regular = norm(line.regular);
+        if delta != 0.0 && regular <= TIE_RTOL * f64::EPSILON * v_norm / line.sigma_min {
+            return Some(Turn::Tie(cap * fade));
+        }
+        let floor = TURNING_FLOOR * null.hessian_scale * regular;
+        let denominator = (g * g + floor * floor) * self.options.ramp_time;
+        if denominator <= 0.0 || !denominator.is_finite() {
+            return Some(Turn::Rate(0.0));
+        }
+        Some(Turn::Rate((-delta * g / denominator).clamp(-cap, cap) * fade))
     }
 
     /// The null motion of a corank-1 band (unweighted, into `out`, length n) and the status,
@@ -1233,6 +1264,36 @@ mod tests {
         assert_eq!(d, TaskVector::scaled(&[-0.6, 0.8, -0.0], -1.0));
         assert_eq!(format!("{d:?}"), "[0.6, -0.8, 0.0]");
         assert_eq!(d.to_dvector().len(), 3);
+    }
+
+    /// Near the UR5's wrist self-motion a command along u turns u alike either way: the
+    /// sense taken does not follow a rounding-level regular part of the command (±2e-14 along
+    /// `u₅`, whose joint rate `2e-14/σ₅` is under the tie level `64 ε ‖v‖/σ_min ≈ 4e-13`;
+    /// it flipped the sense before ties were recognised).
+    #[test]
+    fn a_command_along_u_turns_in_a_sense_rounding_does_not_choose() {
+        let robot = catalog::ur5();
+        let q = [0.3, -1.0, 0.7, 0.4, -3e-3, 0.2];
+        let analysis = robot.analyze(&q, &crate::AnalysisOptions::default()).unwrap();
+        let u = analysis.singular_directions.column(0).into_owned();
+        let w = analysis.svd.u.column(4).into_owned();
+        let rates: Vec<DVector<f64>> = [2e-14, -2e-14]
+            .iter()
+            .map(|eta| {
+                let twist = &u * 0.05 + &w * *eta;
+                let mut servo = Servo::new(&robot, ServoOptions::default()).unwrap();
+                let step = servo.step(&q, twist.as_slice(), 0.002).unwrap();
+                assert_eq!(step.status.name(), "turning", "{:?}", step.status);
+                step.qdot
+            })
+            .collect();
+        let cosine = rates[0].dot(&rates[1]) / (rates[0].norm() * rates[1].norm());
+        assert!(
+            cosine > 0.999,
+            "the senses differ: {} against {}",
+            rates[0],
+            rates[1]
+        );
     }
 
     /// In a corank-1 band the stack step (inverse iteration for u, a QR of K) and the general
