@@ -106,9 +106,8 @@ impl Hestenes {
             let mut rotated = false;
             for p in 0..cols {
                 for q in p + 1..cols {
+                    let (alpha, beta) = (column_norm2(&b, p), column_norm2(&b, q));
                     let (bp, bq) = (&b[p * rows..(p + 1) * rows], &b[q * rows..(q + 1) * rows]);
-                    let alpha: f64 = bp.iter().map(|x| x * x).sum();
-                    let beta: f64 = bq.iter().map(|x| x * x).sum();
                     let gamma: f64 = bp.iter().zip(bq).map(|(x, y)| x * y).sum();
                     // A column whose squared norm underflows is zero for every purpose here.
                     if alpha == 0.0 || beta == 0.0 || gamma.abs() <= tolerance * alpha.sqrt() * beta.sqrt() {
