@@ -275,49 +275,87 @@ pub struct Reconfiguration {
     pub tangent: DVector<f64>,
 }
 
-/// Arc-length step of [`follow_self_motion`] and its longest walk each way (radians of joint
-/// space for revolute arms).
+/// Arc-length steps of [`follow_self_motion`] (radians of joint space for revolute arms): the
+/// first and shortest one, the longest one, and the longest walk each way.
 const WALK_STEP: f64 = 0.02;
+const WALK_STEP_MAX: f64 = 0.32;
 const WALK_LENGTH: f64 = 2.0 * std::f64::consts::PI;
 
-/// The last left and right singular vectors of `j` (square, corank 1 along a self-motion).
-fn lost_pair(j: &DMatrix<f64>) -> Option<(DVector<f64>, DVector<f64>, Svd)> {
-    let svd = Svd::new(j).ok()?;
-    let m = j.nrows();
-    let u = svd.u.column(m - 1).into_owned();
-    let v = svd.v.column(j.ncols() - 1).into_owned();
-    Some((u, v, svd))
-}
+/// The largest turn (radians) of the tangent or of the lost direction that one walk step
+/// accepts: below it the alignment `lost·target` changes by at most this much per step, so a
+/// step cannot pass over two of its sign changes unnoticed unless they are this close.
+const WALK_TURN: f64 = 0.1;
 
-/// One point of the walk: configuration, tangent and lost direction, signs continuous.
+/// One point of the walk: configuration, tangent and lost direction, signs continuous, and the
+/// regular rows `U_r` (m × (m − 1)) of the map's Jacobian there.
 struct WalkPoint {
     q: DVector<f64>,
     tangent: DVector<f64>,
     lost: DVector<f64>,
+    held: DMatrix<f64>,
 }
 
-/// Newton's method back onto `f(q) = 0` with the pseudo-inverse of rank m − 1 (the map is
-/// singular all along a self-motion): it converges on the part of `f` in the range of J, and
-/// returns the configuration with `|f|` there (rounding on an exact self-motion; the lost
-/// component of `f`, of the order of `σ_min` times the travel, next to one). `None` when it
-/// does not converge.
-fn correct(map: &TaskMap<'_>, mut q: DVector<f64>, floor: f64) -> Option<(DVector<f64>, f64)> {
+impl WalkPoint {
+    /// The point at `q` from the SVD of the map's Jacobian there, the signs of the tangent and
+    /// the lost direction following `previous` (`(tangent, lost)`).
+    fn new(q: DVector<f64>, svd: &Svd, previous: (&DVector<f64>, &DVector<f64>)) -> Self {
+        let m = svd.u.ncols();
+        let mut lost = svd.u.column(m - 1).into_owned();
+        let mut tangent = svd.v.column(svd.v.ncols() - 1).into_owned();
+        if tangent.dot(previous.0) < 0.0 {
+            tangent.neg_mut();
+        }
+        if lost.dot(previous.1) < 0.0 {
+            lost.neg_mut();
+        }
+        Self {
+            q,
+            tangent,
+            lost,
+            held: svd.u.columns(0, m - 1).into_owned(),
+        }
+    }
+}
+
+/// What every step of one walk shares: the task map, Newton's residual floor, the tolerances
+/// whose rank test says the walk is still on the singular set.
+struct Walker<'a> {
+    map: TaskMap<'a>,
+    floor: f64,
+    tol: &'a Tolerances,
+}
+
+/// Newton's method back onto the self-motion from `point.q + h·point.tangent`: on
+/// `U_rᵀ f(q) = 0` (`U_r` the regular rows at `point`, held for the whole step: near the curve
+/// this set is the curve, since `f` vanishes on it and `U_rᵀ J` has full rank m − 1), with
+/// `tᵀ(q − q_predicted) = 0` fixing where along it, each step the minimum-norm solution of the
+/// linearised equations. Returns the configuration, `|f|` there (rounding on an exact
+/// self-motion) and the SVD of the map's Jacobian there. `None` when it does not converge.
+fn correct(walker: &Walker<'_>, point: &WalkPoint, h: f64) -> Option<(DVector<f64>, f64, Svd)> {
+    let (map, floor) = (&walker.map, walker.floor);
+    let mut q = &point.q + &point.tangent * h;
+    let predicted = q.clone();
+    let (n, r) = (q.len(), point.held.ncols());
+    let mut system = DMatrix::zeros(r + 1, n);
+    system.row_mut(r).copy_from(&point.tangent.transpose());
     let mut previous = f64::INFINITY;
     for _ in 0..NEWTON_STEPS {
         let (value, jac) = map.value_and_jacobian(q.as_slice()).ok()?;
-        let svd = Svd::new(&jac).ok()?;
-        let m = jac.nrows();
-        let coefficients: Vec<f64> = (0..m - 1).map(|i| svd.u.column(i).dot(&value)).collect();
-        let size = coefficients.iter().fold(0.0_f64, |a, c| a.max(c.abs()));
+        let held = point.held.transpose() * &value;
+        let size = held.amax();
         if size <= floor || (size >= previous && size <= 100.0 * floor) {
-            return Some((q, value.amax()));
+            let svd = Svd::new(&jac).ok()?;
+            return Some((q, value.amax(), svd));
         }
         previous = size;
-        let mut step = DVector::zeros(q.len());
-        for (i, c) in coefficients.iter().enumerate() {
-            step += svd.v.column(i) * (c / svd.sigma[i]);
-        }
-        q -= step;
+        system.rows_mut(0, r).copy_from(&(point.held.transpose() * &jac));
+        let mut residual = DVector::zeros(r + 1);
+        residual.rows_mut(0, r).copy_from(&held);
+        residual[r] = point.tangent.dot(&(&q - &predicted));
+        // Minimum norm through the QR of the transpose: Sᵀ = Q R, S·x = b ⇒ x = Q R⁻ᵀ b.
+        let qr = system.transpose().qr();
+        let y = qr.r().transpose().solve_lower_triangular(&residual)?;
+        q -= qr.q() * y;
         if !q.iter().all(|x| x.is_finite()) {
             return None;
         }
@@ -325,11 +363,38 @@ fn correct(map: &TaskMap<'_>, mut q: DVector<f64>, floor: f64) -> Option<(DVecto
     None
 }
 
+/// The angle (radians) between the unit vectors `a` and `b`.
+fn angle(a: &DVector<f64>, b: &DVector<f64>) -> f64 {
+    // 2·asin(|a − b|/2): accurate at small angles, where acos of the dot product is not.
+    2.0 * (0.5 * (a - b).norm()).min(1.0).asin()
+}
+
+/// The arc length of the curve between two walk points: their chord, lengthened as the arc of a
+/// circle with the angle the tangent turns between them (exact on a circle or a line, and
+/// within `chord·θ⁴/2000` of the arc of any smooth curve turning by θ).
+fn arc_between(a: &WalkPoint, b: &WalkPoint) -> f64 {
+    let chord = (&b.q - &a.q).norm();
+    let half = 0.5 * angle(&a.tangent, &b.tangent);
+    if half > 0.0 {
+        chord * half / half.sin()
+    } else {
+        chord
+    }
+}
+
 /// Walks the self-motion through the singular configuration `q0` (n = m, corank 1: a curve of
 /// configurations with the tool pose of `q0`) from the tangent `±start`, until the requested unit
 /// task direction `target` (length m) is orthogonal to the lost direction, that is inside the
 /// range of J; the shorter of the two ways that stay inside the joint limits. `None` when
 /// neither way gets there within 2π of arc, or the curve is not a self-motion.
+///
+/// The walk is a predictor–corrector with its step adapted (from 0.02, within 0.02/8 … 0.32) so
+/// that the tangent and the lost direction turn by at most a tenth of a radian per step; a step
+/// that turns them more is retried shorter, as is one that fails to converge, leaves the
+/// singular set or leaves the joint limits. The sign change of the alignment `lost·target` is
+/// then located within the last step by regula falsi (Illinois), to the rounding of the step.
+/// The arc length adds up each step's chord, lengthened as a circular arc by the angle the
+/// tangent turns over it.
 ///
 /// # Errors
 /// The errors of [`Robot::fk`] for a bad `q0`.
@@ -343,10 +408,15 @@ pub fn follow_self_motion(
 ) -> Result<Option<Reconfiguration>> {
     let map = TaskMap::new(robot, rows, q0)?;
     let (_, j0) = map.value_and_jacobian(q0)?;
-    let Some((lost0, _, svd0)) = lost_pair(&j0) else {
-        return Ok(None);
+    let svd0 = Svd::new(&j0)?;
+    let start = start.normalize();
+    let lost0 = svd0.u.column(svd0.u.ncols() - 1).into_owned();
+    let origin = WalkPoint::new(DVector::from_column_slice(q0), &svd0, (&start, &lost0));
+    let walker = Walker {
+        floor: NEWTON_RTOL * svd0.sigma_max().max(f64::MIN_POSITIVE),
+        map,
+        tol,
     };
-    let floor = NEWTON_RTOL * svd0.sigma_max().max(f64::MIN_POSITIVE);
     let target = target.normalize();
     let within = |q: &DVector<f64>| {
         robot
@@ -358,80 +428,123 @@ pub fn follow_self_motion(
     let mut best: Option<Reconfiguration> = None;
     for sign in [1.0, -1.0] {
         let mut point = WalkPoint {
-            q: DVector::from_column_slice(q0),
-            tangent: start.normalize() * sign,
-            lost: lost0.clone(),
+            q: origin.q.clone(),
+            tangent: &start * sign,
+            lost: origin.lost.clone(),
+            held: origin.held.clone(),
         };
         let mut drift = 0.0_f64;
         let mut walked = 0.0;
+        let mut h = WALK_STEP;
         let alignment = |p: &WalkPoint| p.lost.dot(&target);
         let initial = alignment(&point);
         // The second sense only matters while it could still give the shorter walk.
         while walked < WALK_LENGTH && best.as_ref().is_none_or(|b| walked < b.arc_length) {
-            let Some(next) = step(&map, &point, WALK_STEP, floor, tol) else {
-                break;
+            // A step is taken inside the joint limits, turning by at most WALK_TURN.
+            let next = step(&walker, &point, h)
+                .filter(|(p, _)| within(&p.q))
+                .map(|next| {
+                    let turn = angle(&next.0.tangent, &point.tangent).max(angle(&next.0.lost, &point.lost));
+                    (next, turn)
+                });
+            let (next, turn) = match next {
+                Some((next, turn)) if turn <= WALK_TURN => (next, turn),
+                failed => {
+                    // The turn grows with the step: aim at 80 % of the largest, at least halving.
+                    h *= failed.map_or(0.5, |(_, turn)| (0.8 * WALK_TURN / turn).min(0.5));
+                    if h < WALK_STEP / 8.0 {
+                        break;
+                    }
+                    continue;
+                }
             };
-            if !within(&next.0.q) {
-                break;
-            }
             drift = drift.max(next.1);
             let g = alignment(&next.0);
             if g * initial <= 0.0 {
-                // Bisect the step on the sign of the alignment.
-                let (mut lo, mut hi) = (0.0, WALK_STEP);
-                let mut found = next.0;
-                for _ in 0..40 {
-                    let mid = 0.5 * (lo + hi);
-                    let Some((p, d)) = step(&map, &point, mid, floor, tol) else {
-                        break;
-                    };
-                    drift = drift.max(d);
-                    if alignment(&p) * initial <= 0.0 {
-                        hi = mid;
-                        found = p;
-                    } else {
-                        lo = mid;
-                    }
-                }
-                let arc = walked + hi;
+                let (found, d) =
+                    sign_change(&walker, &point, (next.0, h), (alignment(&point), g), &alignment);
+                drift = drift.max(d);
+                let arc = walked + arc_between(&point, &found);
                 if best.as_ref().is_none_or(|b| arc < b.arc_length) {
                     best = finish(robot, rows, q0, found, arc, drift, &target)?;
                     if let Some(b) = best.as_mut() {
-                        b.tangent = start.normalize() * sign;
+                        b.tangent = &start * sign;
                     }
                 }
                 break;
             }
-            walked += WALK_STEP;
+            walked += arc_between(&point, &next.0);
             point = next.0;
+            // Toward 80 % of the largest turn, at most doubling.
+            h = (h * (0.8 * WALK_TURN / turn.max(f64::MIN_POSITIVE)).min(2.0)).min(WALK_STEP_MAX);
         }
     }
     Ok(best)
 }
 
+/// The point within the step `(end, h)` of length `h` from `point` at which the alignment
+/// changes sign, `(g_lo, g_hi)` its values at `point` and `end` (of the other sign, or zero):
+/// regula falsi with the Illinois rule on the bracket, each trial point a corrected step from
+/// `point`. Returns the point on the far side of the change and the largest map residual met.
+fn sign_change(
+    walker: &Walker<'_>,
+    point: &WalkPoint,
+    (end, h): (WalkPoint, f64),
+    (mut g_lo, mut g_hi): (f64, f64),
+    alignment: &dyn Fn(&WalkPoint) -> f64,
+) -> (WalkPoint, f64) {
+    let (mut lo, mut hi) = (0.0, h);
+    let mut found = end;
+    let mut drift = 0.0_f64;
+    // Which end moved last, to halve the stale one's value (Illinois).
+    let mut last = 0_i8;
+    for _ in 0..60 {
+        if g_hi == 0.0 || hi - lo <= 4.0 * f64::EPSILON * hi {
+            break;
+        }
+        let secant = hi - g_hi * (hi - lo) / (g_hi - g_lo);
+        // Inside the bracket, away from its ends by rounding at least.
+        let mid = if secant > lo && secant < hi {
+            secant
+        } else {
+            0.5 * (lo + hi)
+        };
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        let Some((p, d)) = step(walker, point, mid) else {
+            break;
+        };
+        drift = drift.max(d);
+        let g = alignment(&p);
+        if g * g_hi >= 0.0 {
+            hi = mid;
+            g_hi = g;
+            found = p;
+            if last == 1 {
+                g_lo *= 0.5;
+            }
+            last = 1;
+        } else {
+            lo = mid;
+            g_lo = g;
+            if last == -1 {
+                g_hi *= 0.5;
+            }
+            last = -1;
+        }
+    }
+    (found, drift)
+}
+
 /// One predictor–corrector step of length `h` from `point`; the corrected point and the map's
 /// residual there. `None` when the corrector fails or the configuration stops being singular.
-fn step(
-    map: &TaskMap<'_>,
-    point: &WalkPoint,
-    h: f64,
-    floor: f64,
-    tol: &Tolerances,
-) -> Option<(WalkPoint, f64)> {
-    let predicted = &point.q + &point.tangent * h;
-    let (q, residual) = correct(map, predicted, floor)?;
-    let (_, jac) = map.value_and_jacobian(q.as_slice()).ok()?;
-    let (mut lost, mut tangent, svd) = lost_pair(&jac)?;
-    if svd.sigma_min() > tol.rank_tolerance(svd.sigma_max(), 0.0) {
+fn step(walker: &Walker<'_>, point: &WalkPoint, h: f64) -> Option<(WalkPoint, f64)> {
+    let (q, residual, svd) = correct(walker, point, h)?;
+    if svd.sigma_min() > walker.tol.rank_tolerance(svd.sigma_max(), 0.0) {
         return None;
     }
-    if tangent.dot(&point.tangent) < 0.0 {
-        tangent.neg_mut();
-    }
-    if lost.dot(&point.lost) < 0.0 {
-        lost.neg_mut();
-    }
-    Some((WalkPoint { q, tangent, lost }, residual))
+    Some((WalkPoint::new(q, &svd, (&point.tangent, &point.lost)), residual))
 }
 
 /// The reconfiguration ending at `end`, with the rate that then tracks `target`.
@@ -446,10 +559,9 @@ fn finish(
 ) -> Result<Option<Reconfiguration>> {
     let j = crate::kinematics::Task::Rows(rows.to_vec())
         .select(&robot.jacobian(end.q.as_slice(), Frame::Base)?)?;
-    let Some((lost, _, svd)) = lost_pair(&j) else {
-        return Ok(None);
-    };
+    let svd = Svd::new(&j)?;
     let m = j.nrows();
+    let lost = svd.u.column(m - 1);
     let mut qdot = DVector::zeros(j.ncols());
     for i in 0..m - 1 {
         qdot += svd.v.column(i) * (svd.u.column(i).dot(target) / svd.sigma[i]);
@@ -470,6 +582,66 @@ fn finish(
 mod tests {
     use super::*;
     use crate::catalog;
+
+    /// The walk's end and arc length against the same curve traced independently: 4000 points
+    /// of `f(q) = 0` with `t₀ᵀ(q − q₀) = s` (Gauss–Newton on all the task rows and that
+    /// coordinate, `t₀` the start tangent), their chords summed.
+    #[test]
+    fn the_walk_ends_on_the_curve_and_measures_its_arc() {
+        use crate::classification::Classification;
+        let robot = catalog::ur5();
+        let rows: Vec<usize> = (0..6).collect();
+        let q0 = [0.3, -1.0, 0.7, 0.4, 0.0, 0.2];
+        let analysis = robot.analyze(&q0, &crate::AnalysisOptions::default()).unwrap();
+        let Classification::SelfMotion { tangent } = &analysis.classification else {
+            panic!("not a self-motion: {}", analysis.classification);
+        };
+        let u = analysis.singular_directions.column(0).into_owned();
+        let w = DVector::from_vec(vec![0.3, -0.2, 0.5, 0.1, 0.7, -0.4]).normalize();
+        let map = TaskMap::new(&robot, &rows, &q0).unwrap();
+        let origin = DVector::from_column_slice(&q0);
+        for target in [u.clone(), (&u + &w * 0.5).normalize()] {
+            let walk = follow_self_motion(&robot, &rows, &q0, tangent, &target, &Tolerances::default())
+                .unwrap()
+                .expect("a reconfiguration");
+            let t0 = &walk.tangent;
+            let on_curve = |s: f64, mut q: DVector<f64>| {
+                for _ in 0..20 {
+                    let (value, jac) = map.value_and_jacobian(q.as_slice()).unwrap();
+                    let mut system = DMatrix::zeros(7, 6);
+                    system.rows_mut(0, 6).copy_from(&jac);
+                    system.row_mut(6).copy_from(&t0.transpose());
+                    let mut residual = DVector::zeros(7);
+                    residual.rows_mut(0, 6).copy_from(&value);
+                    residual[6] = t0.dot(&(&q - &origin)) - s;
+                    if residual.amax() < 1e-15 {
+                        break;
+                    }
+                    q -= system.svd(true, true).solve(&residual, 1e-12).unwrap();
+                }
+                q
+            };
+            let end = t0.dot(&walk.joint_travel);
+            let points = 4000;
+            let mut previous = origin.clone();
+            let mut length = 0.0;
+            for i in 1..=points {
+                let s = end * f64::from(i) / f64::from(points);
+                let p = on_curve(s, &previous + &walk.joint_travel / f64::from(points));
+                length += (&p - &previous).norm();
+                previous = p;
+            }
+            let gap = (&previous - &walk.q).amax();
+            assert!(gap < 1e-9, "the walk ends {gap:e} off the traced curve");
+            let error = (walk.arc_length - length).abs() / length;
+            assert!(
+                error < 1e-6,
+                "arc {} against the traced {length} (relative {error:e})",
+                walk.arc_length
+            );
+            assert!(walk.residual_alignment < 1e-12, "{}", walk.residual_alignment);
+        }
+    }
 
     /// `D³f` along a straight line by central differences of the map, against
     /// [`crate::second_order::Derivatives::map_third_order`], on a task that drops angular rows.
