@@ -287,7 +287,8 @@ const WALK_LENGTH: f64 = 2.0 * std::f64::consts::PI;
 const WALK_TURN: f64 = 0.1;
 
 /// One point of the walk: configuration, tangent and lost direction, signs continuous, and the
-/// regular rows `U_r` (m × (m − 1)) of the map's Jacobian there.
+/// regular rows `U_rᵀ` ((m − 1) × m) of the map's Jacobian there.
+#[derive(Clone)]
 struct WalkPoint {
     q: DVector<f64>,
     tangent: DVector<f64>,
@@ -312,7 +313,7 @@ impl WalkPoint {
             q,
             tangent,
             lost,
-            held: svd.u.columns(0, m - 1).into_owned(),
+            held: svd.u.columns(0, m - 1).transpose(),
         }
     }
 }
@@ -326,7 +327,7 @@ struct Walker<'a> {
 }
 
 /// Newton's method back onto the self-motion from `point.q + h·point.tangent`: on
-/// `U_rᵀ f(q) = 0` (`U_r` the regular rows at `point`, held for the whole step: near the curve
+/// `U_rᵀ f(q) = 0` (`U_rᵀ` the regular rows at `point`, held for the whole step: near the curve
 /// this set is the curve, since `f` vanishes on it and `U_rᵀ J` has full rank m − 1), with
 /// `tᵀ(q − q_predicted) = 0` fixing where along it, each step the minimum-norm solution of the
 /// linearised equations. Returns the configuration, `|f|` there (rounding on an exact
@@ -335,20 +336,20 @@ fn correct(walker: &Walker<'_>, point: &WalkPoint, h: f64) -> Option<(DVector<f6
     let (map, floor) = (&walker.map, walker.floor);
     let mut q = &point.q + &point.tangent * h;
     let predicted = q.clone();
-    let (n, r) = (q.len(), point.held.ncols());
+    let (n, r) = (q.len(), point.held.nrows());
     let mut system = DMatrix::zeros(r + 1, n);
     system.row_mut(r).copy_from(&point.tangent.transpose());
     let mut previous = f64::INFINITY;
     for _ in 0..NEWTON_STEPS {
         let (value, jac) = map.value_and_jacobian(q.as_slice()).ok()?;
-        let held = point.held.transpose() * &value;
+        let held = &point.held * &value;
         let size = held.amax();
         if size <= floor || (size >= previous && size <= 100.0 * floor) {
             let svd = Svd::new(&jac).ok()?;
             return Some((q, value.amax(), svd));
         }
         previous = size;
-        system.rows_mut(0, r).copy_from(&(point.held.transpose() * &jac));
+        system.rows_mut(0, r).copy_from(&(&point.held * &jac));
         let mut residual = DVector::zeros(r + 1);
         residual.rows_mut(0, r).copy_from(&held);
         residual[r] = point.tangent.dot(&(&q - &predicted));
@@ -428,10 +429,8 @@ pub fn follow_self_motion(
     let mut best: Option<Reconfiguration> = None;
     for sign in [1.0, -1.0] {
         let mut point = WalkPoint {
-            q: origin.q.clone(),
             tangent: &start * sign,
-            lost: origin.lost.clone(),
-            held: origin.held.clone(),
+            ..origin.clone()
         };
         let mut drift = 0.0_f64;
         let mut walked = 0.0;
