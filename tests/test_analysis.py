@@ -435,31 +435,38 @@ def test_the_upright_ur5_has_a_cone_inside_a_half_space(ur5: singid.Robot) -> No
     coverage = cone.coverage()
     assert 0.1 < coverage < 0.5
     assert cone.coverage(samples=400) == coverage
+
+    # The lost directions' basis is arbitrary (THEORY.md §7): besides its ±u_k, try directions
+    # that are second-order images of null rates, inside by construction, and their opposites.
+    def image_of(x: np.ndarray) -> np.ndarray:
+        return lost @ np.array([x @ form @ x for form in cone.forms])
+
+    rng = np.random.default_rng(3)
+    images = [image_of(x) for x in rng.normal(size=(3, p))]
+    directions = [sign * lost[:, k] for k in range(3) for sign in (1.0, -1.0)]
+    directions += [sign * d / np.linalg.norm(d) for d in images for sign in (1.0, -1.0)]
     # Where it is inside, the null rate is a unit joint rate in the null space of J whose
     # second-order image points along the direction; the escape follows the cone.
     verdicts = set()
-    for k in range(3):
-        for sign in (1.0, -1.0):
-            direction = sign * lost[:, k]
-            where, null_rate = cone.reach(direction)
-            verdicts.add(where)
-            out = ur5.escape(UR5_UPRIGHT, direction)
-            if where == "inside":
-                assert null_rate is not None
-                assert np.linalg.norm(null_rate) == pytest.approx(1.0, abs=1e-9)
-                assert np.linalg.norm(analysis.jacobian @ null_rate) < 1e-12
-                x = cone.null_basis.T @ null_rate
-                image = lost @ np.array([x @ form @ x for form in cone.forms])
-                assert image @ direction == pytest.approx(np.linalg.norm(image), rel=1e-6)
-                assert out.feasibility == "feasible"
-                assert out.order == 2
-            else:
-                assert null_rate is None
-                expected = "infeasible" if where == "outside" else "undecided"
-                assert out.feasibility == expected
-            # The cone lies in the half-space: nothing inside points against the axis.
-            if where == "inside":
-                assert direction @ axis > 0
+    for direction in directions:
+        where, null_rate = cone.reach(direction)
+        verdicts.add(where)
+        out = ur5.escape(UR5_UPRIGHT, direction)
+        if where == "inside":
+            assert null_rate is not None
+            assert np.linalg.norm(null_rate) == pytest.approx(1.0, abs=1e-9)
+            assert np.linalg.norm(analysis.jacobian @ null_rate) < 1e-12
+            image = image_of(cone.null_basis.T @ null_rate)
+            assert image @ direction == pytest.approx(np.linalg.norm(image), rel=1e-6)
+            assert out.feasibility == "feasible"
+            assert out.order == 2
+        else:
+            assert null_rate is None
+            expected = "infeasible" if where == "outside" else "undecided"
+            assert out.feasibility == expected
+        # The cone lies in the half-space: nothing inside points against the axis.
+        if where == "inside":
+            assert direction @ axis > 0
     assert "inside" in verdicts
     assert "outside" in verdicts
     with pytest.raises(singid.ShapeError, match="direction"):

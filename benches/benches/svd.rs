@@ -1,6 +1,6 @@
-//! Dense SVD of `6 × n` task Jacobians, nalgebra against faer, for chains longer than the
-//! fixed-size loop handles: the measurement behind singid's choice of faer for the general
-//! analysis (`singid::Svd`).
+//! Dense SVD of `6 × n` task Jacobians: nalgebra, faer and `singid::Svd` (preconditioned
+//! one-sided Jacobi on the stack up to n = 8, faer beyond): the measurement behind both
+//! choices.
 //!
 //! `cargo bench -p singid-bench --bench svd`
 
@@ -15,7 +15,7 @@ fn svd(c: &mut Criterion) {
     let mut rng = StdRng::seed_from_u64(11);
     let mut g = c.benchmark_group("svd_6xn");
     g.throughput(Throughput::Elements(1));
-    for n in [6usize, 12, 24, 48, 96] {
+    for n in [6usize, 7, 12, 24, 48, 96] {
         let m = DMatrix::<f64>::from_fn(6, n, |_, _| rng.random_range(-1.0..1.0));
         let f = faer::Mat::<f64>::from_fn(6, n, |r, c| m[(r, c)]);
         g.bench_with_input(BenchmarkId::new("nalgebra_full", n), &m, |b, m| {

@@ -121,8 +121,10 @@ impl Partition {
         let rcond = if r == 0 {
             1.0
         } else {
-            let s = k_p.singular_values();
-            let (max, min) = (s.max(), s.min());
+            let (max, min) = crate::svd::singular_value_range(&k_p).unwrap_or_else(|| {
+                let s = k_p.singular_values();
+                (s.max(), s.min())
+            });
             if max > 0.0 {
                 min / max
             } else {

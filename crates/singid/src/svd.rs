@@ -1,11 +1,17 @@
 //! Full singular value decomposition of a task Jacobian, rank and singular directions.
 //!
-//! [`Svd`] is faer's bidiagonal SVD. One-sided Jacobi (`Hestenes`, crate-private) serves the
-//! singularity search, which needs `J v_i` for the right singular vectors and `σ_min` to `ε σ₁`.
+//! [`Svd`] is one-sided Jacobi preconditioned by a pivoted QR for task Jacobians of up to
+//! 6 × 8, faer's bidiagonal SVD beyond. One-sided Jacobi alone (`Hestenes`, crate-private) serves
+//! the singularity search, which needs `J v_i` for the right singular vectors and `σ_min` to `ε σ₁`.
 
 use nalgebra::{DMatrix, DVector};
 
 use crate::error::{Error, Result};
+
+/// Most rows of the stack SVD ([`Svd::preconditioned_jacobi`]): a full task.
+const SMALL_ROWS: usize = 6;
+/// Most columns of the stack SVD.
+const SMALL_COLS: usize = 8;
 
 /// `J = U Σ Vᵀ` with full factors: `U` is m × m, `V` is n × n, and `sigma` holds the
 /// `min(m, n)` singular values in non-increasing order, followed by zeros up to length m when
@@ -21,13 +27,26 @@ pub struct Svd {
 }
 
 impl Svd {
-    /// Computes the full SVD with faer.
+    /// Computes the full SVD: for `m ≤ 6` rows and `m ≤ n ≤ 8` columns (the task Jacobians of
+    /// the chains the stack paths serve) by one-sided Jacobi preconditioned by a pivoted QR
+    /// (see `preconditioned_jacobi`), otherwise, or should that not converge, with faer.
     ///
     /// # Errors
     /// [`Error::NonFinite`] when `j` has a non-finite entry, [`Error::InvalidParameter`] when
     /// the SVD does not converge.
     pub fn new(j: &DMatrix<f64>) -> Result<Self> {
         crate::error::check_finite("Jacobian", j.as_slice())?;
+        let (m, n) = j.shape();
+        if (1..=SMALL_ROWS).contains(&m) && (m..=SMALL_COLS).contains(&n) {
+            if let Some(svd) = Self::preconditioned_jacobi(j) {
+                return Ok(svd);
+            }
+        }
+        Self::faer(j)
+    }
+
+    /// faer's bidiagonal SVD.
+    fn faer(j: &DMatrix<f64>) -> Result<Self> {
         let (m, n) = j.shape();
         let mat = faer::Mat::<f64>::from_fn(m, n, |r, c| j[(r, c)]);
         let svd = mat.svd().map_err(|e| Error::InvalidParameter {
@@ -41,6 +60,88 @@ impl Svd {
         let k = m.min(n);
         let sigma = DVector::from_fn(m, |i, _| if i < k { s[i] } else { 0.0 });
         Ok(Self { u, sigma, v })
+    }
+
+    /// The SVD of a finite `j` (m × n, `1 ≤ m ≤ 6`, `m ≤ n ≤ 8`) on the stack, after
+    /// Drmač and Veselić's preconditioned one-sided Jacobi:
+    ///
+    /// 1. `j` is scaled by a power of two (exactly) to a largest entry in `[1, 2)`;
+    /// 2. Householder QR with column pivoting of `Jᵀ`: `Jᵀ P = Q R` (Q n × n, R m × m upper
+    ///    triangular, rows of decreasing weight);
+    /// 3. one-sided Jacobi on `X = Rᵀ`: `X W = B`, the columns of B orthogonal to working
+    ///    precision: `R Rᵀ` is closer to diagonal than `J Jᵀ`, so it takes fewer sweeps (four
+    ///    or five on the UR5's Jacobians, the last rotating nothing, against seven for plain
+    ///    Jacobi on J);
+    /// 4. `J = P Rᵀ Q₁ᵀ = (P B Σ⁻¹) Σ (Q₁ W)ᵀ`: `U = P B Σ⁻¹`, `V = [Q₁ W, Q₂]`.
+    ///
+    /// The rotations keep `B`'s columns orthogonal *relative* to their norms, so `u_i = b_i/σ_i`
+    /// is orthonormal to `ε` however small `σ_i` is, and the lost directions are accurate to
+    /// `ε σ_1/σ_r` as the problem allows; a column of B that is exactly zero (or whose square
+    /// underflows) is completed by Gram–Schmidt. `Q₂` spans the null space of the row space
+    /// exactly. `None` where the sweeps do not converge or a result is not finite.
+    fn preconditioned_jacobi(j: &DMatrix<f64>) -> Option<Self> {
+        let (m, n) = j.shape();
+        let amax = j.amax();
+        if amax == 0.0 {
+            return Some(Self {
+                u: DMatrix::identity(m, m),
+                sigma: DVector::zeros(m),
+                v: DMatrix::identity(n, n),
+            });
+        }
+        let qr = PivotedQr::new(j, amax);
+        let (scale, perm) = (qr.scale, qr.perm);
+        let q = qr.q();
+        let mut x = qr.r_transpose();
+        let mut w = [0.0; SMALL_ROWS * SMALL_ROWS];
+        for i in 0..m {
+            w[i * m + i] = 1.0;
+        }
+        let mut norm2 = [0.0; SMALL_ROWS];
+        if jacobi_sweeps(&mut x[..m * m], m, m, &mut w[..m * m], &mut norm2) >= MAX_SWEEPS {
+            return None;
+        }
+        for (i, s) in norm2.iter_mut().enumerate().take(m) {
+            *s = column_norm2(&x, m, i);
+        }
+        // Decreasing σ (insertion sort, stable).
+        let mut order = [0usize; SMALL_ROWS];
+        for i in 0..m {
+            let mut at = i;
+            while at > 0 && norm2[order[at - 1]] < norm2[i] {
+                order[at] = order[at - 1];
+                at -= 1;
+            }
+            order[at] = i;
+        }
+        let mut u = DMatrix::zeros(m, m);
+        let mut sigma = DVector::zeros(m);
+        let mut v = DMatrix::zeros(n, n);
+        let mut completed = 0;
+        for (i, &o) in order.iter().take(m).enumerate() {
+            let s = norm2[o].sqrt();
+            sigma[i] = s / scale;
+            if norm2[o] > 0.0 {
+                for k in 0..m {
+                    u[(perm[k], i)] = x[o * m + k] / s;
+                }
+            } else {
+                completed += 1;
+            }
+            for r in 0..n {
+                v[(r, i)] = (0..m).map(|k| q[k * n + r] * w[o * m + k]).sum();
+            }
+        }
+        for c in m..n {
+            for r in 0..n {
+                v[(r, c)] = q[c * n + r];
+            }
+        }
+        if completed > 0 {
+            complete_orthonormal(&mut u, m - completed);
+        }
+        let finite = |x: &DMatrix<f64>| x.iter().all(|e| e.is_finite());
+        (finite(&u) && finite(&v) && sigma.iter().all(|s| s.is_finite())).then_some(Self { u, sigma, v })
     }
 
     /// Largest singular value `σ_1` (the scale of the problem).
@@ -81,60 +182,20 @@ pub(crate) struct Hestenes {
     pub(crate) b: Vec<f64>,
     /// `‖b_i‖`, decreasing.
     pub(crate) norms: Vec<f64>,
-    /// Sweeps run, the last one without a rotation unless [`Hestenes::MAX_SWEEPS`] ran out.
+    /// Sweeps run, the last one without a rotation unless [`MAX_SWEEPS`] ran out.
     #[cfg_attr(not(test), allow(dead_code))]
     sweeps: usize,
 }
 
 impl Hestenes {
-    const MAX_SWEEPS: usize = 60;
-
     /// Decomposes the column-major `b` (`rows × cols`).
     pub(crate) fn new(mut b: Vec<f64>, rows: usize, cols: usize) -> Self {
         let mut v = vec![0.0; cols * cols];
         for i in 0..cols {
             v[i * cols + i] = 1.0;
         }
-        let column_norm2 =
-            |b: &[f64], i: usize| b[i * rows..(i + 1) * rows].iter().map(|x| x * x).sum::<f64>();
-        // A computed dot product of `rows` terms carries an error up to `rows ε ‖b_p‖ ‖b_q‖`: a
-        // tighter test rotates a rounding-level column against the others forever.
-        let tolerance = rows.max(1) as f64 * f64::EPSILON;
-        let mut sweeps = 0;
-        while sweeps < Self::MAX_SWEEPS {
-            sweeps += 1;
-            let mut rotated = false;
-            for p in 0..cols {
-                for q in p + 1..cols {
-                    let (alpha, beta) = (column_norm2(&b, p), column_norm2(&b, q));
-                    let (bp, bq) = (&b[p * rows..(p + 1) * rows], &b[q * rows..(q + 1) * rows]);
-                    let gamma: f64 = bp.iter().zip(bq).map(|(x, y)| x * y).sum();
-                    // A column whose squared norm underflows is zero for every purpose here.
-                    if alpha == 0.0 || beta == 0.0 || gamma.abs() <= tolerance * alpha.sqrt() * beta.sqrt() {
-                        continue;
-                    }
-                    let zeta = (beta - alpha) / (2.0 * gamma);
-                    // The smaller root of t² + 2ζt − 1 = 0 (1/(2ζ) where ζ² would overflow).
-                    let t = if zeta.abs() < 1e150 {
-                        zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt())
-                    } else {
-                        0.5 / zeta
-                    };
-                    if t == 0.0 {
-                        continue;
-                    }
-                    rotated = true;
-                    let c = 1.0 / (1.0 + t * t).sqrt();
-                    let s = c * t;
-                    rotate(&mut b, rows, p, q, c, s);
-                    rotate(&mut v, cols, p, q, c, s);
-                }
-            }
-            if !rotated {
-                break;
-            }
-        }
-        let raw: Vec<f64> = (0..cols).map(|i| column_norm2(&b, i).sqrt()).collect();
+        let sweeps = jacobi_sweeps(&mut b, rows, cols, &mut v, &mut vec![0.0; cols]);
+        let raw: Vec<f64> = (0..cols).map(|i| column_norm2(&b, rows, i).sqrt()).collect();
         let mut order: Vec<usize> = (0..cols).collect();
         order.sort_by(|&i, &j| raw[j].total_cmp(&raw[i]));
         let pick = |m: &[f64], len: usize| -> Vec<f64> {
@@ -164,12 +225,257 @@ impl Hestenes {
     }
 }
 
+/// Most sweeps of [`jacobi_sweeps`]; one that runs out has not converged.
+const MAX_SWEEPS: usize = 60;
+
+/// `‖b_i‖²` of column i of the column-major `b` with `rows` rows.
+fn column_norm2(b: &[f64], rows: usize, i: usize) -> f64 {
+    b[i * rows..(i + 1) * rows].iter().map(|x| x * x).sum()
+}
+
+/// One-sided Jacobi sweeps on the column-major `b` (`rows × cols`): plane rotations of column
+/// pairs, accumulated into the column-major `v` (`cols × cols`; empty: not accumulated), until a
+/// sweep rotates nothing (every pair orthogonal to working precision, see [`Hestenes`]) or
+/// [`MAX_SWEEPS`] ran. `norm2` (length `cols`) is scratch for the squared column norms,
+/// computed anew at each sweep's start and updated by each rotation (`α − tγ`, `β + tγ`).
+/// Returns the sweeps run.
+fn jacobi_sweeps(b: &mut [f64], rows: usize, cols: usize, v: &mut [f64], norm2: &mut [f64]) -> usize {
+    // A computed dot product of `rows` terms carries an error up to `rows ε ‖b_p‖ ‖b_q‖`: a
+    // tighter test rotates a rounding-level column against the others forever.
+    let tolerance = rows.max(1) as f64 * f64::EPSILON;
+    let mut sweeps = 0;
+    while sweeps < MAX_SWEEPS {
+        sweeps += 1;
+        for (i, n2) in norm2.iter_mut().enumerate().take(cols) {
+            *n2 = column_norm2(b, rows, i);
+        }
+        let mut rotated = false;
+        for p in 0..cols {
+            for q in p + 1..cols {
+                let (alpha, beta) = (norm2[p], norm2[q]);
+                // A column whose squared norm underflows is zero for every purpose here.
+                if alpha == 0.0 || beta == 0.0 {
+                    continue;
+                }
+                let (bp, bq) = (&b[p * rows..(p + 1) * rows], &b[q * rows..(q + 1) * rows]);
+                let gamma: f64 = bp.iter().zip(bq).map(|(x, y)| x * y).sum();
+                if gamma.abs() <= tolerance * alpha.sqrt() * beta.sqrt() {
+                    continue;
+                }
+                let zeta = (beta - alpha) / (2.0 * gamma);
+                // The smaller root of t² + 2ζt − 1 = 0 (1/(2ζ) where ζ² would overflow).
+                let t = if zeta.abs() < 1e150 {
+                    zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt())
+                } else {
+                    0.5 / zeta
+                };
+                if t == 0.0 {
+                    continue;
+                }
+                rotated = true;
+                let c = 1.0 / (1.0 + t * t).sqrt();
+                let s = c * t;
+                rotate(b, rows, p, q, c, s);
+                if !v.is_empty() {
+                    rotate(v, cols, p, q, c, s);
+                }
+                // Cancellation may leave a shrinking column's update off by ε α (even below 0):
+                // it only steers this sweep; the next starts from exact norms, and the last,
+                // which rotates nothing, judges convergence on them.
+                norm2[p] = (alpha - t * gamma).max(0.0);
+                norm2[q] = (beta + t * gamma).max(0.0);
+            }
+        }
+        if !rotated {
+            break;
+        }
+    }
+    sweeps
+}
+
+/// `Jᵀ P = Q R` for a finite, non-zero `j` (m × n, `m ≤ 6`, `m ≤ n ≤ 8`) scaled by a power
+/// of two (exactly) to a largest entry in `[1, 2)`: Householder QR with column pivoting (the
+/// column of largest remaining norm first), on the stack.
+struct PivotedQr {
+    m: usize,
+    n: usize,
+    /// The power of two `j` was scaled by.
+    scale: f64,
+    /// `P`: column k of `Jᵀ P` is row `perm[k]` of J.
+    perm: [usize; SMALL_ROWS],
+    /// R in the upper triangle of the reduced `A = Jᵀ P` (n × m, column-major).
+    a: [f64; SMALL_ROWS * SMALL_COLS],
+    /// Householder vectors, column k holding `v_k` in rows `k..n`.
+    reflectors: [f64; SMALL_ROWS * SMALL_COLS],
+    /// `β_k` of `H_k = I − β_k v_k v_kᵀ` (0: no reflection).
+    betas: [f64; SMALL_ROWS],
+}
+
+impl PivotedQr {
+    /// The factorisation of `j`, whose largest magnitude is `amax > 0`.
+    fn new(j: &DMatrix<f64>, amax: f64) -> Self {
+        let (m, n) = j.shape();
+        // A power of two: the scaling and its undoing are exact.
+        let exponent = (amax.log2().floor() as i32).clamp(-1000, 1000);
+        let scale = 2f64.powi(-exponent);
+        // A = Jᵀ (n × m), column-major: column c is row c of J.
+        let mut a = [0.0; SMALL_ROWS * SMALL_COLS];
+        for c in 0..m {
+            for r in 0..n {
+                a[c * n + r] = j[(c, r)] * scale;
+            }
+        }
+        let mut perm = [0usize; SMALL_ROWS];
+        for (i, p) in perm.iter_mut().enumerate() {
+            *p = i;
+        }
+        // Householder vectors, column k holding v_k in rows k..n, and their β_k.
+        let mut reflectors = [0.0; SMALL_ROWS * SMALL_COLS];
+        let mut betas = [0.0; SMALL_ROWS];
+        for k in 0..m {
+            let tail_norm2 =
+                |a: &[f64], c: usize| a[c * n + k..(c + 1) * n].iter().map(|x| x * x).sum::<f64>();
+            let (mut best, mut best_norm2) = (k, tail_norm2(&a, k));
+            for c in k + 1..m {
+                let norm2 = tail_norm2(&a, c);
+                if norm2 > best_norm2 {
+                    (best, best_norm2) = (c, norm2);
+                }
+            }
+            if best != k {
+                for r in 0..n {
+                    a.swap(k * n + r, best * n + r);
+                }
+                perm.swap(k, best);
+            }
+            let norm = best_norm2.sqrt();
+            if norm == 0.0 {
+                continue;
+            }
+            let x0 = a[k * n + k];
+            let alpha = if x0 >= 0.0 { -norm } else { norm };
+            // H = I − β v vᵀ with v = x − α e₁, vᵀv = 2‖x‖(‖x‖ + |x₀|).
+            let beta = 1.0 / (norm * (norm + x0.abs()));
+            reflectors[k * n + k] = x0 - alpha;
+            for r in k + 1..n {
+                reflectors[k * n + r] = a[k * n + r];
+                a[k * n + r] = 0.0;
+            }
+            a[k * n + k] = alpha;
+            betas[k] = beta;
+            let v = &reflectors[k * n + k..(k + 1) * n];
+            for c in k + 1..m {
+                let column = &mut a[c * n + k..(c + 1) * n];
+                let s = beta * v.iter().zip(column.iter()).map(|(x, y)| x * y).sum::<f64>();
+                for (y, x) in column.iter_mut().zip(v) {
+                    *y -= s * x;
+                }
+            }
+        }
+        Self {
+            m,
+            n,
+            scale,
+            perm,
+            a,
+            reflectors,
+            betas,
+        }
+    }
+
+    /// `Q = H₀ H₁ ⋯ H_{m−1}` (n × n, column-major), accumulated backwards (columns < k are still
+    /// e_j under H_k).
+    fn q(&self) -> [f64; SMALL_COLS * SMALL_COLS] {
+        let (m, n) = (self.m, self.n);
+        let mut q = [0.0; SMALL_COLS * SMALL_COLS];
+        for i in 0..n {
+            q[i * n + i] = 1.0;
+        }
+        for k in (0..m).rev() {
+            if self.betas[k] == 0.0 {
+                continue;
+            }
+            let v = &self.reflectors[k * n + k..(k + 1) * n];
+            for c in k..n {
+                let column = &mut q[c * n + k..(c + 1) * n];
+                let s = self.betas[k] * v.iter().zip(column.iter()).map(|(x, y)| x * y).sum::<f64>();
+                for (y, x) in column.iter_mut().zip(v) {
+                    *y -= s * x;
+                }
+            }
+        }
+        q
+    }
+
+    /// `X = Rᵀ` (m × m, column-major): column c is row c of R.
+    fn r_transpose(&self) -> [f64; SMALL_ROWS * SMALL_ROWS] {
+        let (m, n) = (self.m, self.n);
+        let mut x = [0.0; SMALL_ROWS * SMALL_ROWS];
+        for c in 0..m {
+            for r in c..m {
+                x[c * m + r] = self.a[r * n + c];
+            }
+        }
+        x
+    }
+}
+
 /// Columns p, q of a column-major matrix with `len` rows ← `(c x − s y, s x + c y)`.
+/// Requires `p < q`.
 fn rotate(m: &mut [f64], len: usize, p: usize, q: usize, c: f64, s: f64) {
-    for i in 0..len {
-        let (x, y) = (m[p * len + i], m[q * len + i]);
-        m[p * len + i] = c * x - s * y;
-        m[q * len + i] = s * x + c * y;
+    let (head, tail) = m.split_at_mut(q * len);
+    let xs = &mut head[p * len..(p + 1) * len];
+    for (x, y) in xs.iter_mut().zip(&mut tail[..len]) {
+        let (a, b) = (*x, *y);
+        *x = c * a - s * b;
+        *y = s * a + c * b;
+    }
+}
+
+/// The largest and smallest singular values of the square `a` (at most 6 × 6), on the stack:
+/// the preconditioned Jacobi of [`Svd::new`] without the vectors, accurate to `ε ‖a‖`. `None`
+/// for a larger `a`, a non-finite one, or should the sweeps not converge.
+pub(crate) fn singular_value_range(a: &DMatrix<f64>) -> Option<(f64, f64)> {
+    let (rows, cols) = a.shape();
+    if rows != cols || !(1..=SMALL_ROWS).contains(&rows) || !a.iter().all(|x| x.is_finite()) {
+        return None;
+    }
+    let amax = a.amax();
+    if amax == 0.0 {
+        return Some((0.0, 0.0));
+    }
+    let qr = PivotedQr::new(a, amax);
+    let mut x = qr.r_transpose();
+    let mut norm2 = [0.0; SMALL_ROWS];
+    if jacobi_sweeps(&mut x[..rows * rows], rows, rows, &mut [], &mut norm2) >= MAX_SWEEPS {
+        return None;
+    }
+    let norms = (0..rows).map(|i| column_norm2(&x, rows, i).sqrt() / qr.scale);
+    Some(norms.fold((0.0, f64::INFINITY), |(max, min), s| (s.max(max), s.min(min))))
+}
+
+/// Fills columns `from..` of the square `u`, whose first `from` columns are orthonormal, with
+/// an orthonormal completion: each the unit vector `e_t` with the largest component orthogonal
+/// to the columns before it, orthogonalised twice (classical Gram–Schmidt).
+fn complete_orthonormal(u: &mut DMatrix<f64>, from: usize) {
+    let m = u.nrows();
+    for i in from..m {
+        let mut best = (DVector::zeros(m), -1.0);
+        for t in 0..m {
+            let mut y = DVector::zeros(m);
+            y[t] = 1.0;
+            for _ in 0..2 {
+                for k in 0..i {
+                    let proj = u.column(k).dot(&y);
+                    y.axpy(-proj, &u.column(k), 1.0);
+                }
+            }
+            let norm = y.norm();
+            if norm > best.1 {
+                best = (y, norm);
+            }
+        }
+        u.set_column(i, &(best.0 / best.1));
     }
 }
 
@@ -230,7 +536,78 @@ mod tests {
             }
             assert!(h.norms.windows(2).all(|w| w[0] >= w[1]));
             assert!(h.norms[cols - 1] < 1e-15);
-            assert!(h.sweeps < Hestenes::MAX_SWEEPS, "{} sweeps", h.sweeps);
+            assert!(h.sweeps < MAX_SWEEPS, "{} sweeps", h.sweeps);
+        }
+    }
+
+    /// The stack SVD against its definition and nalgebra's singular values, on full-rank and
+    /// rank-deficient matrices, exactly zero rows, and entries near both ends of the range.
+    #[test]
+    fn preconditioned_jacobi_is_an_svd() {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(8);
+        for (m, n) in [(1, 1), (1, 4), (3, 3), (3, 6), (5, 7), (6, 6), (6, 7), (6, 8)] {
+            for case in 0..6 {
+                let mut j = DMatrix::from_fn(m, n, |_, _| rng.random::<f64>() - 0.5);
+                if case >= 1 && n >= 2 {
+                    // Rank deficiency: one row a combination of the others (or zero for m = 1).
+                    let row = if m == 1 {
+                        j.row(0) * 0.0
+                    } else {
+                        j.row(0) * 0.3 - j.row(m - 2) * 1.7
+                    };
+                    j.set_row(m - 1, &row);
+                }
+                if case >= 2 && m >= 3 {
+                    j.row_mut(1).fill(0.0);
+                }
+                let scale = [1.0, 1.0, 1.0, 1e-200, 1e140, 3.7][case];
+                j *= scale;
+                let svd = Svd::preconditioned_jacobi(&j).expect("converges");
+                // ‖J‖_F bounds, without the squares that underflow at 1e-200.
+                let norm = j.amax() * ((m * n) as f64).sqrt();
+                assert!((svd.u.transpose() * &svd.u - DMatrix::identity(m, m)).norm() < 1e-14);
+                assert!((svd.v.transpose() * &svd.v - DMatrix::identity(n, n)).norm() < 1e-14);
+                let mut s = DMatrix::zeros(m, n);
+                for i in 0..m {
+                    s[(i, i)] = svd.sigma[i];
+                }
+                let rebuilt = &svd.u * s * svd.v.transpose();
+                assert!((rebuilt - &j).norm() <= 1e-14 * norm, "{m}×{n} case {case}");
+                let mut expected: Vec<f64> = j.singular_values().iter().copied().collect();
+                expected.sort_by(|x, y| y.total_cmp(x));
+                for (got, want) in svd.sigma.iter().zip(&expected) {
+                    assert!(
+                        (got - want).abs() <= 1e-14 * norm,
+                        "{:?} against {expected:?}",
+                        svd.sigma
+                    );
+                }
+                assert!(svd.sigma.as_slice().windows(2).all(|w| w[0] >= w[1]));
+                // The null space: the last n − m columns of V and those of vanishing σ.
+                for i in 0..n {
+                    if i >= m || svd.sigma[i] < 1e-14 * norm {
+                        assert!((&j * svd.v.column(i)).norm() <= 1e-14 * norm);
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn singular_value_range_is_nalgebras() {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(9);
+        for size in 1..=6 {
+            let mut a = DMatrix::from_fn(size, size, |_, _| rng.random::<f64>() - 0.5);
+            if size > 2 {
+                let row = a.row(0) * 1e-9 + a.row(1);
+                a.set_row(2, &row);
+            }
+            let (max, min) = singular_value_range(&a).expect("converges");
+            let s = a.singular_values();
+            assert!(
+                (max - s.max()).abs() < 1e-14 && (min - s.min()).abs() < 1e-14,
+                "{size}: {max} {min} {s}"
+            );
         }
     }
 
@@ -246,7 +623,7 @@ mod tests {
             a[5 * rows + i] = 1e-310 * (a[i] + 0.25);
         }
         let h = Hestenes::new(a.clone(), rows, cols);
-        assert!(h.sweeps < Hestenes::MAX_SWEEPS, "{} sweeps", h.sweeps);
+        assert!(h.sweeps < MAX_SWEEPS, "{} sweeps", h.sweeps);
         let matrix = DMatrix::from_column_slice(rows, cols, &a);
         let v = DMatrix::from_column_slice(cols, cols, &h.v);
         assert!((v.transpose() * &v - DMatrix::identity(cols, cols)).norm() < 1e-14);
