@@ -9,7 +9,9 @@
 //! self-motion's reconfiguration, which plans it; the corank ≥ 2 path; chains of more than 7
 //! joints; and the rare configurations the stack step leaves to the full SVD.
 //!
-//! One test in its own binary: no other test's thread allocates meanwhile.
+//! Its own binary without the test harness (`harness = false`): the harness's main thread sets
+//! up its wait for the test's result concurrently with the test, and those allocations were
+//! counted whenever the counted steps began first. Here nothing else runs.
 
 use std::alloc::System;
 
@@ -74,7 +76,11 @@ fn count(seen: &[usize; 7], name: &str) -> usize {
     seen[NAMES.iter().position(|&x| x == name).unwrap()]
 }
 
-#[test]
+fn main() {
+    regular_and_corank_one_steps_do_not_allocate();
+    println!("servo_allocation: no heap allocation in the counted steps");
+}
+
 fn regular_and_corank_one_steps_do_not_allocate() {
     let twist = [0.01, -0.02, 0.03, 0.1, 0.0, -0.1];
     let limited = ServoOptions {
