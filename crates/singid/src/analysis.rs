@@ -363,7 +363,9 @@ fn singular_terms(
     // Uᵀ J with the singular directions in their canonical signs.
     let mut u = analysis.svd.u.clone();
     u.columns_mut(r, m - r).copy_from(&analysis.singular_directions);
-    let rotated = u.transpose() * &analysis.jacobian;
+    // Column dot products: nalgebra's general product of dynamic matrices packs them for a
+    // large-matrix kernel.
+    let rotated = u.tr_mul(&analysis.jacobian);
     let k = rotated.rows(0, r).into_owned();
     let l = rotated.rows(r, m - r).into_owned();
     let partition = Partition::new(&k, choice)?;
@@ -382,7 +384,7 @@ fn singular_terms(
     for dir in analysis.singular_directions.column_iter() {
         let th = analysis.derivatives.theta(&dir.into_owned());
         let sym = symmetric_part(&th);
-        let unit = null_basis.transpose() * &sym * &null_basis;
+        let unit = null_basis.tr_mul(&sym.tr_mul(&null_basis));
         a.push(quadratic_coefficient(&partition.n, &th));
         let mut eig = symmetric_eigen(&unit).eigenvalues;
         check_finite(

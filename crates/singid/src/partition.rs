@@ -136,7 +136,9 @@ impl Partition {
         }
         let lu = k_p.clone().lu();
         let k_p_inv = lu.try_inverse().ok_or(Error::SingularPartition { rcond })?;
-        let kpinv_ks = &k_p_inv * &k_s;
+        // As column dot products: nalgebra's general product of dynamic matrices packs them
+        // for a large-matrix kernel.
+        let kpinv_ks = k_p_inv.transpose().tr_mul(&k_s);
         let mut m = DMatrix::zeros(n, r);
         let mut nmat = DMatrix::zeros(n, n - r);
         for (row, &joint) in primary.iter().enumerate() {

@@ -195,7 +195,9 @@ pub fn symmetric_part(theta: &DMatrix<f64>) -> DMatrix<f64> {
 /// `A = Nᵀ Θ N`, symmetrised ((n − r) square).
 #[must_use]
 pub fn quadratic_coefficient(n: &DMatrix<f64>, theta: &DMatrix<f64>) -> DMatrix<f64> {
-    n.transpose() * symmetric_part(theta) * n
+    // Products as column dot products (`tr_mul`; the symmetric part is its own transpose):
+    // nalgebra's general product of dynamic matrices packs them for a large-matrix kernel.
+    n.tr_mul(&symmetric_part(theta).tr_mul(n))
 }
 
 /// `B = Ẏᵀ Mᵀ (Θ + Θᵀ) N` (a row of length n − r, returned as a vector).

@@ -229,6 +229,7 @@ impl Hestenes {
 const MAX_SWEEPS: usize = 60;
 
 /// `‖b_i‖²` of column i of the column-major `b` with `rows` rows.
+#[inline]
 fn column_norm2(b: &[f64], rows: usize, i: usize) -> f64 {
     b[i * rows..(i + 1) * rows].iter().map(|x| x * x).sum()
 }
@@ -239,7 +240,29 @@ fn column_norm2(b: &[f64], rows: usize, i: usize) -> f64 {
 /// [`MAX_SWEEPS`] ran. `norm2` (length `cols`) is scratch for the squared column norms,
 /// computed anew at each sweep's start and updated by each rotation (`α − tγ`, `β + tγ`).
 /// Returns the sweeps run.
+///
+/// The square shapes of the stack SVD run as instances whose lengths are constants (the same
+/// operations in the same order, so the same bits), which lets the compiler unroll them.
 fn jacobi_sweeps(b: &mut [f64], rows: usize, cols: usize, v: &mut [f64], norm2: &mut [f64]) -> usize {
+    match (rows, cols) {
+        (3, 3) => sweeps_of::<3>(b, rows, cols, v, norm2),
+        (4, 4) => sweeps_of::<4>(b, rows, cols, v, norm2),
+        (5, 5) => sweeps_of::<5>(b, rows, cols, v, norm2),
+        (6, 6) => sweeps_of::<6>(b, rows, cols, v, norm2),
+        _ => sweeps_of::<0>(b, rows, cols, v, norm2),
+    }
+}
+
+/// [`jacobi_sweeps`] for `rows = cols = SIZE`, or for any shape where `SIZE = 0`.
+#[inline]
+fn sweeps_of<const SIZE: usize>(
+    b: &mut [f64],
+    rows: usize,
+    cols: usize,
+    v: &mut [f64],
+    norm2: &mut [f64],
+) -> usize {
+    let (rows, cols) = if SIZE == 0 { (rows, cols) } else { (SIZE, SIZE) };
     // A computed dot product of `rows` terms carries an error up to `rows ε ‖b_p‖ ‖b_q‖`: a
     // tighter test rotates a rounding-level column against the others forever.
     let tolerance = rows.max(1) as f64 * f64::EPSILON;
@@ -312,9 +335,21 @@ struct PivotedQr {
 }
 
 impl PivotedQr {
-    /// The factorisation of `j`, whose largest magnitude is `amax > 0`.
+    /// The factorisation of `j`, whose largest magnitude is `amax > 0`; the common shapes run
+    /// as instances whose lengths are constants (the same bits), as in [`jacobi_sweeps`].
     fn new(j: &DMatrix<f64>, amax: f64) -> Self {
-        let (m, n) = j.shape();
+        match j.shape() {
+            (5, 5) => Self::new_of::<5, 5>(j, amax),
+            (6, 6) => Self::new_of::<6, 6>(j, amax),
+            (6, 7) => Self::new_of::<6, 7>(j, amax),
+            _ => Self::new_of::<0, 0>(j, amax),
+        }
+    }
+
+    /// [`PivotedQr::new`] for `j` of shape `M × N`, or of any shape where `M = 0`.
+    #[inline]
+    fn new_of<const M: usize, const N: usize>(j: &DMatrix<f64>, amax: f64) -> Self {
+        let (m, n) = if M == 0 { j.shape() } else { (M, N) };
         // A power of two: the scaling and its undoing are exact.
         let exponent = (amax.log2().floor() as i32).clamp(-1000, 1000);
         let scale = 2f64.powi(-exponent);
@@ -386,7 +421,17 @@ impl PivotedQr {
     /// `Q = H₀ H₁ ⋯ H_{m−1}` (n × n, column-major), accumulated backwards (columns < k are still
     /// e_j under H_k).
     fn q(&self) -> [f64; SMALL_COLS * SMALL_COLS] {
-        let (m, n) = (self.m, self.n);
+        match (self.m, self.n) {
+            (6, 6) => self.q_of::<6, 6>(),
+            (6, 7) => self.q_of::<6, 7>(),
+            _ => self.q_of::<0, 0>(),
+        }
+    }
+
+    /// [`PivotedQr::q`] for the shape `M × N`, or any shape where `M = 0`.
+    #[inline]
+    fn q_of<const M: usize, const N: usize>(&self) -> [f64; SMALL_COLS * SMALL_COLS] {
+        let (m, n) = if M == 0 { (self.m, self.n) } else { (M, N) };
         let mut q = [0.0; SMALL_COLS * SMALL_COLS];
         for i in 0..n {
             q[i * n + i] = 1.0;
@@ -422,6 +467,7 @@ impl PivotedQr {
 
 /// Columns p, q of a column-major matrix with `len` rows ← `(c x − s y, s x + c y)`.
 /// Requires `p < q`.
+#[inline]
 fn rotate(m: &mut [f64], len: usize, p: usize, q: usize, c: f64, s: f64) {
     let (head, tail) = m.split_at_mut(q * len);
     let xs = &mut head[p * len..(p + 1) * len];
@@ -608,6 +654,29 @@ mod tests {
                 (max - s.max()).abs() < 1e-14 && (min - s.min()).abs() < 1e-14,
                 "{size}: {max} {min} {s}"
             );
+        }
+    }
+
+    /// The constant-length instances do what the general one does, bit for bit.
+    #[test]
+    #[allow(clippy::float_cmp)]
+    fn sweep_instances_equal_the_general_sweeps() {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(10);
+        for size in 3..=6 {
+            let b0: Vec<f64> = (0..size * size).map(|_| rng.random::<f64>() - 0.5).collect();
+            let run = |general: bool| {
+                let (mut b, mut v, mut norm2) = (b0.clone(), vec![0.0; size * size], vec![0.0; size]);
+                for i in 0..size {
+                    v[i * size + i] = 1.0;
+                }
+                let sweeps = if general {
+                    sweeps_of::<0>(&mut b, size, size, &mut v, &mut norm2)
+                } else {
+                    jacobi_sweeps(&mut b, size, size, &mut v, &mut norm2)
+                };
+                (b, v, sweeps)
+            };
+            assert_eq!(run(true), run(false), "size {size}");
         }
     }
 
