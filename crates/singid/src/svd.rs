@@ -496,8 +496,16 @@ pub(crate) fn singular_value_range(a: &DMatrix<f64>) -> Option<(f64, f64)> {
     if jacobi_sweeps(&mut x[..rows * rows], rows, rows, &mut [], &mut norm2) >= MAX_SWEEPS {
         return None;
     }
-    let norms = (0..rows).map(|i| column_norm2(&x, rows, i).sqrt() / qr.scale);
-    Some(norms.fold((0.0, f64::INFINITY), |(max, min), s| (s.max(max), s.min(min))))
+    let mut range: (f64, f64) = (0.0, f64::INFINITY);
+    for i in 0..rows {
+        // A reflection whose β underflowed leaves NaN: the caller's fallback decides.
+        let s = column_norm2(&x, rows, i).sqrt() / qr.scale;
+        if !s.is_finite() {
+            return None;
+        }
+        range = (range.0.max(s), range.1.min(s));
+    }
+    Some(range)
 }
 
 /// Fills columns `from..` of the square `u`, whose first `from` columns are orthonormal, with
