@@ -101,9 +101,6 @@ impl Svd {
         if jacobi_sweeps(&mut x[..m * m], m, m, &mut w[..m * m], &mut norm2) >= MAX_SWEEPS {
             return None;
         }
-        for (i, s) in norm2.iter_mut().enumerate().take(m) {
-            *s = column_norm2(&x, m, i);
-        }
         // Decreasing σ (insertion sort, stable).
         let mut order = [0usize; SMALL_ROWS];
         for i in 0..m {
@@ -238,8 +235,9 @@ fn column_norm2(b: &[f64], rows: usize, i: usize) -> f64 {
 /// pairs, accumulated into the column-major `v` (`cols × cols`; empty: not accumulated), until a
 /// sweep rotates nothing (every pair orthogonal to working precision, see [`Hestenes`]) or
 /// [`MAX_SWEEPS`] ran. `norm2` (length `cols`) is scratch for the squared column norms,
-/// computed anew at each sweep's start and updated by each rotation (`α − tγ`, `β + tγ`).
-/// Returns the sweeps run.
+/// computed anew at each sweep's start and updated by each rotation (`α − tγ`, `β + tγ`); after
+/// convergence it holds the exact squared norms the last sweep, which rotated nothing, started
+/// from. Returns the sweeps run.
 ///
 /// The square shapes of the stack SVD run as instances whose lengths are constants (the same
 /// operations in the same order, so the same bits), which lets the compiler unroll them.
@@ -497,9 +495,9 @@ pub(crate) fn singular_value_range(a: &DMatrix<f64>) -> Option<(f64, f64)> {
         return None;
     }
     let mut range: (f64, f64) = (0.0, f64::INFINITY);
-    for i in 0..rows {
+    for &n2 in &norm2[..rows] {
         // A reflection whose β underflowed leaves NaN: the caller's fallback decides.
-        let s = column_norm2(&x, rows, i).sqrt() / qr.scale;
+        let s = n2.sqrt() / qr.scale;
         if !s.is_finite() {
             return None;
         }
