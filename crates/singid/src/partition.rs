@@ -45,32 +45,182 @@ pub struct Partition {
 /// of the joint rates would be lost in `K_p⁻¹`.
 pub const MIN_RCOND: f64 = 1e-8;
 
+/// Entries of a scratch matrix kept on the stack (an 8 × 8 matrix, past any task's `K_p`).
+const STACK_ENTRIES: usize = 64;
+
+/// A scratch buffer of `len` zeros: on the stack up to [`STACK_ENTRIES`] entries, on the heap
+/// past them.
+struct Scratch {
+    stack: [f64; STACK_ENTRIES],
+    heap: Vec<f64>,
+    len: usize,
+}
+
+impl Scratch {
+    fn zeros(len: usize) -> Self {
+        let heap = if len > STACK_ENTRIES {
+            vec![0.0; len]
+        } else {
+            Vec::new()
+        };
+        Self {
+            stack: [0.0; STACK_ENTRIES],
+            heap,
+            len,
+        }
+    }
+
+    /// A copy of `a`'s entries, column-major.
+    fn of(a: &DMatrix<f64>) -> Self {
+        let mut s = Self::zeros(a.len());
+        s.as_mut_slice().copy_from_slice(a.as_slice());
+        s
+    }
+
+    fn as_slice(&self) -> &[f64] {
+        if self.len > STACK_ENTRIES {
+            &self.heap
+        } else {
+            &self.stack[..self.len]
+        }
+    }
+
+    fn as_mut_slice(&mut self) -> &mut [f64] {
+        if self.len > STACK_ENTRIES {
+            &mut self.heap
+        } else {
+            &mut self.stack[..self.len]
+        }
+    }
+}
+
+/// `Σ a_i b_i`, summed in order from zero (nalgebra's `dot` on vectors of under eight entries).
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).fold(0.0, |acc, (x, y)| acc + x * y)
+}
+
+/// `y ← a x + y`.
+fn axpy(y: &mut [f64], a: f64, x: &[f64]) {
+    for (yi, xi) in y.iter_mut().zip(x) {
+        *yi += a * xi;
+    }
+}
+
+/// Swaps rows `a` and `b` of the column-major `m` with columns of `rows` entries.
+fn swap_rows(m: &mut [f64], rows: usize, a: usize, b: usize) {
+    for col in m.chunks_exact_mut(rows) {
+        col.swap(a, b);
+    }
+}
+
 /// Column pivoting: the `r` columns of `k` (r × n) picked greedily by largest residual norm.
 fn pivot_columns(k: &DMatrix<f64>) -> Vec<usize> {
     let (r, n) = k.shape();
-    let mut residual = k.clone();
     let mut chosen = Vec::with_capacity(r);
+    if r == 0 {
+        return chosen;
+    }
+    let mut residual_buf = Scratch::of(k);
+    let residual = residual_buf.as_mut_slice();
+    let mut q_buf = Scratch::zeros(r);
+    let q = q_buf.as_mut_slice();
     for _ in 0..r {
-        let (best, _) = (0..n)
-            .filter(|c| !chosen.contains(c))
-            .map(|c| (c, residual.column(c).norm_squared()))
-            .fold((usize::MAX, -1.0), |acc, x| if x.1 > acc.1 { x } else { acc });
+        let mut best = (usize::MAX, -1.0);
+        for (c, col) in residual.chunks_exact(r).enumerate() {
+            if !chosen.contains(&c) {
+                let norm2 = dot(col, col);
+                if norm2 > best.1 {
+                    best = (c, norm2);
+                }
+            }
+        }
+        // A NaN norm is never the largest: take the first column left then.
+        let best = if best.0 == usize::MAX {
+            (0..n).find(|c| !chosen.contains(c)).unwrap_or(0)
+        } else {
+            best.0
+        };
         chosen.push(best);
-        let norm = residual.column(best).norm();
+        let col = &residual[best * r..(best + 1) * r];
+        let norm = dot(col, col).sqrt();
         if norm == 0.0 {
             continue;
         }
-        let q = residual.column(best) / norm;
+        for (qi, x) in q.iter_mut().zip(col) {
+            *qi = x / norm;
+        }
         // Twice-orthogonalised Gram–Schmidt: remove the new direction from every column.
         for _ in 0..2 {
-            for c in 0..n {
-                let proj = q.dot(&residual.column(c));
-                let mut col = residual.column_mut(c);
-                col.axpy(-proj, &q, 1.0);
+            for col in residual.chunks_exact_mut(r) {
+                let proj = dot(q, col);
+                axpy(col, -proj, q);
             }
         }
     }
     chosen
+}
+
+/// `K_p⁻¹` (r × r, column-major) by LU with partial pivoting, nalgebra's `LU::try_inverse`
+/// step for step; `None` where a pivot is zero.
+fn inverse(k_p: &DMatrix<f64>) -> Option<Scratch> {
+    let r = k_p.nrows();
+    if r == 0 {
+        return Some(Scratch::zeros(0));
+    }
+    let mut lu_buf = Scratch::of(k_p);
+    let lu = lu_buf.as_mut_slice();
+    // The row swaps, applied to the identity as they are made: `P I`.
+    let mut inv_buf = Scratch::zeros(r * r);
+    let inv = inv_buf.as_mut_slice();
+    for i in 0..r {
+        inv[i * r + i] = 1.0;
+    }
+    for i in 0..r {
+        // The first entry of largest magnitude on or under the diagonal.
+        let column = &lu[i * r..(i + 1) * r];
+        let mut piv = i;
+        for row in i + 1..r {
+            if column[row].abs() > column[piv].abs() {
+                piv = row;
+            }
+        }
+        let diag = column[piv];
+        if diag == 0.0 {
+            continue;
+        }
+        if piv != i {
+            swap_rows(lu, r, i, piv);
+            swap_rows(inv, r, i, piv);
+        }
+        let inv_diag = 1.0 / diag;
+        let (left, right) = lu.split_at_mut((i + 1) * r);
+        let multipliers = &mut left[i * r + i + 1..];
+        for x in multipliers.iter_mut() {
+            *x *= inv_diag;
+        }
+        for col in right.chunks_exact_mut(r) {
+            let pivot = col[i];
+            axpy(&mut col[i + 1..], -pivot, multipliers);
+        }
+    }
+    for b in inv.chunks_exact_mut(r) {
+        // L y = b, L unit lower triangular.
+        for i in 0..r.saturating_sub(1) {
+            let coeff = b[i];
+            axpy(&mut b[i + 1..], -coeff, &lu[i * r + i + 1..(i + 1) * r]);
+        }
+        // U x = y.
+        for i in (0..r).rev() {
+            let diag = lu[i * r + i];
+            if diag == 0.0 {
+                return None;
+            }
+            let coeff = b[i] / diag;
+            b[i] = coeff;
+            axpy(&mut b[..i], -coeff, &lu[i * r..i * r + i]);
+        }
+    }
+    Some(inv_buf)
 }
 
 impl Partition {
@@ -134,16 +284,19 @@ impl Partition {
         if rcond.is_nan() || rcond < MIN_RCOND {
             return Err(Error::SingularPartition { rcond });
         }
-        let lu = k_p.clone().lu();
-        let k_p_inv = lu.try_inverse().ok_or(Error::SingularPartition { rcond })?;
-        // As column dot products: nalgebra's general product of dynamic matrices packs them
-        // for a large-matrix kernel.
-        let kpinv_ks = k_p_inv.transpose().tr_mul(&k_s);
+        let k_p_inv = inverse(&k_p).ok_or(Error::SingularPartition { rcond })?;
+        let k_p_inv = k_p_inv.as_slice();
         let mut m = DMatrix::zeros(n, r);
         let mut nmat = DMatrix::zeros(n, n - r);
         for (row, &joint) in primary.iter().enumerate() {
-            m.row_mut(joint).copy_from(&k_p_inv.row(row));
-            nmat.row_mut(joint).copy_from(&(-kpinv_ks.row(row)));
+            for c in 0..r {
+                m[(joint, c)] = k_p_inv[c * r + row];
+            }
+            // −(K_p⁻¹ K_s) row by row, each entry a row of K_p⁻¹ on a column of K_s.
+            for (col, k_s_col) in k_s.column_iter().enumerate() {
+                let sum = (0..r).fold(0.0, |acc, l| acc + k_p_inv[l * r + row] * k_s_col[l]);
+                nmat[(joint, col)] = -sum;
+            }
         }
         for (col, &joint) in secondary.iter().enumerate() {
             nmat[(joint, col)] = 1.0;
@@ -175,6 +328,30 @@ mod tests {
             assert!((&k * &p.n).norm() < 1e-14);
             for (i, &s) in p.secondary.iter().enumerate() {
                 assert_eq!(p.n[(s, i)], 1.0);
+            }
+        }
+    }
+
+    #[test]
+    fn m_and_n_invert_a_k_past_the_stack_scratch() {
+        // 5 × 14: K and its residual (70 entries) take the heap scratch, K_p the stack one.
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let k = DMatrix::from_fn(5, 14, |_, _| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        });
+        let p = Partition::new(&k, &PartitionChoice::Auto).unwrap();
+        assert_eq!(p.m.shape(), (14, 5));
+        assert_eq!(p.n.shape(), (14, 9));
+        assert!((&k * &p.m - DMatrix::identity(5, 5)).norm() < 1e-12);
+        assert!((&k * &p.n).norm() < 1e-12);
+        // K_p⁻¹ is nalgebra's LU inverse, bit for bit.
+        let reference = p.k_p.clone().lu().try_inverse().unwrap();
+        for (row, &joint) in p.primary.iter().enumerate() {
+            for c in 0..5 {
+                assert_eq!(p.m[(joint, c)].to_bits(), reference[(row, c)].to_bits());
             }
         }
     }

@@ -38,8 +38,15 @@ impl Derivatives {
         let state = robot.chain_state(q)?;
         let jacobian6 = base_jacobian(robot, &state);
         let hessian6 = base_hessian(&jacobian6);
-        let entries = || jacobian6.iter().chain(hessian6.iter().flatten());
-        if !entries().all(|x| x.abs() <= MAX_MAGNITUDE) {
+        // Over the contiguous storage: nalgebra's matrix iterators carry a stride per entry.
+        let entries = || {
+            jacobian6
+                .as_slice()
+                .iter()
+                .chain(hessian6.iter().flat_map(nalgebra::Matrix::as_slice))
+        };
+        let bounded = |m: &Matrix6xX<f64>| m.as_slice().iter().all(|x| x.abs() <= MAX_MAGNITUDE);
+        if !(bounded(&jacobian6) && hessian6.iter().all(bounded)) {
             let largest = entries().fold(
                 0.0_f64,
                 |m, x| if x.abs() > m || x.is_nan() { x.abs() } else { m },

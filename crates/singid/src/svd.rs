@@ -137,7 +137,7 @@ impl Svd {
         if completed > 0 {
             complete_orthonormal(&mut u, m - completed);
         }
-        let finite = |x: &DMatrix<f64>| x.iter().all(|e| e.is_finite());
+        let finite = |x: &DMatrix<f64>| x.as_slice().iter().all(|e| e.is_finite());
         (finite(&u) && finite(&v) && sigma.iter().all(|s| s.is_finite())).then_some(Self { u, sigma, v })
     }
 
