@@ -108,6 +108,16 @@ const MISALIGNED: f64 = 0.1;
 /// `NearSingular`: the tool does move along the command.
 const REALISED: f64 = 0.5;
 
+/// `status`, read as `NearSingular` where it is `Blocked` but the first-order terms realise
+/// over [`REALISED`] of the command's lost part (the fraction `realised`).
+fn first_order_relabel(status: ServoStatus, realised: f64, sigma_ratio: f64) -> ServoStatus {
+    if matches!(status, ServoStatus::Blocked { .. }) && realised > REALISED {
+        ServoStatus::NearSingular { sigma_ratio }
+    } else {
+        status
+    }
+}
+
 /// The distance along the null motion (rad, or m for a prismatic joint) past which the singular
 /// set counts as far: a near-singular configuration is near a self-motion, not a fold, where
 /// `σ_min` exceeds `|A|` times it ([`Servo::turning_rate`]).
@@ -818,15 +828,11 @@ impl Servo {
                     .map(|(i, d)| d * d * (svd.sigma[i] / band).powi(2))
                     .sum::<f64>()
                     / lost_part.norm_squared();
-                let status = if realised > REALISED {
-                    ServoStatus::NearSingular { sigma_ratio }
-                } else {
-                    ServoStatus::Blocked {
-                        direction: status_direction,
-                        sigma_ratio,
-                    }
+                let blocked = ServoStatus::Blocked {
+                    direction: status_direction,
+                    sigma_ratio,
                 };
-                (rate, status)
+                (rate, first_order_relabel(blocked, realised, sigma_ratio))
             }
             ConeReach::Undecided => {
                 // The null motion that leaves fastest: the top eigenvector of Σ A_k².
@@ -916,10 +922,8 @@ impl Servo {
             *o = r * gain + l * first_order + *o * weight;
         }
         // Off the singular set the first-order term realises `(σ_min/b)²` of the lost part.
-        if matches!(status, ServoStatus::Blocked { .. }) && (line.sigma_min / line.band).powi(2) > REALISED {
-            return Ok(ServoStatus::NearSingular { sigma_ratio });
-        }
-        Ok(status)
+        let realised = (line.sigma_min / line.band).powi(2);
+        Ok(first_order_relabel(status, realised, sigma_ratio))
     }
 
     /// Near a self-motion off its singular set, the rate along the null motion (`null`'s basis
