@@ -37,6 +37,7 @@ use super::chain::FixedChain;
 use super::lanes::{self, LaneDiag, LaneMat, Level};
 use super::self_motion::{FibreProblem, FibreVerdict};
 use super::small::{back_transform, jacobi_eigen, row_volume, Extremes, Mat, MAX, ZERO};
+use super::theta::{cross, dot3, hessian_column, theta_and_scale, u_dot_h, Twists};
 use super::{ConfigResult, Measures};
 use crate::analysis::{condition_number, Tolerances, ROUNDING_RTOL};
 use crate::classification::ClassCode;
@@ -77,55 +78,6 @@ pub enum Outcome {
     Done(ConfigResult),
     /// Needs the general analysis.
     Fallback,
-}
-
-fn cross(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-fn dot3(a: &[f64; 3], b: &[f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-/// Twist columns `(v_j, ω_j)` of a 6 × N matrix.
-struct Twists<const N: usize> {
-    v: [[f64; 3]; N],
-    w: [[f64; 3]; N],
-}
-
-impl<const N: usize> Twists<N> {
-    fn from_jacobian(jac: &SMatrix<f64, 6, N>) -> Self {
-        let mut v = [[0.0; 3]; N];
-        let mut w = [[0.0; 3]; N];
-        for j in 0..N {
-            for r in 0..3 {
-                v[j][r] = jac[(r, j)];
-                w[j][r] = jac[(r + 3, j)];
-            }
-        }
-        Self { v, w }
-    }
-}
-
-/// `u₆ · h(a, k; b, j)` where `h` is the Hessian column formula of
-/// [`crate::kinematics::hessian_column`].
-fn u_dot_h<const N: usize>(
-    uv: &[f64; 3],
-    uw: &[f64; 3],
-    a: &Twists<N>,
-    k: usize,
-    b: &Twists<N>,
-    j: usize,
-) -> f64 {
-    if k < j {
-        dot3(&cross(&a.w[k], &b.v[j]), uv) + dot3(&cross(&a.w[k], &b.w[j]), uw)
-    } else {
-        dot3(&cross(&b.w[j], &a.v[k]), uv)
-    }
 }
 
 /// Whether every entry of `jac` is at most a third of [`MAX_MAGNITUDE`] (NaN is not).
@@ -522,24 +474,7 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         let uw = [u6[3], u6[4], u6[5]];
         let tw = Twists::from_jacobian(jac);
         // Θ[k][j] = u₆ · ∂J_j/∂q_k, and the Hessian scale (largest task-row Frobenius norm).
-        let mut theta: Mat = ZERO;
-        let mut hscale2 = 0.0_f64;
-        for kk in 0..N {
-            let mut frob = 0.0;
-            for j in 0..N {
-                let (hv, hw) = if kk < j {
-                    (cross(&tw.w[kk], &tw.v[j]), cross(&tw.w[kk], &tw.w[j]))
-                } else {
-                    (cross(&tw.w[j], &tw.v[kk]), [0.0; 3])
-                };
-                theta[kk][j] = dot3(&hv, &uv) + dot3(&hw, &uw);
-                for rr in 0..3 {
-                    frob += self.in_task[rr] * hv[rr] * hv[rr] + self.in_task[rr + 3] * hw[rr] * hw[rr];
-                }
-            }
-            hscale2 = hscale2.max(frob);
-        }
-        let hscale = hscale2.sqrt();
+        let (theta, hscale) = theta_and_scale(&tw, &u6, &self.in_task);
         // Orthonormal basis Q of the null space of K (span N for any partition, so A_unit's
         // eigenvalues do not depend on it): the last N − r columns of the orthogonal factor
         // of Kᵀ = H_0 ⋯ H_{r−1} [R; 0].
@@ -733,11 +668,7 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
                 if weight == 0.0 {
                     continue;
                 }
-                let (hv, hw) = if kk < j {
-                    (cross(&tw.w[kk], &tw.v[j]), cross(&tw.w[kk], &tw.w[j]))
-                } else {
-                    (cross(&tw.w[j], &tw.v[kk]), [0.0; 3])
-                };
+                let (hv, hw) = hessian_column(tw, kk, tw, j);
                 for rr in 0..3 {
                     acc[rr] += weight * hv[rr];
                     acc[rr + 3] += weight * hw[rr];

@@ -15,6 +15,7 @@ pub mod kernel;
 mod lanes;
 pub(crate) mod self_motion;
 mod small;
+mod theta;
 mod trig;
 
 use rayon::prelude::*;
@@ -28,6 +29,7 @@ pub(crate) use chain::FixedChain;
 use kernel::{Classify, Kernel, Outcome};
 pub use lanes::Level;
 pub(crate) use small::{back_transform, Extremes, Mat, MAX, ZERO};
+pub(crate) use theta::{theta_and_scale, Twists};
 
 /// The result for one configuration.
 #[derive(Debug, Clone, Copy, PartialEq)]

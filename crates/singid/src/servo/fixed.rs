@@ -24,7 +24,7 @@ use std::fmt;
 use std::sync::Arc;
 
 use crate::analysis::ROUNDING_RTOL;
-use crate::batch::{back_transform, Extremes, FixedChain, Mat, MAX, ZERO};
+use crate::batch::{back_transform, theta_and_scale, Extremes, FixedChain, Mat, Twists, MAX, ZERO};
 use crate::model::Robot;
 
 /// Relative margin around the band's edge inside which the general path decides: the stack
@@ -303,34 +303,12 @@ impl<const N: usize> TaskChain<N> {
         let lq = Lq::new(&k, r, N)?;
         let regular = lq.solve(&projected[..r])?;
         let (null_basis, null_dim) = lq.null_basis();
-        // Θ[k][j] = u₆ · ∂J_j/∂q_k (`kinematics::hessian_column`), and the Hessian's scale.
+        // Θ[k][j] = u₆ · ∂J_j/∂q_k, and the Hessian's scale.
         let mut u6 = [0.0; 6];
         for i in 0..m {
             u6[self.rows[i]] = u[i];
         }
-        let column = |j: usize| {
-            let c = jac.column(j);
-            ([c[0], c[1], c[2]], [c[3], c[4], c[5]])
-        };
-        let mut theta: Mat = ZERO;
-        let mut hscale2 = 0.0_f64;
-        for kk in 0..N {
-            let (vk, wk) = column(kk);
-            let mut frob = 0.0;
-            for j in 0..N {
-                let (vj, wj) = column(j);
-                let (hv, hw) = if kk < j {
-                    (cross(&wk, &vj), cross(&wk, &wj))
-                } else {
-                    (cross(&wj, &vk), [0.0; 3])
-                };
-                theta[kk][j] = (0..3).map(|i| hv[i] * u6[i] + hw[i] * u6[i + 3]).sum();
-                frob += (0..3)
-                    .map(|i| self.in_task[i] * hv[i] * hv[i] + self.in_task[i + 3] * hw[i] * hw[i])
-                    .sum::<f64>();
-            }
-            hscale2 = hscale2.max(frob);
-        }
+        let (theta, hessian_scale) = theta_and_scale(&Twists::from_jacobian(jac), &u6, &self.in_task);
         // A = Qᵀ Θ_sym Q.
         let mut tq: Mat = ZERO;
         for i in 0..N {
@@ -362,18 +340,10 @@ impl<const N: usize> TaskChain<N> {
             null_basis,
             null_dim,
             form,
-            hessian_scale: hscale2.sqrt(),
+            hessian_scale,
             turning,
         })
     }
-}
-
-fn cross(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
 }
 
 /// The Householder QR `Jᵀ = H_0 ⋯ H_{m−1} [R; 0]` of an m × n matrix `J` (`m ≤ n ≤ 7`) of

@@ -1,0 +1,106 @@
+//! The kinematic Hessian on stack arrays, from the Jacobian's twist columns: its columns
+//! `∂J_j/∂q_k` (the formula of `kinematics::hessian_column`), and its contraction
+//! `Θ = u₆ · ∂J/∂q` with the Hessian's scale, as the batch loop and the servo's stack step take
+//! them.
+// Index loops mirror the matrix formulas they implement.
+#![allow(clippy::needless_range_loop)]
+// Always inlined into the kernel, whose compile-time sizes then unroll every loop.
+#![allow(clippy::inline_always)]
+
+use nalgebra::SMatrix;
+
+use super::small::{Mat, ZERO};
+
+/// `a × b`.
+#[inline(always)]
+pub fn cross(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// `a · b`, summed in order.
+#[inline(always)]
+pub fn dot3(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// Twist columns `(v_j, ω_j)` of a 6 × N matrix.
+pub struct Twists<const N: usize> {
+    /// Linear rows of each column.
+    pub v: [[f64; 3]; N],
+    /// Angular rows of each column.
+    pub w: [[f64; 3]; N],
+}
+
+impl<const N: usize> Twists<N> {
+    /// The columns of `jac` (rows `[v; ω]`).
+    #[inline(always)]
+    pub fn from_jacobian(jac: &SMatrix<f64, 6, N>) -> Self {
+        let mut v = [[0.0; 3]; N];
+        let mut w = [[0.0; 3]; N];
+        for j in 0..N {
+            for r in 0..3 {
+                v[j][r] = jac[(r, j)];
+                w[j][r] = jac[(r + 3, j)];
+            }
+        }
+        Self { v, w }
+    }
+}
+
+/// Column j of `∂J/∂q_k` as `(linear, angular)` rows, from the twists `a = J_k` and `b = J_j`:
+/// `[ω_a × v_b; ω_a × ω_b]` for `k < j`, `[ω_b × v_a; 0]` for `k ≥ j`. Bilinear in `(a, b)`,
+/// so the Hessian's derivative along a joint direction follows from the same formula.
+#[inline(always)]
+pub fn hessian_column<const N: usize>(
+    a: &Twists<N>,
+    k: usize,
+    b: &Twists<N>,
+    j: usize,
+) -> ([f64; 3], [f64; 3]) {
+    if k < j {
+        (cross(&a.w[k], &b.v[j]), cross(&a.w[k], &b.w[j]))
+    } else {
+        (cross(&b.w[j], &a.v[k]), [0.0; 3])
+    }
+}
+
+/// `u₆ · h` for the column `h` of [`hessian_column`]`(a, k; b, j)`, with `u₆ = [uv; uw]`.
+#[inline(always)]
+pub fn u_dot_h<const N: usize>(
+    uv: &[f64; 3],
+    uw: &[f64; 3],
+    a: &Twists<N>,
+    k: usize,
+    b: &Twists<N>,
+    j: usize,
+) -> f64 {
+    let (hv, hw) = hessian_column(a, k, b, j);
+    dot3(&hv, uv) + dot3(&hw, uw)
+}
+
+/// `Θ` (N × N, `Θ[k][j] = u₆ · ∂J_j/∂q_k`) for the direction `u6` over the six rows, and the
+/// Hessian's scale: the largest Frobenius norm of a task-row slice `∂J/∂q_k`, the task rows
+/// being those where `in_task` is 1 (as `Derivatives::hessian_scale`).
+#[inline(always)]
+pub fn theta_and_scale<const N: usize>(tw: &Twists<N>, u6: &[f64; 6], in_task: &[f64; 6]) -> (Mat, f64) {
+    let uv = [u6[0], u6[1], u6[2]];
+    let uw = [u6[3], u6[4], u6[5]];
+    let mut theta: Mat = ZERO;
+    let mut scale2 = 0.0_f64;
+    for k in 0..N {
+        let mut frob = 0.0;
+        for j in 0..N {
+            let (hv, hw) = hessian_column(tw, k, tw, j);
+            theta[k][j] = dot3(&hv, &uv) + dot3(&hw, &uw);
+            for r in 0..3 {
+                frob += in_task[r] * hv[r] * hv[r] + in_task[r + 3] * hw[r] * hw[r];
+            }
+        }
+        scale2 = scale2.max(frob);
+    }
+    (theta, scale2.sqrt())
+}
