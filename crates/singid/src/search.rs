@@ -39,13 +39,13 @@
 
 use std::f64::consts::PI;
 
-use nalgebra::{DMatrix, DVector, Matrix6xX, Vector6};
+use nalgebra::{DMatrix, DVector, Matrix6xX};
 use rayon::prelude::*;
 
 use crate::analysis::{Analysis, AnalysisOptions};
 use crate::batch::{self, BatchOutput};
 use crate::error::{Error, Result};
-use crate::kinematics::{base_jacobian, hessian_column};
+use crate::kinematics::base_jacobian;
 use crate::model::{JointKind, Robot};
 use crate::svd::Hestenes;
 
@@ -289,18 +289,25 @@ impl Search<'_> {
             .collect()
     }
 
-    /// `Θ(u)` (n × n), `Θ[k][j] = uᵀ ∂J_j/∂q_k` with `u` over the task rows (THEORY.md §4).
-    fn theta(&self, jac: &Matrix6xX<f64>, u: &[f64]) -> DMatrix<f64> {
-        let mut u6 = Vector6::zeros();
+    /// `Θ(u)` (n × n), `Θ[k][j] = uᵀ ∂J_j/∂q_k` with `u` over the task rows (THEORY.md §4), and
+    /// the Hessian's scale ([`Derivatives::hessian_scale`]).
+    ///
+    /// [`Derivatives::hessian_scale`]: crate::Derivatives::hessian_scale
+    fn theta(&self, jac: &Matrix6xX<f64>, u: &[f64]) -> (DMatrix<f64>, f64) {
+        let (mut u6, mut in_task) = ([0.0; 6], [0.0; 6]);
         for (&r, &ui) in self.rows.iter().zip(u) {
             u6[r] = ui;
+            in_task[r] = 1.0;
         }
-        let (uv, uw) = (u6.fixed_rows::<3>(0), u6.fixed_rows::<3>(3));
         let n = jac.ncols();
-        DMatrix::from_fn(n, n, |k, j| {
-            let (v, w) = hessian_column(jac, k, jac, j);
-            uv.dot(&v) + uw.dot(&w)
-        })
+        let entries = jac.as_slice();
+        let column = |j: usize| {
+            let c = &entries[6 * j..6 * j + 6];
+            ([c[0], c[1], c[2]], [c[3], c[4], c[5]])
+        };
+        let mut theta = DMatrix::zeros(n, n);
+        let scale = batch::theta_with(n, column, &u6, &in_task, |k, j, x| theta[(k, j)] = x);
+        (theta, scale)
     }
 
     /// Newton onto `σ_min = 0`; `None` when it does not converge.
@@ -355,7 +362,7 @@ impl Search<'_> {
             return None;
         }
         let u: Vec<f64> = right.image(m - 1).iter().map(|x| x / sigma).collect();
-        let theta = self.theta(jac, &u);
+        let (theta, _) = self.theta(jac, &u);
         let normals = DMatrix::from_fn(n - m + 1, n, |b, k| {
             theta
                 .row(k)
@@ -424,8 +431,10 @@ impl Search<'_> {
         let right = Hestenes::new(self.task_matrix(&jac), m, n);
         let mut largest = vec![0.0_f64; n];
         let mut scale = 0.0_f64;
+        let mut hessian_scale = 0.0_f64;
         for a in m - c..m {
-            let theta = self.theta(&jac, left.vector(a));
+            let theta;
+            (theta, hessian_scale) = self.theta(&jac, left.vector(a));
             for b in m - c..n {
                 let g = &theta * DVector::from_column_slice(right.vector(b));
                 scale = scale.max(g.norm());
@@ -434,32 +443,11 @@ impl Search<'_> {
                 }
             }
         }
-        if scale.is_nan() || scale <= NORMAL_ZERO_RTOL * hessian_scale(&jac, &self.rows) {
+        if scale.is_nan() || scale <= NORMAL_ZERO_RTOL * hessian_scale {
             return Some(Vec::new());
         }
         Some((0..n).filter(|&k| largest[k] > SUPPORT_RTOL * scale).collect())
     }
-}
-
-/// Largest Frobenius norm of a task-row Hessian slice `∂J/∂q_k` (as
-/// [`Derivatives::hessian_scale`]).
-///
-/// [`Derivatives::hessian_scale`]: crate::Derivatives::hessian_scale
-fn hessian_scale(jac: &Matrix6xX<f64>, rows: &[usize]) -> f64 {
-    let n = jac.ncols();
-    (0..n)
-        .map(|k| {
-            (0..n)
-                .map(|j| {
-                    let (v, w) = hessian_column(jac, k, jac, j);
-                    rows.iter()
-                        .map(|&r| if r < 3 { v[r] * v[r] } else { w[r - 3] * w[r - 3] })
-                        .sum::<f64>()
-                })
-                .sum::<f64>()
-                .sqrt()
-        })
-        .fold(0.0, f64::max)
 }
 
 /// A revolute joint value modulo 2π, in `(−π, π]`.

@@ -29,7 +29,7 @@ pub(crate) use chain::FixedChain;
 use kernel::{Classify, Kernel, Outcome};
 pub use lanes::Level;
 pub(crate) use small::{back_transform, Extremes, Mat, MAX, ZERO};
-pub(crate) use theta::{theta_and_scale, Twists};
+pub(crate) use theta::{theta_and_scale, theta_with, Twists};
 
 /// The result for one configuration.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -82,25 +82,45 @@ pub fn u_dot_h<const N: usize>(
     dot3(&hv, uv) + dot3(&hw, uw)
 }
 
-/// `Θ` (N × N, `Θ[k][j] = u₆ · ∂J_j/∂q_k`) for the direction `u6` over the six rows, and the
-/// Hessian's scale: the largest Frobenius norm of a task-row slice `∂J/∂q_k`, the task rows
-/// being those where `in_task` is 1 (as `Derivatives::hessian_scale`).
+/// `Θ[k][j] = u₆ · ∂J_j/∂q_k` for the direction `u6` over the six rows, written through
+/// `put(k, j, value)` for every `k, j < n`, and the Hessian's scale: the largest Frobenius norm
+/// of a task-row slice `∂J/∂q_k`, the task rows being those where `in_task` is 1 (as
+/// `Derivatives::hessian_scale`). `column(j)` gives the Jacobian's column j as `(v, ω)`.
 #[inline(always)]
-pub fn theta_and_scale<const N: usize>(tw: &Twists<N>, u6: &[f64; 6], in_task: &[f64; 6]) -> (Mat, f64) {
+pub fn theta_with(
+    n: usize,
+    column: impl Fn(usize) -> ([f64; 3], [f64; 3]),
+    u6: &[f64; 6],
+    in_task: &[f64; 6],
+    mut put: impl FnMut(usize, usize, f64),
+) -> f64 {
     let uv = [u6[0], u6[1], u6[2]];
     let uw = [u6[3], u6[4], u6[5]];
-    let mut theta: Mat = ZERO;
     let mut scale2 = 0.0_f64;
-    for k in 0..N {
+    for k in 0..n {
+        let (vk, wk) = column(k);
         let mut frob = 0.0;
-        for j in 0..N {
-            let (hv, hw) = hessian_column(tw, k, tw, j);
-            theta[k][j] = dot3(&hv, &uv) + dot3(&hw, &uw);
+        for j in 0..n {
+            let (vj, wj) = column(j);
+            let (hv, hw) = if k < j {
+                (cross(&wk, &vj), cross(&wk, &wj))
+            } else {
+                (cross(&wj, &vk), [0.0; 3])
+            };
+            put(k, j, dot3(&hv, &uv) + dot3(&hw, &uw));
             for r in 0..3 {
                 frob += in_task[r] * hv[r] * hv[r] + in_task[r + 3] * hw[r] * hw[r];
             }
         }
         scale2 = scale2.max(frob);
     }
-    (theta, scale2.sqrt())
+    scale2.sqrt()
+}
+
+/// [`theta_with`] for the twists `tw` of an N-joint Jacobian: `Θ` (N × N) and the scale.
+#[inline(always)]
+pub fn theta_and_scale<const N: usize>(tw: &Twists<N>, u6: &[f64; 6], in_task: &[f64; 6]) -> (Mat, f64) {
+    let mut theta: Mat = ZERO;
+    let scale = theta_with(N, |j| (tw.v[j], tw.w[j]), u6, in_task, |k, j, x| theta[k][j] = x);
+    (theta, scale)
 }
