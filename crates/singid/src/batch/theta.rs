@@ -61,10 +61,21 @@ pub fn hessian_column<const N: usize>(
     b: &Twists<N>,
     j: usize,
 ) -> ([f64; 3], [f64; 3]) {
-    if k < j {
-        (cross(&a.w[k], &b.v[j]), cross(&a.w[k], &b.w[j]))
+    column_of((&a.v[k], &a.w[k]), (&b.v[j], &b.w[j]), k < j)
+}
+
+/// [`hessian_column`] from the two twists `a_k = (v, ω)` and `b_j` themselves, `before` saying
+/// whether `k < j`.
+#[inline(always)]
+fn column_of(
+    (va, wa): (&[f64; 3], &[f64; 3]),
+    (vb, wb): (&[f64; 3], &[f64; 3]),
+    before: bool,
+) -> ([f64; 3], [f64; 3]) {
+    if before {
+        (cross(wa, vb), cross(wa, wb))
     } else {
-        (cross(&b.w[j], &a.v[k]), [0.0; 3])
+        (cross(wb, va), [0.0; 3])
     }
 }
 
@@ -102,11 +113,7 @@ pub fn theta_with(
         let mut frob = 0.0;
         for j in 0..n {
             let (vj, wj) = column(j);
-            let (hv, hw) = if k < j {
-                (cross(&wk, &vj), cross(&wk, &wj))
-            } else {
-                (cross(&wj, &vk), [0.0; 3])
-            };
+            let (hv, hw) = column_of((&vk, &wk), (&vj, &wj), k < j);
             put(k, j, dot3(&hv, &uv) + dot3(&hw, &uw));
             for r in 0..3 {
                 frob += in_task[r] * hv[r] * hv[r] + in_task[r + 3] * hw[r] * hw[r];
