@@ -392,7 +392,8 @@ fn arc_between(a: &WalkPoint, b: &WalkPoint) -> f64 {
 /// The walk is a predictor–corrector with its step adapted (from 0.02, within 0.02/8 … 0.32) so
 /// that the tangent and the lost direction turn by at most a tenth of a radian per step; a step
 /// that turns them more is retried shorter, as is one that fails to converge, leaves the
-/// singular set or leaves the joint limits. The sign change of the alignment `lost·target` is
+/// singular set, leaves the joint limits or moves less than half its length (rounding absorbed
+/// it). The sign change of the alignment `lost·target` is
 /// then located within the last step by regula falsi (Illinois), to the rounding of the step.
 /// The arc length adds up each step's chord, lengthened as a circular arc by the angle the
 /// tangent turns over it.
@@ -442,6 +443,10 @@ pub fn follow_self_motion(
             // A step is taken inside the joint limits, turning by at most WALK_TURN.
             let next = step(&walker, &point, h)
                 .filter(|(p, _)| within(&p.q))
+                // A step of length h that moved under h/2 was absorbed by rounding (joint
+                // values so large that q + h·t rounds back to q): it fails like any other, so
+                // a walk that cannot progress ends instead of stepping in place.
+                .filter(|(p, _)| arc_between(&point, p) >= 0.5 * h)
                 .map(|next| {
                     let turn = angle(&next.0.tangent, &point.tangent).max(angle(&next.0.lost, &point.lost));
                     (next, turn)
@@ -644,6 +649,100 @@ mod tests {
 
     /// `D³f` along a straight line by central differences of the map, against
     /// [`crate::second_order::Derivatives::map_third_order`], on a task that drops angular rows.
+    /// A prismatic joint at 1.8e127 m: a step of 0.02 along the self-motion rounds back to the
+    /// same configuration. The walk used to step in place forever; it now ends, found or not.
+    #[test]
+    fn a_walk_that_rounding_absorbs_ends() {
+        use crate::analysis::AnalysisOptions;
+        use crate::classification::Classification;
+        use crate::model::{Joint, JointKind};
+        use nalgebra::{Quaternion, Translation3, UnitQuaternion};
+        let pose = |t: [f64; 3], [x, y, z, w]: [f64; 4]| {
+            Isometry3::from_parts(
+                Translation3::new(t[0], t[1], t[2]),
+                UnitQuaternion::new_unchecked(Quaternion::new(w, x, y, z)),
+            )
+        };
+        let joints = vec![
+            Joint::new(
+                "joint1",
+                JointKind::Revolute,
+                pose(
+                    [std::f64::consts::PI, 0.0, 0.0],
+                    [0.217_724_490_700_952_82, 0.0, 0.0, 0.976_010_269_489_522_7],
+                ),
+                Vector3::z(),
+                None,
+            )
+            .unwrap(),
+            Joint::new(
+                "joint2",
+                JointKind::Prismatic,
+                pose(
+                    [
+                        0.817_110_012_887_779_1,
+                        0.867_723_343_273_759_6,
+                        0.627_197_265_625,
+                    ],
+                    [
+                        2.710_933_217_147_416_4e-183,
+                        1.170_898_314_510_591_4e-183,
+                        0.396_512_524_671_788_05,
+                        0.918_029_312_047_499_3,
+                    ],
+                ),
+                Vector3::z(),
+                None,
+            )
+            .unwrap(),
+        ];
+        let robot = Robot::new(
+            "absorbed",
+            joints,
+            pose(
+                [0.0, 0.0, 1.819_824_218_75],
+                [0.0, 0.0, 3.123_134_213_065_011e-125, 1.0],
+            ),
+        )
+        .unwrap()
+        .with_tool(pose(
+            [2.885_986_328_125, 3.074_218_75, 3.183_160_086_880_742e-28],
+            [
+                0.005_817_800_931_244_867,
+                0.008_677_735_443_783_386,
+                0.110_785_423_731_393_29,
+                0.993_789_434_431_936_2,
+            ],
+        ))
+        .unwrap();
+        let q0 = [-0.000_244_140_625, 1.783_886_751_732_141_8e127];
+        let rows = vec![0, 5];
+        let options = AnalysisOptions {
+            task: Some(crate::kinematics::Task::Rows(rows.clone())),
+            ..AnalysisOptions::default()
+        };
+        let analysis = robot.analyze(&q0, &options).unwrap();
+        let Classification::SelfMotion { tangent } = &analysis.classification else {
+            panic!("expected a self-motion, got {:?}", analysis.classification);
+        };
+        let (tx, rx) = std::sync::mpsc::channel();
+        let tangent = tangent.clone();
+        std::thread::spawn(move || {
+            for target in [[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0], [0.6, 0.8]] {
+                let target = DVector::from_row_slice(&target);
+                let walk = follow_self_motion(&robot, &rows, &q0, &tangent, &target, &Tolerances::default());
+                tx.send(walk.map(|w| w.is_some())).unwrap();
+            }
+        });
+        for _ in 0..5 {
+            // Termination, not speed: a walk that ends takes milliseconds.
+            let walk = rx
+                .recv_timeout(std::time::Duration::from_secs(120))
+                .expect("the walk did not end");
+            assert!(walk.is_ok(), "{walk:?}");
+        }
+    }
+
     #[test]
     fn map_third_order_matches_differences_of_the_map() {
         let robot = catalog::ur5();
