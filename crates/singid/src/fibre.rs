@@ -393,8 +393,8 @@ fn arc_between(a: &WalkPoint, b: &WalkPoint) -> f64 {
 /// that the tangent and the lost direction turn by at most a tenth of a radian per step; a step
 /// that turns them more is retried shorter, as is one that fails to converge, leaves the
 /// singular set, leaves the joint limits or moves less than half its length (rounding absorbed
-/// it). The sign change of the alignment `lost·target` is
-/// then located within the last step by regula falsi (Illinois), to the rounding of the step.
+/// it). The sign change of the alignment `lost·target` is then located within the last step by
+/// regula falsi (Illinois), to the rounding of the step.
 /// The arc length adds up each step's chord, lengthened as a circular arc by the angle the
 /// tangent turns over it.
 ///
@@ -647,8 +647,6 @@ mod tests {
         }
     }
 
-    /// `D³f` along a straight line by central differences of the map, against
-    /// [`crate::second_order::Derivatives::map_third_order`], on a task that drops angular rows.
     /// A prismatic joint at 1.8e127 m: a step of 0.02 along the self-motion rounds back to the
     /// same configuration. The walk used to step in place forever; it now ends, found or not.
     #[test]
@@ -743,6 +741,8 @@ mod tests {
         }
     }
 
+    /// `D³f` along a straight line by central differences of the map, against
+    /// [`crate::second_order::Derivatives::map_third_order`], on a task that drops angular rows.
     #[test]
     fn map_third_order_matches_differences_of_the_map() {
         let robot = catalog::ur5();
