@@ -11,6 +11,7 @@ pub mod catalog;
 pub mod classification;
 pub mod cone;
 pub mod dh;
+mod directional;
 pub mod error;
 pub mod escape;
 pub mod fibre;

@@ -7,8 +7,9 @@
 
 use nalgebra::{DMatrix, DVector, Matrix6xX, Vector6};
 
+use crate::directional::{self, Twist};
 use crate::error::Error;
-use crate::kinematics::{base_hessian, base_jacobian, hessian_column};
+use crate::kinematics::{base_hessian, base_jacobian};
 use crate::model::Robot;
 
 /// Largest magnitude of a Jacobian or Hessian entry that the analysis takes. It squares them
@@ -107,19 +108,42 @@ impl Derivatives {
             .fold(0.0, f64::max)
     }
 
+    /// The Jacobian's column j as a twist `(v, ω)`.
+    fn twist(&self, j: usize) -> Twist {
+        let c = self.jacobian6.column(j);
+        ([c[0], c[1], c[2]], [c[3], c[4], c[5]])
+    }
+
+    /// `J̇ = Σ_l n_l ∂J/∂q_l` (6 × n), from J's columns in O(n) ([`crate::directional`]).
+    fn jacobian_rate(&self, dir: &DVector<f64>) -> Matrix6xX<f64> {
+        let n = self.jacobian6.ncols();
+        let mut rate = Matrix6xX::zeros(n);
+        directional::jacobian_rate(
+            n,
+            |j| self.twist(j),
+            dir.as_slice(),
+            |j, (v, w)| {
+                let mut c = rate.column_mut(j);
+                for i in 0..3 {
+                    c[i] = v[i];
+                    c[i + 3] = w[i];
+                }
+            },
+        );
+        rate
+    }
+
     /// `D²f(n, n)` over all six rows: `Σ_k n_k (∂J/∂q_k) n`, the second derivative of the pose
     /// map along the straight joint path `q₀ + s n` (position rows: the tool point's
     /// acceleration; angular rows: `ω̇`, which is the rotation vector's second derivative where
-    /// it starts at zero).
+    /// it starts at zero). From J's columns in O(n) ([`crate::directional`]).
     #[must_use]
     pub fn second_derivative6(&self, dir: &DVector<f64>) -> Vector6<f64> {
-        let mut acc = Vector6::zeros();
-        for (k, h) in self.hessian6.iter().enumerate() {
-            if dir[k] != 0.0 {
-                acc += h * dir * dir[k];
-            }
-        }
-        acc
+        Vector6::from(directional::second(
+            self.jacobian6.ncols(),
+            |j| self.twist(j),
+            dir.as_slice(),
+        ))
     }
 
     /// `T₀ = uᵀ D³f(n, n, n)` for the task *map* `f` of [`crate::fibre::TaskMap`] (tool point
@@ -135,17 +159,21 @@ impl Derivatives {
 
     /// `D³f(n, n, n)` of the task map over all six rows (see [`Derivatives::map_third_order`],
     /// which is `u₆ ·` this): the twist's third derivative with `½ ω̇ × ω` added to the angular
-    /// rows.
+    /// rows. From J's columns in O(n) ([`crate::directional`]).
     #[must_use]
     pub fn map_third_derivative6(&self, dir: &DVector<f64>) -> Vector6<f64> {
-        let omega = self.jacobian6.fixed_rows::<3>(3) * dir;
-        let omega_dot = self.second_derivative6(dir).fixed_rows::<3>(3).into_owned();
-        let mut out = self.third_derivative6(dir);
-        let correction = omega_dot.cross(&omega) * 0.5;
-        for i in 0..3 {
-            out[3 + i] += correction[i];
-        }
-        out
+        let rate = self.jacobian_rate(dir);
+        let rate_twist = |j: usize| {
+            let c = rate.column(j);
+            ([c[0], c[1], c[2]], [c[3], c[4], c[5]])
+        };
+        let n = self.jacobian6.ncols();
+        Vector6::from(directional::map_third(
+            n,
+            |j| self.twist(j),
+            rate_twist,
+            dir.as_slice(),
+        ))
     }
 
     /// The task rows of a 6-vector (length m).
@@ -164,32 +192,21 @@ impl Derivatives {
     }
 
     /// The twist's `(d/ds)² [J(q₀ + s n) n]` at `s = 0` over all six rows
-    /// ([`Derivatives::third_order`] is `u₆ ·` this).
+    /// ([`Derivatives::third_order`] is `u₆ ·` this), in O(n) ([`crate::directional`]).
     #[must_use]
     pub fn third_derivative6(&self, dir: &DVector<f64>) -> Vector6<f64> {
+        let rate = self.jacobian_rate(dir);
+        let rate_twist = |j: usize| {
+            let c = rate.column(j);
+            ([c[0], c[1], c[2]], [c[3], c[4], c[5]])
+        };
         let n = self.jacobian6.ncols();
-        let mut jdot = Matrix6xX::zeros(n);
-        for (l, h) in self.hessian6.iter().enumerate() {
-            jdot += h * dir[l];
-        }
-        let mut total = Vector6::zeros();
-        for k in 0..n {
-            for j in 0..n {
-                let weight = dir[k] * dir[j];
-                if weight == 0.0 {
-                    continue;
-                }
-                let (v1, w1) = hessian_column(&jdot, k, &self.jacobian6, j);
-                let (v2, w2) = hessian_column(&self.jacobian6, k, &jdot, j);
-                let v = (v1 + v2) * weight;
-                let w = (w1 + w2) * weight;
-                for i in 0..3 {
-                    total[i] += v[i];
-                    total[3 + i] += w[i];
-                }
-            }
-        }
-        total
+        Vector6::from(directional::twist_third(
+            n,
+            |j| self.twist(j),
+            rate_twist,
+            dir.as_slice(),
+        ))
     }
 }
 

@@ -31,16 +31,17 @@
 // Index loops mirror the matrix formulas they implement.
 #![allow(clippy::needless_range_loop)]
 
-use nalgebra::{SMatrix, Vector3};
+use nalgebra::SMatrix;
 
 use super::chain::FixedChain;
 use super::lanes::{self, LaneDiag, LaneMat, Level};
 use super::self_motion::{FibreProblem, FibreVerdict};
 use super::small::{back_transform, jacobi_eigen, row_volume, Extremes, Mat, MAX, ZERO};
-use super::theta::{cross, dot3, hessian_column, theta_and_scale, u_dot_h, Twists};
+use super::theta::{theta_and_scale, Twists};
 use super::{ConfigResult, Measures};
 use crate::analysis::{condition_number, Tolerances, ROUNDING_RTOL};
 use crate::classification::ClassCode;
+use crate::directional;
 use crate::second_order::{kappa_tolerance, MAX_MAGNITUDE};
 use crate::svd::canonical_sign;
 
@@ -660,30 +661,19 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         n: &[f64; MAX],
     ) -> (f64, f64) {
         let (m, r) = (M, M - 1);
-        // D²f(n, n) over the six rows: Σ_{k,j} n_k n_j ∂J_j/∂q_k.
-        let mut acc = [0.0; 6];
-        for kk in 0..N {
-            for j in 0..N {
-                let weight = n[kk] * n[j];
-                if weight == 0.0 {
-                    continue;
-                }
-                let (hv, hw) = hessian_column(tw, kk, tw, j);
-                for rr in 0..3 {
-                    acc[rr] += weight * hv[rr];
-                    acc[rr + 3] += weight * hw[rr];
-                }
-            }
-        }
-        // T₀ of the map: the twist's term plus ½ u_ω · (ω̇ × ω), ω = J_ω n.
-        let mut omega = [0.0; 3];
-        for j in 0..N {
-            for rr in 0..3 {
-                omega[rr] += n[j] * tw.w[j][rr];
-            }
-        }
-        let omega_dot = [acc[3], acc[4], acc[5]];
-        let t0 = third_order(tw, uv, uw, &n[..N]) + 0.5 * dot3(uw, &cross(&omega_dot, &omega));
+        // D²f(n, n) and T₀ = u₆ · D³f(n, n, n) of the map, from the twists in O(N).
+        let column = |j: usize| (tw.v[j], tw.w[j]);
+        let acc = directional::second(N, column, &n[..N]);
+        let mut rate = Twists::<N> {
+            v: [[0.0; 3]; N],
+            w: [[0.0; 3]; N],
+        };
+        directional::jacobian_rate(N, column, &n[..N], |j, (v, w)| {
+            rate.v[j] = v;
+            rate.w[j] = w;
+        });
+        let third = directional::map_third(N, column, |j| (rate.v[j], rate.w[j]), &n[..N]);
+        let t0 = directional::dot6(uv, uw, &third);
         // Y_NN = Wᵀ y with W the first r columns of H = I − 2 v vᵀ/(vᵀv), v = u ± e_last.
         let mut y = [0.0; MAX];
         for i in 0..m {
@@ -737,39 +727,4 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         }
         (0..N).map(|j| col[j] * k[c][j]).sum()
     }
-}
-
-/// `T₀ = uᵀ D³f(n, n, n)` (see [`crate::second_order::Derivatives::third_order`]), in O(N²):
-/// `J̇_j = [W_j × v_j + ω_j × V_j; W_j × ω_j]` with `W_j = Σ_{l<j} n_l ω_l`, `V_j = Σ_{l≥j} n_l v_l`.
-fn third_order<const N: usize>(tw: &Twists<N>, uv: &[f64; 3], uw: &[f64; 3], n: &[f64]) -> f64 {
-    let mut jdot = Twists::<N> {
-        v: [[0.0; 3]; N],
-        w: [[0.0; 3]; N],
-    };
-    let mut suffix_v = [Vector3::zeros(); N];
-    let mut acc = Vector3::zeros();
-    for l in (0..N).rev() {
-        acc += Vector3::from(tw.v[l]) * n[l];
-        suffix_v[l] = acc;
-    }
-    let mut prefix_w = Vector3::<f64>::zeros();
-    for j in 0..N {
-        let wj = Vector3::from(tw.w[j]);
-        let vj = Vector3::from(tw.v[j]);
-        let dv = prefix_w.cross(&vj) + wj.cross(&suffix_v[j]);
-        let dw = prefix_w.cross(&wj);
-        jdot.v[j] = dv.into();
-        jdot.w[j] = dw.into();
-        prefix_w += wj * n[j];
-    }
-    let mut total = 0.0;
-    for k in 0..N {
-        for j in 0..N {
-            let weight = n[k] * n[j];
-            if weight != 0.0 {
-                total += weight * (u_dot_h(uv, uw, &jdot, k, tw, j) + u_dot_h(uv, uw, tw, k, &jdot, j));
-            }
-        }
-    }
-    total
 }

@@ -15,7 +15,7 @@ pub mod kernel;
 mod lanes;
 pub(crate) mod self_motion;
 mod small;
-mod theta;
+pub(crate) mod theta;
 mod trig;
 
 use rayon::prelude::*;

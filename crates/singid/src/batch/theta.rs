@@ -51,21 +51,9 @@ impl<const N: usize> Twists<N> {
     }
 }
 
-/// Column j of `∂J/∂q_k` as `(linear, angular)` rows, from the twists `a = J_k` and `b = J_j`:
-/// `[ω_a × v_b; ω_a × ω_b]` for `k < j`, `[ω_b × v_a; 0]` for `k ≥ j`. Bilinear in `(a, b)`,
-/// so the Hessian's derivative along a joint direction follows from the same formula.
-#[inline(always)]
-pub fn hessian_column<const N: usize>(
-    a: &Twists<N>,
-    k: usize,
-    b: &Twists<N>,
-    j: usize,
-) -> ([f64; 3], [f64; 3]) {
-    column_of((&a.v[k], &a.w[k]), (&b.v[j], &b.w[j]), k < j)
-}
-
-/// [`hessian_column`] from the two twists `a_k = (v, ω)` and `b_j` themselves, `before` saying
-/// whether `k < j`.
+/// Column j of `∂J/∂q_k` as `(linear, angular)` rows, from the twists `a_k = (v, ω)` and `b_j`
+/// (the formula of `kinematics::hessian_column`): `[ω_a × v_b; ω_a × ω_b]` for `k < j`
+/// (`before`), `[ω_b × v_a; 0]` for `k ≥ j`.
 #[inline(always)]
 fn column_of(
     (va, wa): (&[f64; 3], &[f64; 3]),
@@ -77,20 +65,6 @@ fn column_of(
     } else {
         (cross(wb, va), [0.0; 3])
     }
-}
-
-/// `u₆ · h` for the column `h` of [`hessian_column`]`(a, k; b, j)`, with `u₆ = [uv; uw]`.
-#[inline(always)]
-pub fn u_dot_h<const N: usize>(
-    uv: &[f64; 3],
-    uw: &[f64; 3],
-    a: &Twists<N>,
-    k: usize,
-    b: &Twists<N>,
-    j: usize,
-) -> f64 {
-    let (hv, hw) = hessian_column(a, k, b, j);
-    dot3(&hv, uv) + dot3(&hw, uw)
 }
 
 /// `Θ[k][j] = u₆ · ∂J_j/∂q_k` for the direction `u6` over the six rows, written through
