@@ -510,7 +510,7 @@ fn vanishing_a(
                 u,
                 &u_r,
                 &terms.null_basis,
-                &third.direction,
+                (&third.direction, &third.w0),
                 sigma,
                 zero_tolerance,
                 rounding,

@@ -586,7 +586,8 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         for i in 0..N {
             n[i] = qb[i][0] * vecs[0][0];
         }
-        let (kappa, w0_norm) = self.cubic_coefficient(&tw, &theta, k, &reflectors, u, &uv, &uw, &n);
+        let (kappa, w0) = self.cubic_coefficient(&tw, &theta, k, &reflectors, u, &uv, &uw, &n);
+        let w0_norm = w0[..N].iter().map(|x| x * x).sum::<f64>().sqrt();
         let (kappa_tol, kappa_band) = (
             kappa_tolerance(zero_tol, w0_norm),
             kappa_tolerance(10.0 * band, w0_norm),
@@ -619,6 +620,8 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         q0.copy_from_slice(fibre.q);
         let mut dir = [0.0; N];
         dir.copy_from_slice(&n[..N]);
+        let mut curvature = [0.0; N];
+        curvature.copy_from_slice(&w0[..N]);
         let problem = FibreProblem {
             chain: &self.chain,
             rows: &self.rows,
@@ -630,7 +633,7 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
             zero_tolerance: zero_tol,
             rounding: fibre.rounding,
         };
-        let class = match problem.verdict(&dir, FIBRE_BAND) {
+        let class = match problem.verdict(&dir, &curvature, FIBRE_BAND) {
             FibreVerdict::SelfMotion => ClassCode::SelfMotion,
             FibreVerdict::NotSelfMotion => ClassCode::Degenerate,
             FibreVerdict::Uncertain => return Outcome::Fallback,
@@ -644,7 +647,7 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         ))
     }
 
-    /// `κ = T₀ + 3 cᵀw₀` and `|w₀|` along the unit null direction `n` (see [`crate::ThirdOrder`]):
+    /// `κ = T₀ + 3 cᵀw₀` and `w₀` (length N) along the unit null direction `n` (see [`crate::ThirdOrder`]):
     /// `c = Θ_sym n`, `T₀` of the task map, and the minimum-norm `w₀ = −K⁺ Y_NN` from the QR
     /// `Kᵀ = H [R; 0]` (`H`'s unit-scaled reflectors `reflectors`), `Y_NN = Wᵀ D²f(n, n)` in
     /// the Householder basis `W` of `u⊥` that `K` is written in.
@@ -659,7 +662,7 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         uv: &[f64; 3],
         uw: &[f64; 3],
         n: &[f64; MAX],
-    ) -> (f64, f64) {
+    ) -> (f64, [f64; MAX]) {
         let (m, r) = (M, M - 1);
         // D²f(n, n) and T₀ = u₆ · D³f(n, n, n) of the map, from the twists in O(N).
         let column = |j: usize| (tw.v[j], tw.w[j]);
@@ -709,8 +712,7 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
             let ci: f64 = (0..N).map(|j| 0.5 * (theta[i][j] + theta[j][i]) * n[j]).sum();
             cw += ci * w0[i];
         }
-        let w0_norm = w0[..N].iter().map(|x| x * x).sum::<f64>().sqrt();
-        (t0 + 3.0 * cw, w0_norm)
+        (t0 + 3.0 * cw, w0)
     }
 
     /// `R[i][c]` of `Kᵀ = H [R; 0]`: the i-th column of `H = H_0 ⋯ H_{r−1}` dotted with row `c`

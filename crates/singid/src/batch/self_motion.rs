@@ -227,8 +227,12 @@ impl<const N: usize> FibreProblem<'_, N> {
     /// (or the rounding level) and `σ_min` under `2 σ_min(q₀) + max(zero_tolerance·|s|, ρ)`, as
     /// the general test does. `band ≥ 1` widens each comparison into an uncertain band
     /// (`analyze` passes 1, the batch loop more, so that it defers to `analyze` where rounding
-    /// could tell them apart); with `band > 1` a Newton failure is uncertain too.
-    pub fn verdict(&self, dir: &[f64; N], band: f64) -> FibreVerdict {
+    /// could tell them apart); with `band > 1` a Newton failure is uncertain too. `curvature` is
+    /// the fibre's second-order term `w₀` along `dir` ([`crate::ThirdOrder::w0`], orthogonal to
+    /// the null space; zeros where unknown): each point's Newton iteration starts from the
+    /// fibre's Taylor polynomial `q₀ + s dir + ½ s² w₀`, stepped from the previous point on its
+    /// side.
+    pub fn verdict(&self, dir: &[f64; N], curvature: &[f64; N], band: f64) -> FibreVerdict {
         let m = self.rows.len();
         let (reference, jac0) = self.chain.pose_and_jacobian(&self.q0);
         if jac0[(0, 0)].is_nan() {
@@ -251,14 +255,17 @@ impl<const N: usize> FibreProblem<'_, N> {
         let mut previous: Option<(f64, [f64; N])> = None;
         for s in SELF_MOTION_OFFSETS {
             // Outward on each side, each point's Newton started from the previous one.
-            let (base, from) = match previous {
-                Some((p, q)) if p.signum() == s.signum() => (q, s - p),
-                _ => (self.q0, s),
+            let (base, p) = match previous {
+                Some((p, q)) if p.signum() == s.signum() => (q, p),
+                _ => (self.q0, 0.0),
             };
             let mut start = base;
+            for j in 0..N {
+                start[j] += 0.5 * (s * s - p * p) * curvature[j];
+            }
             for c in 0..ns {
                 for j in 0..N {
-                    start[j] += self.coordinates[c][j] * (along[c] * from);
+                    start[j] += self.coordinates[c][j] * (along[c] * (s - p));
                 }
             }
             let mut offset = [0.0; MAX];
@@ -294,8 +301,9 @@ impl<const N: usize> FibreProblem<'_, N> {
 }
 
 /// The verdict of [`FibreProblem::verdict`] (band 1) for `analyze`'s terms: `u` (length m),
-/// the held directions `u_r` (m × r), the null basis (n × (n − r)) and the unit null direction
-/// `dir`; [`FibreVerdict::Uncertain`] for chains of more than 7 joints.
+/// the held directions `u_r` (m × r), the null basis (n × (n − r)) and `(dir, w0)`, the unit
+/// null direction and the fibre's curvature along it ([`crate::ThirdOrder`]);
+/// [`FibreVerdict::Uncertain`] for chains of more than 7 joints.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn analysis_verdict(
     robot: &Robot,
@@ -304,20 +312,27 @@ pub(crate) fn analysis_verdict(
     u: &DVector<f64>,
     u_r: &DMatrix<f64>,
     null_basis: &DMatrix<f64>,
-    dir: &DVector<f64>,
+    (dir, w0): (&DVector<f64>, &DVector<f64>),
     sigma: (f64, f64),
     zero_tolerance: f64,
     rounding: f64,
 ) -> FibreVerdict {
+    type Terms<'a> = (
+        &'a DVector<f64>,
+        &'a DMatrix<f64>,
+        &'a DMatrix<f64>,
+        &'a DVector<f64>,
+        &'a DVector<f64>,
+    );
     fn sized<const N: usize>(
         robot: &Robot,
         rows: &[usize],
         q0: &[f64],
-        terms: (&DVector<f64>, &DMatrix<f64>, &DMatrix<f64>, &DVector<f64>),
+        terms: Terms<'_>,
         sigma: (f64, f64),
         tolerances: (f64, f64),
     ) -> FibreVerdict {
-        let (u, u_r, null_basis, dir) = terms;
+        let (u, u_r, null_basis, dir, w0) = terms;
         let chain = FixedChain::<N>::new(robot);
         let mut held = [[0.0; MAX]; MAX];
         for (c, row) in held.iter_mut().enumerate().take(u_r.ncols()) {
@@ -337,6 +352,8 @@ pub(crate) fn analysis_verdict(
         q.copy_from_slice(q0);
         let mut d = [0.0; N];
         d.copy_from_slice(dir.as_slice());
+        let mut curvature = [0.0; N];
+        curvature.copy_from_slice(w0.as_slice());
         FibreProblem {
             chain: &chain,
             rows,
@@ -348,9 +365,9 @@ pub(crate) fn analysis_verdict(
             zero_tolerance: tolerances.0,
             rounding: tolerances.1,
         }
-        .verdict(&d, 1.0)
+        .verdict(&d, &curvature, 1.0)
     }
-    let terms = (u, u_r, null_basis, dir);
+    let terms = (u, u_r, null_basis, dir, w0);
     let tolerances = (zero_tolerance, rounding);
     match robot.dof() {
         1 => sized::<1>(robot, rows, q0, terms, sigma, tolerances),
@@ -405,7 +422,7 @@ mod tests {
                     &u,
                     &u_r,
                     &terms.null_basis,
-                    tangent,
+                    (tangent, &terms.third_order.as_ref().unwrap().w0),
                     sigma,
                     terms.zero_tolerance,
                     rounding,
@@ -451,7 +468,7 @@ mod tests {
             &u,
             &u_r,
             &terms.null_basis,
-            &dir,
+            (&dir, &DVector::zeros(dir.len())),
             (analysis.sigma_min(), analysis.svd.sigma_max()),
             terms.zero_tolerance,
             rounding_level(&analysis.derivatives.jacobian6),
