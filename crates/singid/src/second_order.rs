@@ -248,7 +248,7 @@ pub fn constant_coefficient(m: &DMatrix<f64>, theta: &DMatrix<f64>, ydot: &DVect
 /// of the geometric Hessian's quadratic form, for position rows and rotation-vector rows alike.
 #[must_use]
 pub fn mixed_coefficient(theta: &DMatrix<f64>, dir: &DVector<f64>) -> DVector<f64> {
-    (theta * dir + theta.transpose() * dir) * 0.5
+    (theta * dir + theta.tr_mul(dir)) * 0.5
 }
 
 /// The third-order terms of §6 along one unit null direction where `A` vanishes, the regular
@@ -306,13 +306,13 @@ impl ThirdOrder {
         // −K⁺ y: M's solution with its null-space part removed.
         let min_norm = |y: DVector<f64>| {
             let w = -(m * y);
-            &w - null_basis * (null_basis.transpose() * &w)
+            &w - null_basis * null_basis.tr_mul(&w)
         };
         let c = mixed_coefficient(theta, &dir);
         // D³f(n, n, n) over the six rows, once: T₀ is u's row of it, w₁ needs the task rows.
         let third6 = derivatives.map_third_derivative6(&dir);
         let t0 = derivatives.embed(u).dot(&third6);
-        let y_nn = u_r.transpose() * derivatives.task_rows_of(&derivatives.second_derivative6(&dir));
+        let y_nn = u_r.tr_mul(&derivatives.task_rows_of(&derivatives.second_derivative6(&dir)));
         let w0 = min_norm(y_nn);
         let kappa = t0 + 3.0 * c.dot(&w0);
         // D³f(n, n, n) over the task rows, and D²f(n, w₀) by polarisation of D²f(x, x).
@@ -320,7 +320,7 @@ impl ThirdOrder {
         let mixed = (derivatives.second_derivative6(&(&dir + &w0))
             - derivatives.second_derivative6(&(&dir - &w0)))
             * 0.25;
-        let w1 = min_norm(u_r.transpose() * (cubic + derivatives.task_rows_of(&mixed) * 3.0));
+        let w1 = min_norm(u_r.tr_mul(&(cubic + derivatives.task_rows_of(&mixed) * 3.0)));
         Self {
             direction: dir,
             c,
