@@ -17,6 +17,12 @@ use crate::model::Robot;
 /// this large are a model expressed in the wrong units.
 pub const MAX_MAGNITUDE: f64 = 1e150;
 
+/// Column j of a 6 × n matrix of twists as `(v, ω)`.
+fn twist_of(m: &Matrix6xX<f64>, j: usize) -> Twist {
+    let c = m.column(j);
+    ([c[0], c[1], c[2]], [c[3], c[4], c[5]])
+}
+
 /// Jacobian and Hessian of a robot at one configuration, in the base frame at the tool point,
 /// with the task's rows.
 #[derive(Debug, Clone, PartialEq)]
@@ -110,8 +116,7 @@ impl Derivatives {
 
     /// The Jacobian's column j as a twist `(v, ω)`.
     fn twist(&self, j: usize) -> Twist {
-        let c = self.jacobian6.column(j);
-        ([c[0], c[1], c[2]], [c[3], c[4], c[5]])
+        twist_of(&self.jacobian6, j)
     }
 
     /// `J̇ = Σ_l n_l ∂J/∂q_l` (6 × n), from J's columns in O(n) ([`crate::directional`]).
@@ -162,18 +167,9 @@ impl Derivatives {
     /// rows. From J's columns in O(n) ([`crate::directional`]).
     #[must_use]
     pub fn map_third_derivative6(&self, dir: &DVector<f64>) -> Vector6<f64> {
-        let rate = self.jacobian_rate(dir);
-        let rate_twist = |j: usize| {
-            let c = rate.column(j);
-            ([c[0], c[1], c[2]], [c[3], c[4], c[5]])
-        };
-        let n = self.jacobian6.ncols();
-        Vector6::from(directional::map_third(
-            n,
-            |j| self.twist(j),
-            rate_twist,
-            dir.as_slice(),
-        ))
+        let (n, rate) = (self.jacobian6.ncols(), self.jacobian_rate(dir));
+        let rate = |j| twist_of(&rate, j);
+        Vector6::from(directional::map_third(n, |j| self.twist(j), rate, dir.as_slice()))
     }
 
     /// The task rows of a 6-vector (length m).
@@ -195,16 +191,12 @@ impl Derivatives {
     /// ([`Derivatives::third_order`] is `u₆ ·` this), in O(n) ([`crate::directional`]).
     #[must_use]
     pub fn third_derivative6(&self, dir: &DVector<f64>) -> Vector6<f64> {
-        let rate = self.jacobian_rate(dir);
-        let rate_twist = |j: usize| {
-            let c = rate.column(j);
-            ([c[0], c[1], c[2]], [c[3], c[4], c[5]])
-        };
-        let n = self.jacobian6.ncols();
+        let (n, rate) = (self.jacobian6.ncols(), self.jacobian_rate(dir));
+        let rate = |j| twist_of(&rate, j);
         Vector6::from(directional::twist_third(
             n,
             |j| self.twist(j),
-            rate_twist,
+            rate,
             dir.as_slice(),
         ))
     }
