@@ -647,10 +647,10 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         ))
     }
 
-    /// `κ = T₀ + 3 cᵀw₀` and `w₀` (length N) along the unit null direction `n` (see [`crate::ThirdOrder`]):
-    /// `c = Θ_sym n`, `T₀` of the task map, and the minimum-norm `w₀ = −K⁺ Y_NN` from the QR
-    /// `Kᵀ = H [R; 0]` (`H`'s unit-scaled reflectors `reflectors`), `Y_NN = Wᵀ D²f(n, n)` in
-    /// the Householder basis `W` of `u⊥` that `K` is written in.
+    /// `κ = T₀ + 3 cᵀw₀` and `w₀` (first N entries) along the unit null direction `n` (see
+    /// [`crate::ThirdOrder`]): `c = Θ_sym n`, `T₀` of the task map, and the minimum-norm
+    /// `w₀ = −K⁺ Y_NN` from the QR `Kᵀ = H [R; 0]` (`H`'s unit-scaled reflectors `reflectors`),
+    /// `Y_NN = Wᵀ D²f(n, n)` in the Householder basis `W` of `u⊥` that `K` is written in.
     #[allow(clippy::too_many_arguments)]
     fn cubic_coefficient(
         &self,
