@@ -4,7 +4,7 @@
 use nalgebra::{DMatrix, DVector, Dyn, Matrix6xX, SymmetricEigen};
 
 use crate::batch::self_motion::{analysis_verdict, FibreVerdict};
-use crate::classification::{Classification, TwoSidedCause};
+use crate::classification::{beyond, definiteness, Classification, Definiteness, TwoSidedCause};
 use crate::cone::ReachableCone;
 use crate::error::{check_finite, Error, Result};
 use crate::kinematics::Task;
@@ -408,16 +408,6 @@ fn singular_terms(
         zero_tolerance,
         third_order: None,
     };
-    let definiteness = |eig: &DVector<f64>| -> Definiteness {
-        let pos = eig.iter().filter(|&&e| e > zero_tolerance).count();
-        let neg = eig.iter().filter(|&&e| e < -zero_tolerance).count();
-        match (pos, neg) {
-            (p, 0) if p == eig.len() => Definiteness::Positive,
-            (0, q) if q == eig.len() => Definiteness::Negative,
-            (p, q) if p > 0 && q > 0 => Definiteness::Indefinite,
-            _ => Definiteness::Semidefinite,
-        }
-    };
     let classification = if m - r >= 2 {
         Classification::HigherCorank {
             cone: ReachableCone::new(
@@ -429,7 +419,10 @@ fn singular_terms(
         }
     } else {
         let u = analysis.singular_directions.column(0).into_owned();
-        match definiteness(&terms.a_eigenvalues[0]) {
+        // A zero band always decides.
+        let decided = definiteness(terms.a_eigenvalues[0].as_slice(), zero_tolerance, 0.0)
+            .expect("a zero band decides");
+        match decided {
             Definiteness::Positive => Classification::Fold {
                 feasible_direction: u,
             },
@@ -443,13 +436,6 @@ fn singular_terms(
         }
     };
     Ok((terms, classification))
-}
-
-enum Definiteness {
-    Positive,
-    Negative,
-    Indefinite,
-    Semidefinite,
 }
 
 /// The verdict where `A` is semidefinite with a kernel (corank 1, THEORY.md §6): the cubic
@@ -490,7 +476,7 @@ fn vanishing_a(
         .cloned()
         .expect("a semidefinite A has a kernel");
     let kappa = strongest.kappa;
-    let cusp = evidence(&strongest) > 1.0;
+    let cusp = beyond(kappa.abs(), strongest.kappa_tolerance(zero_tolerance), 0.0) == Some(true);
     terms.third_order = Some(strongest);
     if cusp {
         return Ok(Classification::TwoSided {

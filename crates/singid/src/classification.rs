@@ -137,3 +137,99 @@ impl std::fmt::Display for Classification {
         f.write_str(self.name())
     }
 }
+
+/// The sign pattern of `A`'s eigenvalues (THEORY.md §5), which decides between a fold, a
+/// two-sided point and the third-order test.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Definiteness {
+    /// Every eigenvalue above the zero tolerance: a fold, feasible along `+u`.
+    Positive,
+    /// Every eigenvalue under minus the zero tolerance: a fold, feasible along `−u`.
+    Negative,
+    /// Eigenvalues of both signs beyond the tolerance: two-sided.
+    Indefinite,
+    /// Some eigenvalue within the tolerance, none of the other sign: the third order decides.
+    Semidefinite,
+}
+
+/// Whether the magnitude `magnitude` lies beyond `tolerance`, judged with the uncertainty band
+/// `band ≥ 0`: `None` where it lies within `band` of the tolerance. `analyze` passes `band = 0`,
+/// which always decides; the batch loop passes its rounding bound and hands the undecided to
+/// `analyze`. A NaN magnitude is not beyond.
+pub(crate) fn beyond(magnitude: f64, tolerance: f64, band: f64) -> Option<bool> {
+    if band > 0.0 && (magnitude - tolerance).abs() <= band {
+        None
+    } else {
+        Some(magnitude > tolerance)
+    }
+}
+
+/// The definiteness of `A` from its eigenvalues (at least one), each counted as zero within
+/// `±zero_tolerance`, judged with the uncertainty band `band` of [`beyond`]: `None` where an
+/// eigenvalue lies within `band` of `±zero_tolerance`.
+pub(crate) fn definiteness(eigenvalues: &[f64], zero_tolerance: f64, band: f64) -> Option<Definiteness> {
+    let (mut positive, mut negative) = (0, 0);
+    for &e in eigenvalues {
+        if beyond(e.abs(), zero_tolerance, band)? {
+            if e > 0.0 {
+                positive += 1;
+            } else {
+                negative += 1;
+            }
+        }
+    }
+    let all = eigenvalues.len();
+    Some(match (positive, negative) {
+        (p, 0) if p == all => Definiteness::Positive,
+        (0, q) if q == all => Definiteness::Negative,
+        (p, q) if p > 0 && q > 0 => Definiteness::Indefinite,
+        _ => Definiteness::Semidefinite,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The four patterns, the band's undecided margin on either side of the tolerance, and a
+    /// zero band that decides even at the tolerance itself.
+    #[test]
+    fn definiteness_counts_signs_beyond_the_tolerance() {
+        let tol = 1e-9;
+        assert_eq!(definiteness(&[2e-9, 1.0], tol, 0.0), Some(Definiteness::Positive));
+        assert_eq!(
+            definiteness(&[-1.0, -2e-9], tol, 0.0),
+            Some(Definiteness::Negative)
+        );
+        assert_eq!(
+            definiteness(&[-1.0, 1.0], tol, 0.0),
+            Some(Definiteness::Indefinite)
+        );
+        assert_eq!(
+            definiteness(&[-1.0, 1.0, 0.0], tol, 0.0),
+            Some(Definiteness::Indefinite)
+        );
+        assert_eq!(
+            definiteness(&[5e-10, 1.0], tol, 0.0),
+            Some(Definiteness::Semidefinite)
+        );
+        assert_eq!(
+            definiteness(&[-1e-9, 1.0], tol, 0.0),
+            Some(Definiteness::Semidefinite)
+        );
+        assert_eq!(
+            definiteness(&[f64::NAN], tol, 0.0),
+            Some(Definiteness::Semidefinite)
+        );
+        // Within the band of ±tol: undecided, whichever side.
+        assert_eq!(definiteness(&[1.05e-9, 1.0], tol, 1e-10), None);
+        assert_eq!(definiteness(&[-0.95e-9, 1.0], tol, 1e-10), None);
+        assert_eq!(
+            definiteness(&[1.2e-9, 1.0], tol, 1e-10),
+            Some(Definiteness::Positive)
+        );
+        assert_eq!(beyond(tol, tol, 0.0), Some(false));
+        assert_eq!(beyond(tol, tol, 1e-12), None);
+        assert_eq!(beyond(f64::NAN, tol, 1e-12), Some(false));
+    }
+}

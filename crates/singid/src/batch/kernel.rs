@@ -40,7 +40,7 @@ use super::small::{back_transform, jacobi_eigen, row_volume, Extremes, Mat, MAX,
 use super::theta::{theta_and_scale, Twists};
 use super::{ConfigResult, Measures};
 use crate::analysis::{condition_number, Tolerances, ROUNDING_RTOL};
-use crate::classification::ClassCode;
+use crate::classification::{beyond, definiteness, ClassCode, Definiteness};
 use crate::directional;
 use crate::second_order::{kappa_tolerance, MAX_MAGNITUDE};
 use crate::svd::canonical_sign;
@@ -543,33 +543,38 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
                 weakest = e;
             }
         }
-        if eig[..ns].iter().any(|e| (e.abs() - zero_tol).abs() <= band) {
+        let Some(decided) = definiteness(&eig[..ns], zero_tol, band) else {
             return Outcome::Fallback;
-        }
-        let pos = eig[..ns].iter().filter(|&&e| e > zero_tol).count();
-        let neg = eig[..ns].iter().filter(|&&e| e < -zero_tol).count();
+        };
         let mut direction = [0.0; 6];
-        if pos == ns || neg == ns {
-            let sign = if pos == ns { 1.0 } else { -1.0 };
-            for i in 0..m {
-                direction[i] = sign * u[i];
+        match decided {
+            Definiteness::Positive | Definiteness::Negative => {
+                let sign = if decided == Definiteness::Positive {
+                    1.0
+                } else {
+                    -1.0
+                };
+                for i in 0..m {
+                    direction[i] = sign * u[i];
+                }
+                return Outcome::Done(ConfigResult::singular(
+                    ClassCode::Fold as u8,
+                    sigma_min,
+                    direction,
+                    weakest,
+                    measures,
+                ));
             }
-            return Outcome::Done(ConfigResult::singular(
-                ClassCode::Fold as u8,
-                sigma_min,
-                direction,
-                weakest,
-                measures,
-            ));
-        }
-        if pos > 0 && neg > 0 {
-            return Outcome::Done(ConfigResult::singular(
-                ClassCode::TwoSided as u8,
-                sigma_min,
-                direction,
-                weakest,
-                measures,
-            ));
+            Definiteness::Indefinite => {
+                return Outcome::Done(ConfigResult::singular(
+                    ClassCode::TwoSided as u8,
+                    sigma_min,
+                    direction,
+                    weakest,
+                    measures,
+                ));
+            }
+            Definiteness::Semidefinite => {}
         }
         // A vanishes along its kernel: third order along each kernel direction. In a null space
         // of two or more dimensions those directions are eigenvectors of A: where the kernel has
@@ -592,17 +597,18 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
             kappa_tolerance(zero_tol, w0_norm),
             kappa_tolerance(10.0 * band, w0_norm),
         );
-        if (kappa.abs() - kappa_tol).abs() <= kappa_band {
-            return Outcome::Fallback;
-        }
-        if kappa.abs() > kappa_tol {
-            return Outcome::Done(ConfigResult::singular(
-                ClassCode::TwoSided as u8,
-                sigma_min,
-                direction,
-                weakest,
-                measures,
-            ));
+        match beyond(kappa.abs(), kappa_tol, kappa_band) {
+            None => return Outcome::Fallback,
+            Some(true) => {
+                return Outcome::Done(ConfigResult::singular(
+                    ClassCode::TwoSided as u8,
+                    sigma_min,
+                    direction,
+                    weakest,
+                    measures,
+                ))
+            }
+            Some(false) => {}
         }
         // κ vanishes too: trace the fibre of the held rows, here in the Householder basis of u⊥
         // that K is written in (it spans what analyze's U_r spans).
