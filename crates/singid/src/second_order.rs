@@ -141,7 +141,7 @@ impl Derivatives {
     /// `D²f(n, n)` over all six rows: `Σ_k n_k (∂J/∂q_k) n`, the second derivative of the pose
     /// map along the straight joint path `q₀ + s n` (position rows: the tool point's
     /// acceleration; angular rows: `ω̇`, which is the rotation vector's second derivative where
-    /// it starts at zero). From J's columns in O(n) ([`crate::directional`]).
+    /// it starts at zero). From J's columns in O(n), by prefix sums.
     #[must_use]
     pub fn second_derivative6(&self, dir: &DVector<f64>) -> Vector6<f64> {
         Vector6::from(directional::second(
@@ -164,7 +164,7 @@ impl Derivatives {
 
     /// `D³f(n, n, n)` of the task map over all six rows (see [`Derivatives::map_third_order`],
     /// which is `u₆ ·` this): the twist's third derivative with `½ ω̇ × ω` added to the angular
-    /// rows. From J's columns in O(n) ([`crate::directional`]).
+    /// rows. From J's columns in O(n), by prefix sums.
     #[must_use]
     pub fn map_third_derivative6(&self, dir: &DVector<f64>) -> Vector6<f64> {
         let (n, rate) = (self.jacobian6.ncols(), self.jacobian_rate(dir));
@@ -188,7 +188,7 @@ impl Derivatives {
     }
 
     /// The twist's `(d/ds)² [J(q₀ + s n) n]` at `s = 0` over all six rows
-    /// ([`Derivatives::third_order`] is `u₆ ·` this), in O(n) ([`crate::directional`]).
+    /// ([`Derivatives::third_order`] is `u₆ ·` this), in O(n) from J's columns.
     #[must_use]
     pub fn third_derivative6(&self, dir: &DVector<f64>) -> Vector6<f64> {
         let (n, rate) = (self.jacobian6.ncols(), self.jacobian_rate(dir));
