@@ -110,6 +110,14 @@ fn panda(c: &mut Criterion) {
     group(c, "panda_near_singular", &robot, &near, true);
 }
 
+/// The iiwa 14 on its singular sets: a redundant arm whose semidefinite `A` on a two-dimensional
+/// null space is decided from `κ` along its kernel line, or by `analyze` where `A` vanishes.
+fn iiwa(c: &mut Criterion) {
+    let robot = catalog::iiwa14();
+    let singular = configs::projected_singular(&robot, 256, 7);
+    group(c, "iiwa14_singular", &robot, &singular, true);
+}
+
 /// The batch loop at each instruction-set level this machine runs (same results, bit for bit).
 fn levels(c: &mut Criterion) {
     let robot = catalog::ur5();
@@ -154,5 +162,5 @@ fn threads(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, ur5, panda, levels, threads);
+criterion_group!(benches, ur5, panda, iiwa, levels, threads);
 criterion_main!(benches);

@@ -157,6 +157,35 @@ fn wrist_self_motions_are_decided_in_the_loop() {
     compare(&robot, &qs);
 }
 
+/// The iiwa 14's stretched elbow (joint 4 at zero): `A` is semidefinite on a two-dimensional null
+/// space with a kernel line along which `κ` vanishes, a degenerate point for `analyze`. The loop
+/// decides it itself from `κ` along that line, with the same verdicts.
+#[test]
+fn a_redundant_arms_kernel_line_is_decided_in_the_loop() {
+    let robot = catalog::iiwa14();
+    let mut rng = StdRng::seed_from_u64(4);
+    let mut qs = Vec::new();
+    for _ in 0..400 {
+        let mut q = random_q(&robot, &mut rng);
+        q[3] = 0.0;
+        qs.extend(q);
+    }
+    let mut out = BatchResults::new(400, 6);
+    let summary = batch::classify(&robot, &qs, &AnalysisOptions::default(), out.view()).unwrap();
+    let degenerate = Classification::NAMES
+        .iter()
+        .position(|&n| n == "degenerate")
+        .unwrap();
+    let count = out
+        .class
+        .iter()
+        .filter(|&&c| usize::from(c) == degenerate)
+        .count();
+    assert!(count >= 390, "{count} degenerate points of 400");
+    assert!(summary.fallbacks <= 4, "{} fallbacks", summary.fallbacks);
+    compare(&robot, &qs);
+}
+
 #[test]
 fn bad_rows_and_lengths_are_errors() {
     let robot = catalog::ur5();

@@ -579,10 +579,29 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         // A vanishes along its kernel: third order along each kernel direction. In a null space
         // of two or more dimensions those directions are eigenvectors of A: where the kernel has
         // two or more dimensions their choice depends on the basis (which differs from
-        // `analyze`'s), and otherwise their error is A's rounding over the gap to its other
-        // eigenvalues, which can be as small as the zero tolerance. `analyze` decides.
+        // `analyze`'s) and `analyze` decides; a kernel line is decided here where its error,
+        // A's rounding over the gap to its other eigenvalues, leaves κ's side certain.
         if ns > 1 {
-            return Outcome::Fallback;
+            let line = KernelLine {
+                eig: &eig,
+                vecs: &vecs,
+                basis: &qb,
+                ns,
+                zero_tol,
+                band,
+            };
+            let Some(class) =
+                line.decide(|n| self.cubic_coefficient(&tw, &theta, k, &reflectors, u, &uv, &uw, n))
+            else {
+                return Outcome::Fallback;
+            };
+            return Outcome::Done(ConfigResult::singular(
+                class as u8,
+                sigma_min,
+                direction,
+                weakest,
+                measures,
+            ));
         }
         // A vanishes (n = m here: the null space is a line). κ = T₀ + 3cᵀw₀ on the fibre of
         // the regular rows (THEORY.md §6) decides a cusp; where κ vanishes too, the traced
@@ -734,5 +753,87 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
             }
         }
         (0..N).map(|j| col[j] * k[c][j]).sum()
+    }
+}
+
+/// Where `A` is semidefinite on a null space of `ns ≥ 2` dimensions (a redundant arm), the
+/// verdict along A's kernel when it is one line: `κ` decides a cusp (two-sided) or a degenerate
+/// point, as in `analyze` (which traces no fibre there: `A` does not vanish on the whole null
+/// space).
+struct KernelLine<'a> {
+    /// `A_unit`'s eigenvalues, ascending, outside the zero tolerance's band.
+    eig: &'a [f64; MAX],
+    /// Its unit eigenvectors, as columns (`vecs[i][k]`: entry i of eigenvector k).
+    vecs: &'a Mat,
+    /// The orthonormal null basis `Q` that `A_unit` is written in, as columns.
+    basis: &'a Mat,
+    /// The null space's dimension.
+    ns: usize,
+    /// The zero tolerance of `A`, `c` and `T₀`, and the half-width of its band (a bound on
+    /// the error of `A`).
+    zero_tol: f64,
+    band: f64,
+}
+
+/// The kernel line is decided only where A's other eigenvalues lie at least this many bands
+/// from zero: its direction is then known to `band/gap ≤ 1/KERNEL_GAP` (Davis–Kahan).
+const KERNEL_GAP: f64 = 1e4;
+
+impl KernelLine<'_> {
+    /// The class, or `None` where the fallback decides: a kernel of two or more dimensions, a
+    /// gap under [`KERNEL_GAP`] bands, or readings of `κ` on both sides of its tolerance or
+    /// inside its band. `κ` is read along the kernel direction and along it tilted toward each
+    /// other eigenvector, both ways, by twice its error (the distance to `analyze`'s own
+    /// direction) times `√(ns − 1)`; `cubic(n)` gives `(κ, w₀)` along the unit null direction
+    /// `n`.
+    fn decide(&self, cubic: impl Fn(&[f64; MAX]) -> (f64, [f64; MAX])) -> Option<ClassCode> {
+        let ns = self.ns;
+        let mut zeros = (0..ns).filter(|&i| self.eig[i].abs() <= self.zero_tol);
+        let (Some(line), None) = (zeros.next(), zeros.next()) else {
+            return None;
+        };
+        let gap = (0..ns)
+            .filter(|&i| i != line)
+            .map(|i| (self.eig[i] - self.eig[line]).abs())
+            .fold(f64::INFINITY, f64::min);
+        if !(self.band > 0.0 && gap >= KERNEL_GAP * self.band) {
+            return None;
+        }
+        // Readings tilted along each axis bound the error's first-order effect on κ over a
+        // disc of √(ns − 1) times that radius, which holds the tilt in any direction.
+        let tilt = 2.0 * self.band / gap * ((ns - 1) as f64).sqrt();
+        let mut verdict = None;
+        for (other, sign) in (0..ns)
+            .filter(|&i| i != line)
+            .flat_map(|i| [(Some(i), 1.0), (Some(i), -1.0)])
+            .chain([(None, 0.0)])
+        {
+            // The coordinates in Q of the (tilted) direction, then the direction itself.
+            let mut coords = [0.0; MAX];
+            for c in 0..ns {
+                coords[c] = self.vecs[c][line] + other.map_or(0.0, |o| sign * tilt * self.vecs[c][o]);
+            }
+            let length = coords[..ns].iter().map(|x| x * x).sum::<f64>().sqrt();
+            let mut n = [0.0; MAX];
+            for (i, ni) in n.iter_mut().enumerate() {
+                *ni = (0..ns).map(|c| self.basis[i][c] * coords[c]).sum::<f64>() / length;
+            }
+            let (kappa, w0) = cubic(&n);
+            let w0_norm = w0.iter().map(|x| x * x).sum::<f64>().sqrt();
+            let cusp = beyond(
+                kappa.abs(),
+                kappa_tolerance(self.zero_tol, w0_norm),
+                kappa_tolerance(10.0 * self.band, w0_norm),
+            )?;
+            if verdict.is_some_and(|v| v != cusp) {
+                return None;
+            }
+            verdict = Some(cusp);
+        }
+        Some(if verdict? {
+            ClassCode::TwoSided
+        } else {
+            ClassCode::Degenerate
+        })
     }
 }
