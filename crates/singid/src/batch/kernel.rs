@@ -776,13 +776,13 @@ struct KernelLine<'a> {
 }
 
 /// The kernel line is decided only where A's other eigenvalues lie at least this many bands
-/// from zero: its direction is then known to `band/gap ≤ 1/KERNEL_GAP` (Davis–Kahan).
+/// from the kernel's: its direction is then known to `band/gap ≤ 1/KERNEL_GAP` (Davis–Kahan).
 const KERNEL_GAP: f64 = 1e4;
 
 impl KernelLine<'_> {
     /// The class, or `None` where the fallback decides: a kernel of two or more dimensions, a
-    /// gap under [`KERNEL_GAP`] bands, or readings of `κ` on both sides of its tolerance or
-    /// inside its band. `κ` is read along the kernel direction and along it tilted toward each
+    /// gap under [`KERNEL_GAP`] bands, a reading of `κ` that is not finite, or readings on both
+    /// sides of its tolerance or inside its band. `κ` is read along the kernel direction and along it tilted toward each
     /// other eigenvector, both ways, by twice its error (the distance to `analyze`'s own
     /// direction) times `√(ns − 1)`; `cubic(n)` gives `(κ, w₀)` along the unit null direction
     /// `n`.
@@ -820,6 +820,9 @@ impl KernelLine<'_> {
             }
             let (kappa, w0) = cubic(&n);
             let w0_norm = w0.iter().map(|x| x * x).sum::<f64>().sqrt();
+            if !(kappa.is_finite() && w0_norm.is_finite()) {
+                return None;
+            }
             let cusp = beyond(
                 kappa.abs(),
                 kappa_tolerance(self.zero_tol, w0_norm),
