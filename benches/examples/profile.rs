@@ -15,7 +15,8 @@
 //!   (valgrind runs up to AVX2, so `v4` only natively);
 //! - `SET`: `random` (2048 uniformly random UR5 configurations, the default), `singular` (the
 //!   UR5 elbow, wrist and shoulder sets, 2048 for the batch, 300 otherwise), or `elbow`,
-//!   `wrist`, `shoulder` (a third of the 300 each);
+//!   `wrist`, `shoulder` (a third of the 300 each), or `iiwa14` (300 configurations of the
+//!   iiwa 14's singular set, `configs::projected_singular`);
 //! - `REPS`: passes over the set (default 0).
 use std::hint::black_box;
 
@@ -26,10 +27,15 @@ fn main() {
     let var = |name: &str, default: &str| std::env::var(name).unwrap_or_else(|_| default.into());
     let reps: usize = var("REPS", "0").parse().expect("REPS is a count");
     let work = var("WORK", "batch");
-    let robot = catalog::ur5();
     let set = var("SET", "random");
+    let robot = if set == "iiwa14" {
+        catalog::iiwa14()
+    } else {
+        catalog::ur5()
+    };
     let qs: Vec<Vec<f64>> = match set.as_str() {
         "random" => random_configurations(&robot, 2048, 1),
+        "iiwa14" => configs::projected_singular(&robot, 300, 7),
         "singular" if work == "batch" => configs::ur5_singular(2048, 7),
         "singular" => configs::ur5_singular(300, 7),
         // `ur5_singular` cycles through the elbow, wrist and shoulder sets.
@@ -37,7 +43,7 @@ fn main() {
             let offset = ["elbow", "wrist", "shoulder"]
                 .iter()
                 .position(|p| *p == part)
-                .expect("SET is random, singular, elbow, wrist or shoulder");
+                .expect("SET is random, singular, elbow, wrist, shoulder or iiwa14");
             configs::ur5_singular(300, 7)
                 .into_iter()
                 .skip(offset)
