@@ -129,32 +129,30 @@ fn every_catalog_robot_batch_equals_analyze() {
     }
 }
 
+/// 400 random configurations of `robot` with joint `joint` at zero: at least 390 of them of the
+/// class `class`, at most 4 handed to `analyze`, and every one as `analyze` says.
+fn decided_in_the_loop(robot: &Robot, joint: usize, class: &str, seed: u64) {
+    let mut rng = StdRng::seed_from_u64(seed);
+    let mut qs = Vec::new();
+    for _ in 0..400 {
+        let mut q = random_q(robot, &mut rng);
+        q[joint] = 0.0;
+        qs.extend(q);
+    }
+    let mut out = BatchResults::new(400, 6);
+    let summary = batch::classify(robot, &qs, &AnalysisOptions::default(), out.view()).unwrap();
+    let code = Classification::NAMES.iter().position(|&n| n == class).unwrap();
+    let count = out.class.iter().filter(|&&c| usize::from(c) == code).count();
+    assert!(count >= 390, "{count} of 400 are {class}");
+    assert!(summary.fallbacks <= 4, "{} fallbacks", summary.fallbacks);
+    compare(robot, &qs);
+}
+
 /// The UR5's wrist singularities (θ₅ = 0) are self-motions: the loop traces their fibre itself
 /// and hands almost none to `analyze`, with the same verdicts.
 #[test]
 fn wrist_self_motions_are_decided_in_the_loop() {
-    let robot = catalog::ur5();
-    let mut rng = StdRng::seed_from_u64(3);
-    let mut qs = Vec::new();
-    for _ in 0..400 {
-        let mut q = random_q(&robot, &mut rng);
-        q[4] = 0.0;
-        qs.extend(q);
-    }
-    let mut out = BatchResults::new(400, 6);
-    let summary = batch::classify(&robot, &qs, &AnalysisOptions::default(), out.view()).unwrap();
-    let self_motion = Classification::NAMES
-        .iter()
-        .position(|&n| n == "self_motion")
-        .unwrap();
-    let count = out
-        .class
-        .iter()
-        .filter(|&&c| usize::from(c) == self_motion)
-        .count();
-    assert!(count >= 390, "{count} self-motions of 400");
-    assert!(summary.fallbacks <= 4, "{} fallbacks", summary.fallbacks);
-    compare(&robot, &qs);
+    decided_in_the_loop(&catalog::ur5(), 4, "self_motion", 3);
 }
 
 /// The iiwa 14's stretched elbow (joint 4 at zero): `A` is semidefinite on a two-dimensional null
@@ -162,28 +160,7 @@ fn wrist_self_motions_are_decided_in_the_loop() {
 /// decides it itself from `κ` along that line, with the same verdicts.
 #[test]
 fn a_redundant_arms_kernel_line_is_decided_in_the_loop() {
-    let robot = catalog::iiwa14();
-    let mut rng = StdRng::seed_from_u64(4);
-    let mut qs = Vec::new();
-    for _ in 0..400 {
-        let mut q = random_q(&robot, &mut rng);
-        q[3] = 0.0;
-        qs.extend(q);
-    }
-    let mut out = BatchResults::new(400, 6);
-    let summary = batch::classify(&robot, &qs, &AnalysisOptions::default(), out.view()).unwrap();
-    let degenerate = Classification::NAMES
-        .iter()
-        .position(|&n| n == "degenerate")
-        .unwrap();
-    let count = out
-        .class
-        .iter()
-        .filter(|&&c| usize::from(c) == degenerate)
-        .count();
-    assert!(count >= 390, "{count} degenerate points of 400");
-    assert!(summary.fallbacks <= 4, "{} fallbacks", summary.fallbacks);
-    compare(&robot, &qs);
+    decided_in_the_loop(&catalog::iiwa14(), 3, "degenerate", 4);
 }
 
 #[test]

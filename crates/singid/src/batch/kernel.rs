@@ -546,7 +546,16 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         let Some(decided) = definiteness(&eig[..ns], zero_tol, band) else {
             return Outcome::Fallback;
         };
-        let mut direction = [0.0; 6];
+        // The result for a class, the feasible direction zero unless a fold's.
+        let done = |class: ClassCode, direction: [f64; 6]| {
+            Outcome::Done(ConfigResult::singular(
+                class as u8,
+                sigma_min,
+                direction,
+                weakest,
+                measures,
+            ))
+        };
         match decided {
             Definiteness::Positive | Definiteness::Negative => {
                 let sign = if decided == Definiteness::Positive {
@@ -554,26 +563,13 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
                 } else {
                     -1.0
                 };
+                let mut direction = [0.0; 6];
                 for i in 0..m {
                     direction[i] = sign * u[i];
                 }
-                return Outcome::Done(ConfigResult::singular(
-                    ClassCode::Fold as u8,
-                    sigma_min,
-                    direction,
-                    weakest,
-                    measures,
-                ));
+                return done(ClassCode::Fold, direction);
             }
-            Definiteness::Indefinite => {
-                return Outcome::Done(ConfigResult::singular(
-                    ClassCode::TwoSided as u8,
-                    sigma_min,
-                    direction,
-                    weakest,
-                    measures,
-                ));
-            }
+            Definiteness::Indefinite => return done(ClassCode::TwoSided, [0.0; 6]),
             Definiteness::Semidefinite => {}
         }
         // A vanishes along its kernel: third order along each kernel direction. In a null space
@@ -590,18 +586,11 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
                 zero_tol,
                 band,
             };
-            let Some(class) =
-                line.decide(|n| self.cubic_coefficient(&tw, &theta, k, &reflectors, u, &uv, &uw, n))
-            else {
-                return Outcome::Fallback;
+            return match line.decide(|n| self.cubic_coefficient(&tw, &theta, k, &reflectors, u, &uv, &uw, n))
+            {
+                Some(class) => done(class, [0.0; 6]),
+                None => Outcome::Fallback,
             };
-            return Outcome::Done(ConfigResult::singular(
-                class as u8,
-                sigma_min,
-                direction,
-                weakest,
-                measures,
-            ));
         }
         // A vanishes (n = m here: the null space is a line). κ = T₀ + 3cᵀw₀ on the fibre of
         // the regular rows (THEORY.md §6) decides a cusp; where κ vanishes too, the traced
@@ -611,22 +600,9 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
             n[i] = qb[i][0] * vecs[0][0];
         }
         let (kappa, w0) = self.cubic_coefficient(&tw, &theta, k, &reflectors, u, &uv, &uw, &n);
-        let w0_norm = w0[..N].iter().map(|x| x * x).sum::<f64>().sqrt();
-        let (kappa_tol, kappa_band) = (
-            kappa_tolerance(zero_tol, w0_norm),
-            kappa_tolerance(10.0 * band, w0_norm),
-        );
-        match beyond(kappa.abs(), kappa_tol, kappa_band) {
+        match kappa_beyond(kappa, &w0, zero_tol, band) {
             None => return Outcome::Fallback,
-            Some(true) => {
-                return Outcome::Done(ConfigResult::singular(
-                    ClassCode::TwoSided as u8,
-                    sigma_min,
-                    direction,
-                    weakest,
-                    measures,
-                ))
-            }
+            Some(true) => return done(ClassCode::TwoSided, [0.0; 6]),
             Some(false) => {}
         }
         // κ vanishes too: trace the fibre of the held rows, here in the Householder basis of u⊥
@@ -658,18 +634,11 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
             zero_tolerance: zero_tol,
             rounding: fibre.rounding,
         };
-        let class = match problem.verdict(&dir, &curvature, FIBRE_BAND) {
-            FibreVerdict::SelfMotion => ClassCode::SelfMotion,
-            FibreVerdict::NotSelfMotion => ClassCode::Degenerate,
-            FibreVerdict::Uncertain => return Outcome::Fallback,
-        };
-        Outcome::Done(ConfigResult::singular(
-            class as u8,
-            sigma_min,
-            direction,
-            weakest,
-            measures,
-        ))
+        match problem.verdict(&dir, &curvature, FIBRE_BAND) {
+            FibreVerdict::SelfMotion => done(ClassCode::SelfMotion, [0.0; 6]),
+            FibreVerdict::NotSelfMotion => done(ClassCode::Degenerate, [0.0; 6]),
+            FibreVerdict::Uncertain => Outcome::Fallback,
+        }
     }
 
     /// `κ = T₀ + 3 cᵀw₀` and `w₀` (first N entries) along the unit null direction `n` (see
@@ -756,6 +725,17 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
     }
 }
 
+/// Whether `|κ|` lies beyond its tolerance ([`kappa_tolerance`] of the zero tolerance and `|w₀|`),
+/// `None` within the band of `10 band` carried the same way ([`beyond`]).
+fn kappa_beyond(kappa: f64, w0: &[f64; MAX], zero_tol: f64, band: f64) -> Option<bool> {
+    let w0_norm = w0.iter().map(|x| x * x).sum::<f64>().sqrt();
+    beyond(
+        kappa.abs(),
+        kappa_tolerance(zero_tol, w0_norm),
+        kappa_tolerance(10.0 * band, w0_norm),
+    )
+}
+
 /// Where `A` is semidefinite on a null space of `ns ≥ 2` dimensions (a redundant arm), the
 /// verdict along A's kernel when it is one line: `κ` decides a cusp (two-sided) or a degenerate
 /// point, as in `analyze` (which traces no fibre there: `A` does not vanish on the whole null
@@ -819,15 +799,10 @@ impl KernelLine<'_> {
                 *ni = (0..ns).map(|c| self.basis[i][c] * coords[c]).sum::<f64>() / length;
             }
             let (kappa, w0) = cubic(&n);
-            let w0_norm = w0.iter().map(|x| x * x).sum::<f64>().sqrt();
-            if !(kappa.is_finite() && w0_norm.is_finite()) {
+            if !(kappa.is_finite() && w0.iter().all(|x| x.is_finite())) {
                 return None;
             }
-            let cusp = beyond(
-                kappa.abs(),
-                kappa_tolerance(self.zero_tol, w0_norm),
-                kappa_tolerance(10.0 * self.band, w0_norm),
-            )?;
+            let cusp = kappa_beyond(kappa, &w0, self.zero_tol, self.band)?;
             if verdict.is_some_and(|v| v != cusp) {
                 return None;
             }
