@@ -11,8 +11,7 @@ use crate::kinematics::Task;
 use crate::model::Robot;
 use crate::partition::{Partition, PartitionChoice};
 use crate::second_order::{
-    constant_coefficient, kappa_tolerance, linear_coefficient, quadratic_coefficient, symmetric_part,
-    Derivatives, ThirdOrder,
+    constant_coefficient, kappa_tolerance, linear_coefficient, symmetric_part, Derivatives, ThirdOrder,
 };
 use crate::svd::{canonical_sign, Svd};
 
@@ -253,6 +252,12 @@ pub fn condition_number(sigma_max: f64, sigma_min: f64) -> f64 {
 /// rounding) set to zero first: on matrices whose entries span hundreds of orders of magnitude,
 /// nalgebra's implicit QR met subnormal intermediates and returned NaN eigenvalues.
 pub(crate) fn symmetric_eigen(m: &DMatrix<f64>) -> SymmetricEigen<f64, Dyn> {
+    if m.shape() == (1, 1) {
+        return SymmetricEigen {
+            eigenvectors: DMatrix::identity(1, 1),
+            eigenvalues: DVector::from_element(1, m[(0, 0)]),
+        };
+    }
     let floor = f64::EPSILON * m.amax();
     SymmetricEigen::new(m.map(|x| if x.abs() < floor { 0.0 } else { x }))
 }
@@ -260,6 +265,10 @@ pub(crate) fn symmetric_eigen(m: &DMatrix<f64>) -> SymmetricEigen<f64, Dyn> {
 /// Orthonormal basis of the column span of `n` (thin QR), sign-fixed so that
 /// `diag(R) > 0`.
 fn orthonormal_basis(n: &DMatrix<f64>) -> DMatrix<f64> {
+    if n.ncols() == 1 {
+        // The QR of one column: `n / ‖n‖` (R = ‖n‖ > 0).
+        return n / n.norm();
+    }
     let qr = n.clone().qr();
     let (q, r) = (qr.q(), qr.r());
     let mut q = q;
@@ -317,10 +326,8 @@ impl Robot {
         let null_space = svd.v.columns(rank, n - rank).into_owned();
         let lost = corank.max(1);
         let mut singular_directions = svd.u.columns(m - lost, lost).into_owned();
-        for mut col in singular_directions.column_iter_mut() {
-            let mut c = col.clone_owned();
-            canonical_sign(c.as_mut_slice());
-            col.copy_from(&c);
+        for i in 0..lost {
+            canonical_sign(singular_directions.column_mut(i).as_mut_slice());
         }
         let mut analysis = Analysis {
             q: DVector::from_column_slice(q),
@@ -360,14 +367,12 @@ fn singular_terms(
     choice: &PartitionChoice,
 ) -> Result<(SingularTerms, Classification)> {
     let (m, r) = (analysis.task_rows.len(), analysis.rank);
-    // Uᵀ J with the singular directions in their canonical signs.
-    let mut u = analysis.svd.u.clone();
-    u.columns_mut(r, m - r).copy_from(&analysis.singular_directions);
-    // Column dot products: nalgebra's general product of dynamic matrices packs them for a
-    // large-matrix kernel.
-    let rotated = u.tr_mul(&analysis.jacobian);
-    let k = rotated.rows(0, r).into_owned();
-    let l = rotated.rows(r, m - r).into_owned();
+    // Uᵀ J with the singular directions in their canonical signs, as column dot products
+    // (`tr_mul`): nalgebra's general product of dynamic matrices packs them for a large-matrix
+    // kernel.
+    let k = analysis.svd.u.columns(0, r).tr_mul(&analysis.jacobian);
+    let l = analysis.singular_directions.tr_mul(&analysis.jacobian);
+    debug_assert_eq!(l.nrows(), m - r);
     let partition = Partition::new(&k, choice)?;
     let null_basis = orthonormal_basis(&partition.n);
     // Q = N R⁻¹, so with A = Nᵀ Θ_sym N, A_unit = Qᵀ Θ_sym Q.
@@ -377,16 +382,21 @@ fn singular_terms(
         analysis.svd.sigma_max(),
         rounding_level(&analysis.derivatives.jacobian6),
     );
-    let mut theta = Vec::new();
-    let mut a = Vec::new();
-    let mut a_unit = Vec::new();
-    let mut a_eigenvalues = Vec::new();
+    let lost = m - r;
+    let mut theta = Vec::with_capacity(lost);
+    let mut a = Vec::with_capacity(lost);
+    let mut a_unit = Vec::with_capacity(lost);
+    let mut a_eigenvalues = Vec::with_capacity(lost);
+    // The first direction's eigenvectors too: at corank 1 they give A's kernel.
+    let mut first_eigen = None;
     for dir in analysis.singular_directions.column_iter() {
         let th = analysis.derivatives.theta(&dir.into_owned());
         let sym = symmetric_part(&th);
         let unit = null_basis.tr_mul(&sym.tr_mul(&null_basis));
-        a.push(quadratic_coefficient(&partition.n, &th));
-        let mut eig = symmetric_eigen(&unit).eigenvalues;
+        // `quadratic_coefficient(N, Θ)`, with Θ's symmetric part formed once.
+        a.push(partition.n.tr_mul(&sym.tr_mul(&partition.n)));
+        let eigen = symmetric_eigen(&unit);
+        let mut eig = eigen.eigenvalues.clone();
         check_finite(
             "eigenvalues of A_unit (the eigen-decomposition failed)",
             eig.as_slice(),
@@ -395,7 +405,9 @@ fn singular_terms(
         a_eigenvalues.push(eig);
         a_unit.push(unit);
         theta.push(th);
+        first_eigen.get_or_insert(eigen);
     }
+    let first_eigen = first_eigen.expect("a singular configuration loses a direction");
     let mut terms = SingularTerms {
         k,
         l,
@@ -432,7 +444,7 @@ fn singular_terms(
             Definiteness::Indefinite => Classification::TwoSided {
                 cause: TwoSidedCause::IndefiniteA,
             },
-            Definiteness::Semidefinite => vanishing_a(robot, analysis, &mut terms, &u)?,
+            Definiteness::Semidefinite => vanishing_a(robot, analysis, &mut terms, &first_eigen, &u)?,
         }
     };
     Ok((terms, classification))
@@ -443,16 +455,17 @@ fn singular_terms(
 /// sides where one `κ` is non-zero (beyond [`kappa_tolerance`]), a self-motion where `A ≡ 0`,
 /// every `κ` vanishes and the
 /// traced fibre keeps `d` and `σ_min` at zero, degenerate otherwise. Stores the kernel
-/// direction with the largest `|κ|` in `terms.third_order`.
+/// direction with the largest `|κ|` in `terms.third_order`. `eig` is the eigen-decomposition
+/// of `terms.a_unit[0]` ([`symmetric_eigen`]).
 fn vanishing_a(
     robot: &Robot,
     analysis: &Analysis,
     terms: &mut SingularTerms,
+    eig: &SymmetricEigen<f64, Dyn>,
     u: &DVector<f64>,
 ) -> Result<Classification> {
     let zero_tolerance = terms.zero_tolerance;
     let u_r = analysis.svd.u.columns(0, analysis.rank).into_owned();
-    let eig = symmetric_eigen(&terms.a_unit[0]);
     let mut kernel = Vec::new();
     for (i, &lambda) in eig.eigenvalues.iter().enumerate() {
         if lambda.abs() > zero_tolerance {

@@ -205,7 +205,10 @@ impl Derivatives {
 /// The symmetric part `(Θ + Θᵀ)/2`; only it enters `d̈ = q̇ᵀ Θ q̇`.
 #[must_use]
 pub fn symmetric_part(theta: &DMatrix<f64>) -> DMatrix<f64> {
-    (theta + theta.transpose()) * 0.5
+    let mut sym = theta.transpose();
+    sym += theta;
+    sym *= 0.5;
+    sym
 }
 
 /// `A = Nᵀ Θ N`, symmetrised ((n − r) square).
