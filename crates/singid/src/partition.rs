@@ -113,51 +113,72 @@ fn swap_rows(m: &mut [f64], rows: usize, a: usize, b: usize) {
     }
 }
 
-/// Column pivoting: the `r` columns of `k` (r × n) picked greedily by largest residual norm.
-fn pivot_columns(k: &DMatrix<f64>) -> Vec<usize> {
+/// The Gram–Schmidt QR `K_p = K[:, order] = Q R` of `k` (r × n): `order` is `given` or, where it
+/// is `None`, picked greedily (column pivoting: each time the column with the largest component
+/// orthogonal to those already picked). Each new direction is removed twice (classical
+/// Gram–Schmidt, twice orthogonalised) from the columns still to order. Returns `order` (r
+/// entries) and `R` (r × r upper triangular, column-major); a column whose residual is zero
+/// leaves a zero on R's diagonal.
+fn gram_schmidt(k: &DMatrix<f64>, given: Option<&[usize]>) -> (Vec<usize>, Scratch) {
     let (r, n) = k.shape();
-    let mut chosen = Vec::with_capacity(r);
+    let mut order = Vec::with_capacity(r);
     if r == 0 {
-        return chosen;
+        return (order, Scratch::zeros(0));
     }
     let mut residual_buf = Scratch::of(k);
     let residual = residual_buf.as_mut_slice();
+    // R's rows against every column of K (r × n, column-major): row i holds q_iᵀ k_c.
+    let mut projections_buf = Scratch::zeros(r * n);
+    let projections = projections_buf.as_mut_slice();
     let mut q_buf = Scratch::zeros(r);
     let q = q_buf.as_mut_slice();
-    for _ in 0..r {
-        let mut best = (usize::MAX, -1.0);
-        for (c, col) in residual.chunks_exact(r).enumerate() {
-            if !chosen.contains(&c) {
-                let norm2 = dot(col, col);
-                if norm2 > best.1 {
-                    best = (c, norm2);
+    for i in 0..r {
+        let best = if let Some(given) = given {
+            given[i]
+        } else {
+            let mut best = (usize::MAX, -1.0);
+            for (c, col) in residual.chunks_exact(r).enumerate() {
+                if !order.contains(&c) {
+                    let norm2 = dot(col, col);
+                    if norm2 > best.1 {
+                        best = (c, norm2);
+                    }
                 }
             }
-        }
-        // A NaN norm is never the largest: take the first column left then.
-        let best = if best.0 == usize::MAX {
-            (0..n).find(|c| !chosen.contains(c)).unwrap_or(0)
-        } else {
-            best.0
+            // A NaN norm is never the largest: take the first column left then.
+            if best.0 == usize::MAX {
+                (0..n).find(|c| !order.contains(c)).unwrap_or(0)
+            } else {
+                best.0
+            }
         };
-        chosen.push(best);
+        order.push(best);
         let col = &residual[best * r..(best + 1) * r];
         let norm = dot(col, col).sqrt();
+        projections[best * r + i] = norm;
         if norm == 0.0 {
             continue;
         }
         for (qi, x) in q.iter_mut().zip(col) {
             *qi = x / norm;
         }
-        // Twice-orthogonalised Gram–Schmidt: remove the new direction from every column.
         for _ in 0..2 {
-            for col in residual.chunks_exact_mut(r) {
-                let proj = dot(q, col);
-                axpy(col, -proj, q);
+            for (c, col) in residual.chunks_exact_mut(r).enumerate() {
+                if !order.contains(&c) {
+                    let proj = dot(q, col);
+                    axpy(col, -proj, q);
+                    projections[c * r + i] += proj;
+                }
             }
         }
     }
-    chosen
+    let mut triangular = Scratch::zeros(r * r);
+    // Column c of R: rows 0..=c of the projections of the c-th column ordered.
+    for (c, &col) in order.iter().enumerate() {
+        let len = c + 1;
+        triangular.as_mut_slice()[c * r..][..len].copy_from_slice(&projections[col * r..][..len]);
+    }
+    (order, triangular)
 }
 
 /// `K_p⁻¹` (r × r, column-major) by LU with partial pivoting, nalgebra's `LU::try_inverse`
@@ -232,8 +253,9 @@ impl Partition {
     /// (reciprocal condition under [`MIN_RCOND`]).
     pub fn new(k: &DMatrix<f64>, choice: &PartitionChoice) -> Result<Self> {
         let (r, n) = k.shape();
-        let primary: Vec<usize> = match choice {
-            PartitionChoice::Auto => pivot_columns(k),
+        // The primary joints in K_p's column order, where the choice fixes them.
+        let forced: Option<Vec<usize>> = match choice {
+            PartitionChoice::Auto => None,
             PartitionChoice::Secondary(secondary) => {
                 if secondary.len() != n - r {
                     return Err(Error::InvalidParameter {
@@ -259,9 +281,11 @@ impl Partition {
                         });
                     }
                 }
-                (0..n).filter(|j| !secondary.contains(j)).collect()
+                Some((0..n).filter(|j| !secondary.contains(j)).collect())
             }
         };
+        // K_p = Q R: its singular values are R's.
+        let (primary, mut triangular) = gram_schmidt(k, forced.as_deref());
         let secondary: Vec<usize> = match choice {
             PartitionChoice::Secondary(s) => s.clone(),
             PartitionChoice::Auto => (0..n).filter(|j| !primary.contains(j)).collect(),
@@ -271,10 +295,11 @@ impl Partition {
         let rcond = if r == 0 {
             1.0
         } else {
-            let (max, min) = crate::svd::singular_value_range(&k_p).unwrap_or_else(|| {
-                let s = k_p.singular_values();
-                (s.max(), s.min())
-            });
+            let (max, min) = crate::svd::triangular_singular_value_range(triangular.as_mut_slice(), r)
+                .unwrap_or_else(|| {
+                    let s = k_p.singular_values();
+                    (s.max(), s.min())
+                });
             if max > 0.0 {
                 min / max
             } else {
@@ -352,6 +377,38 @@ mod tests {
         for (row, &joint) in p.primary.iter().enumerate() {
             for c in 0..5 {
                 assert_eq!(p.m[(joint, c)].to_bits(), reference[(row, c)].to_bits());
+            }
+        }
+    }
+
+    /// The reciprocal condition from the Gram–Schmidt R is nalgebra's `σ_min/σ_max` of `K_p`, for
+    /// the pivoted and the given orders, on stack and heap sizes.
+    #[test]
+    fn rcond_is_that_of_k_p() {
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for (r, n) in [(1, 2), (2, 4), (3, 3), (5, 6), (6, 7), (7, 9), (5, 14)] {
+            let mut k = DMatrix::from_fn(r, n, |_, _| next());
+            if r > 2 {
+                // Two nearly dependent columns: K_p is ill conditioned where both are primary.
+                let column = k.column(0) + k.column(2) * 1e-3;
+                k.set_column(2, &column);
+            }
+            let secondary: Vec<usize> = (r..n).collect();
+            for choice in [PartitionChoice::Auto, PartitionChoice::Secondary(secondary)] {
+                let p = Partition::new(&k, &choice).unwrap_or_else(|e| panic!("{r} × {n} {choice:?}: {e}"));
+                let s = p.k_p.singular_values();
+                let reference = s.min() / s.max();
+                assert!(
+                    (p.rcond - reference).abs() <= 1e-14,
+                    "{r} × {n} {choice:?}: {} against {reference}",
+                    p.rcond
+                );
             }
         }
     }

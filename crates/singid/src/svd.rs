@@ -476,28 +476,50 @@ fn rotate(m: &mut [f64], len: usize, p: usize, q: usize, c: f64, s: f64) {
     }
 }
 
-/// The largest and smallest singular values of the square `a` (at most 6 × 6), on the stack:
-/// the preconditioned Jacobi of [`Svd::new`] without the vectors, accurate to `ε ‖a‖`. `None`
-/// for a larger `a`, a non-finite one, or should the sweeps not converge.
-pub(crate) fn singular_value_range(a: &DMatrix<f64>) -> Option<(f64, f64)> {
-    let (rows, cols) = a.shape();
-    if rows != cols || !(1..=SMALL_ROWS).contains(&rows) || !a.iter().all(|x| x.is_finite()) {
+/// The largest and smallest singular values of the upper triangular `r` (k × k, column-major,
+/// overwritten), from a pivoted QR `A P = Q R` of the matrix `A` whose range is wanted: one-sided
+/// Jacobi without vectors on `Rᵀ`, as in [`Svd::new`]'s step 3, accurate to `ε ‖r‖`. The entries
+/// are scaled by a power of two first (exactly), so that squares neither overflow nor underflow.
+/// `None` for a non-finite `r` or should the sweeps not converge.
+pub(crate) fn triangular_singular_value_range(r: &mut [f64], k: usize) -> Option<(f64, f64)> {
+    let r = &mut r[..k * k];
+    if !r.iter().all(|x| x.is_finite()) {
         return None;
     }
-    let amax = a.amax();
+    let amax = r.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
     if amax == 0.0 {
         return Some((0.0, 0.0));
     }
-    let qr = PivotedQr::new(a, amax);
-    let mut x = qr.r_transpose();
-    let mut norm2 = [0.0; SMALL_ROWS];
-    if jacobi_sweeps(&mut x[..rows * rows], rows, rows, &mut [], &mut norm2) >= MAX_SWEEPS {
+    let exponent = (amax.log2().floor() as i32).clamp(-1000, 1000);
+    let scale = 2f64.powi(-exponent);
+    // X = Rᵀ, column c holding row c of R.
+    let mut stack = [0.0; SMALL_ROWS * SMALL_ROWS];
+    let mut heap = Vec::new();
+    let x = if k <= SMALL_ROWS {
+        &mut stack[..k * k]
+    } else {
+        heap.resize(k * k, 0.0);
+        &mut heap[..]
+    };
+    for c in 0..k {
+        for row in c..k {
+            x[c * k + row] = r[row * k + c] * scale;
+        }
+    }
+    let mut norm2_stack = [0.0; SMALL_ROWS];
+    let mut norm2_heap = Vec::new();
+    let norm2 = if k <= SMALL_ROWS {
+        &mut norm2_stack[..k]
+    } else {
+        norm2_heap.resize(k, 0.0);
+        &mut norm2_heap[..]
+    };
+    if jacobi_sweeps(x, k, k, &mut [], norm2) >= MAX_SWEEPS {
         return None;
     }
     let mut range: (f64, f64) = (0.0, f64::INFINITY);
-    for &n2 in &norm2[..rows] {
-        // A reflection whose β underflowed leaves NaN: the caller's fallback decides.
-        let s = n2.sqrt() / qr.scale;
+    for &n2 in norm2.iter() {
+        let s = n2.sqrt() / scale;
         if !s.is_finite() {
             return None;
         }
@@ -646,15 +668,26 @@ mod tests {
     }
 
     #[test]
-    fn singular_value_range_is_nalgebras() {
+    fn triangular_singular_value_range_is_nalgebras() {
         let mut rng = rand::rngs::StdRng::seed_from_u64(9);
-        for size in 1..=6 {
-            let mut a = DMatrix::from_fn(size, size, |_, _| rng.random::<f64>() - 0.5);
+        for size in 1..=9 {
+            let mut a = DMatrix::from_fn(
+                size,
+                size,
+                |r, c| {
+                    if r <= c {
+                        rng.random::<f64>() - 0.5
+                    } else {
+                        0.0
+                    }
+                },
+            );
             if size > 2 {
-                let row = a.row(0) * 1e-9 + a.row(1);
-                a.set_row(2, &row);
+                // A nearly dependent pair of rows: a small σ_min.
+                a[(2, 2)] *= 1e-9;
             }
-            let (max, min) = singular_value_range(&a).expect("converges");
+            let mut r = a.as_slice().to_vec();
+            let (max, min) = triangular_singular_value_range(&mut r, size).expect("converges");
             let s = a.singular_values();
             assert!(
                 (max - s.max()).abs() < 1e-14 && (min - s.min()).abs() < 1e-14,
