@@ -120,24 +120,39 @@ fn swap_rows(m: &mut [f64], rows: usize, a: usize, b: usize) {
 /// entries) and `R` (r × r upper triangular, column-major); a column whose residual is zero
 /// leaves a zero on R's diagonal.
 fn gram_schmidt(k: &DMatrix<f64>, given: Option<&[usize]>) -> (Vec<usize>, Scratch) {
+    if k.nrows() <= 6 {
+        gram_schmidt_of::<6>(k, given)
+    } else {
+        gram_schmidt_of::<0>(k, given)
+    }
+}
+
+/// [`gram_schmidt`] with K's columns stored `STRIDE` entries apart, zero-padded past row r
+/// (`STRIDE ≥ r`; `0`: r apart). A constant stride lets the compiler unroll the columns' dot
+/// products and updates; the padding adds zeros only, so the bits are those of stride r.
+fn gram_schmidt_of<const STRIDE: usize>(k: &DMatrix<f64>, given: Option<&[usize]>) -> (Vec<usize>, Scratch) {
     let (r, n) = k.shape();
     let mut order = Vec::with_capacity(r);
     if r == 0 {
         return (order, Scratch::zeros(0));
     }
-    let mut residual_buf = Scratch::of(k);
+    let stride = if STRIDE == 0 { r } else { STRIDE };
+    let mut residual_buf = Scratch::zeros(stride * n);
     let residual = residual_buf.as_mut_slice();
+    for (c, col) in residual.chunks_exact_mut(stride).enumerate() {
+        col[..r].copy_from_slice(k.column(c).as_slice());
+    }
     // R's rows against every column of K (r × n, column-major): row i holds q_iᵀ k_c.
     let mut projections_buf = Scratch::zeros(r * n);
     let projections = projections_buf.as_mut_slice();
-    let mut q_buf = Scratch::zeros(r);
+    let mut q_buf = Scratch::zeros(stride);
     let q = q_buf.as_mut_slice();
     for i in 0..r {
         let best = if let Some(given) = given {
             given[i]
         } else {
             let mut best = (usize::MAX, -1.0);
-            for (c, col) in residual.chunks_exact(r).enumerate() {
+            for (c, col) in residual.chunks_exact(stride).enumerate() {
                 if !order.contains(&c) {
                     let norm2 = dot(col, col);
                     if norm2 > best.1 {
@@ -153,7 +168,7 @@ fn gram_schmidt(k: &DMatrix<f64>, given: Option<&[usize]>) -> (Vec<usize>, Scrat
             }
         };
         order.push(best);
-        let col = &residual[best * r..(best + 1) * r];
+        let col = &residual[best * stride..(best + 1) * stride];
         let norm = dot(col, col).sqrt();
         projections[best * r + i] = norm;
         if norm == 0.0 {
@@ -163,7 +178,7 @@ fn gram_schmidt(k: &DMatrix<f64>, given: Option<&[usize]>) -> (Vec<usize>, Scrat
             *qi = x / norm;
         }
         for _ in 0..2 {
-            for (c, col) in residual.chunks_exact_mut(r).enumerate() {
+            for (c, col) in residual.chunks_exact_mut(stride).enumerate() {
                 if !order.contains(&c) {
                     let proj = dot(q, col);
                     axpy(col, -proj, q);
