@@ -63,9 +63,10 @@ fn task_map(pose: &ChainPose, reference: &ChainPose) -> ([f64; 6], Vector3<f64>)
     )
 }
 
-/// Solves `a x = b` (size k) by Gaussian elimination with partial pivoting; `None` for a zero
-/// pivot or a non-finite solution.
-fn solve(mut a: Mat, mut b: [f64; MAX], k: usize) -> Option<[f64; MAX]> {
+/// Solves `a x = b` (size `K ≤ MAX`, a constant so that the loops unroll) by Gaussian
+/// elimination with partial pivoting; `None` for a zero pivot or a non-finite solution.
+fn solve<const K: usize>(mut a: Mat, mut b: [f64; MAX]) -> Option<[f64; MAX]> {
+    let k = K;
     for col in 0..k {
         let pivot = (col..k).fold(col, |best, i| {
             if a[i][col].abs() > a[best][col].abs() {
@@ -211,7 +212,7 @@ impl<const N: usize> FibreProblem<'_, N> {
                     system[c][j] = (0..m).map(|i| self.held[c][i] * df[self.rows[i]][j]).sum();
                 }
             }
-            let step = solve(system, residual, N)?;
+            let step = solve::<N>(system, residual)?;
             for j in 0..N {
                 q[j] -= step[j];
             }
