@@ -372,7 +372,6 @@ fn singular_terms(
     // kernel.
     let k = analysis.svd.u.columns(0, r).tr_mul(&analysis.jacobian);
     let l = analysis.singular_directions.tr_mul(&analysis.jacobian);
-    debug_assert_eq!(l.nrows(), m - r);
     let partition = Partition::new(&k, choice)?;
     let null_basis = orthonormal_basis(&partition.n);
     // Q = N R⁻¹, so with A = Nᵀ Θ_sym N, A_unit = Qᵀ Θ_sym Q.

@@ -300,7 +300,7 @@ impl Partition {
             }
         };
         // K_p = Q R: its singular values are R's.
-        let (primary, mut triangular) = gram_schmidt(k, forced.as_deref());
+        let (primary, triangular) = gram_schmidt(k, forced.as_deref());
         let secondary: Vec<usize> = match choice {
             PartitionChoice::Secondary(s) => s.clone(),
             PartitionChoice::Auto => (0..n).filter(|j| !primary.contains(j)).collect(),
@@ -310,7 +310,7 @@ impl Partition {
         let rcond = if r == 0 {
             1.0
         } else {
-            let (max, min) = crate::svd::triangular_singular_value_range(triangular.as_mut_slice(), r)
+            let (max, min) = crate::svd::triangular_singular_value_range(triangular.as_slice(), r)
                 .unwrap_or_else(|| {
                     let s = k_p.singular_values();
                     (s.max(), s.min())

@@ -476,13 +476,13 @@ fn rotate(m: &mut [f64], len: usize, p: usize, q: usize, c: f64, s: f64) {
     }
 }
 
-/// The largest and smallest singular values of the upper triangular `r` (k × k, column-major,
-/// overwritten), from a pivoted QR `A P = Q R` of the matrix `A` whose range is wanted: one-sided
+/// The largest and smallest singular values of the upper triangular `r` (k × k, column-major),
+/// from a pivoted QR `A P = Q R` of the matrix `A` whose range is wanted: one-sided
 /// Jacobi without vectors on `Rᵀ`, as in [`Svd::new`]'s step 3, accurate to `ε ‖r‖`. The entries
 /// are scaled by a power of two first (exactly), so that squares neither overflow nor underflow.
 /// `None` for a non-finite `r` or should the sweeps not converge.
-pub(crate) fn triangular_singular_value_range(r: &mut [f64], k: usize) -> Option<(f64, f64)> {
-    let r = &mut r[..k * k];
+pub(crate) fn triangular_singular_value_range(r: &[f64], k: usize) -> Option<(f64, f64)> {
+    let r = &r[..k * k];
     if !r.iter().all(|x| x.is_finite()) {
         return None;
     }
@@ -683,11 +683,10 @@ mod tests {
                 },
             );
             if size > 2 {
-                // A nearly dependent pair of rows: a small σ_min.
+                // A small diagonal entry: σ_min near 1e-9 σ_max.
                 a[(2, 2)] *= 1e-9;
             }
-            let mut r = a.as_slice().to_vec();
-            let (max, min) = triangular_singular_value_range(&mut r, size).expect("converges");
+            let (max, min) = triangular_singular_value_range(a.as_slice(), size).expect("converges");
             let s = a.singular_values();
             assert!(
                 (max - s.max()).abs() < 1e-14 && (min - s.min()).abs() < 1e-14,
