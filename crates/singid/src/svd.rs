@@ -80,7 +80,18 @@ impl Svd {
     /// underflows) is completed by Gram–Schmidt. `Q₂` spans the null space of the row space
     /// exactly. `None` where the sweeps do not converge or a result is not finite.
     fn preconditioned_jacobi(j: &DMatrix<f64>) -> Option<Self> {
-        let (m, n) = j.shape();
+        match j.shape() {
+            (6, 6) => Self::preconditioned_jacobi_of::<6, 6>(j),
+            (6, 7) => Self::preconditioned_jacobi_of::<6, 7>(j),
+            _ => Self::preconditioned_jacobi_of::<0, 0>(j),
+        }
+    }
+
+    /// [`Svd::preconditioned_jacobi`] for `j` of shape `M × N`, or of any shape where `M = 0`:
+    /// the same operations in the same order, with lengths the compiler knows.
+    #[inline]
+    fn preconditioned_jacobi_of<const M: usize, const N: usize>(j: &DMatrix<f64>) -> Option<Self> {
+        let (m, n) = if M == 0 { j.shape() } else { (M, N) };
         let amax = j.amax();
         if amax == 0.0 {
             return Some(Self {
