@@ -199,7 +199,18 @@ fn gram_schmidt_of<const STRIDE: usize>(k: &DMatrix<f64>, given: Option<&[usize]
 /// `K_p⁻¹` (r × r, column-major) by LU with partial pivoting, nalgebra's `LU::try_inverse`
 /// step for step; `None` where a pivot is zero.
 fn inverse(k_p: &DMatrix<f64>) -> Option<Scratch> {
-    let r = k_p.nrows();
+    match k_p.nrows() {
+        5 => inverse_of::<5>(k_p),
+        6 => inverse_of::<6>(k_p),
+        _ => inverse_of::<0>(k_p),
+    }
+}
+
+/// [`inverse`] for `k_p` of size `R × R`, or of any size where `R = 0`: the same operations in
+/// the same order, with lengths the compiler knows.
+#[inline]
+fn inverse_of<const R: usize>(k_p: &DMatrix<f64>) -> Option<Scratch> {
+    let r = if R == 0 { k_p.nrows() } else { R };
     if r == 0 {
         return Some(Scratch::zeros(0));
     }
