@@ -205,10 +205,9 @@ impl Derivatives {
 /// The symmetric part `(Θ + Θᵀ)/2`; only it enters `d̈ = q̇ᵀ Θ q̇`.
 #[must_use]
 pub fn symmetric_part(theta: &DMatrix<f64>) -> DMatrix<f64> {
-    let mut sym = theta.transpose();
-    sym += theta;
-    sym *= 0.5;
-    sym
+    DMatrix::from_fn(theta.nrows(), theta.ncols(), |i, j| {
+        (theta[(i, j)] + theta[(j, i)]) * 0.5
+    })
 }
 
 /// `A = Nᵀ Θ N`, symmetrised ((n − r) square).
