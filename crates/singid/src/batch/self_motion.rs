@@ -100,8 +100,12 @@ fn solve<const K: usize>(mut a: Mat, mut b: [f64; MAX]) -> Option<[f64; MAX]> {
 /// matrix's smallest eigenvalue less its rounding, and `‖xᵀJ_t‖` for its computed unit
 /// eigenvector `x` (any unit vector gives an upper bound). `None` for a zero or non-finite
 /// Jacobian.
-fn sigma_min_bounds<const N: usize>(jac: &SMatrix<f64, 6, N>, rows: &[usize]) -> Option<(f64, f64)> {
-    let m = rows.len();
+/// `M` is `rows.len()` where the caller knows it at compile time (the loops unroll), 0 otherwise.
+fn sigma_min_bounds<const N: usize, const M: usize>(
+    jac: &SMatrix<f64, 6, N>,
+    rows: &[usize],
+) -> Option<(f64, f64)> {
+    let m = if M == 0 { rows.len() } else { M };
     let mut g: Mat = ZERO;
     let mut trace = 0.0;
     for i in 0..m {
@@ -159,13 +163,13 @@ impl<const N: usize> FibreProblem<'_, N> {
     /// The fibre point with coordinates `offset` along `coordinates`, by Newton's method from
     /// `start` (as [`crate::fibre::Fibre::point_from`]), with its pose and Jacobian; `None`
     /// where it does not converge.
-    fn point(
+    fn point<const M: usize>(
         &self,
         reference: &ChainPose,
         offset: &[f64; MAX],
         start: [f64; N],
     ) -> Option<([f64; N], [f64; 6], SMatrix<f64, 6, N>)> {
-        let m = self.rows.len();
+        let m = if M == 0 { self.rows.len() } else { M };
         let r = self.held.len();
         let ns = self.coordinates.len();
         let floor = NEWTON_RTOL * self.sigma.1.max(f64::MIN_POSITIVE);
@@ -234,7 +238,18 @@ impl<const N: usize> FibreProblem<'_, N> {
     /// fibre's Taylor polynomial `q₀ + s dir + ½ s² w₀`, stepped from the previous point on its
     /// side.
     pub fn verdict(&self, dir: &[f64; N], curvature: &[f64; N], band: f64) -> FibreVerdict {
-        let m = self.rows.len();
+        if self.rows.len() == 6 {
+            self.verdict_of::<6>(dir, curvature, band)
+        } else {
+            self.verdict_of::<0>(dir, curvature, band)
+        }
+    }
+
+    /// [`FibreProblem::verdict`] for `M` task rows, or any number where `M = 0`: the same
+    /// operations in the same order, with lengths the compiler knows.
+    #[inline]
+    fn verdict_of<const M: usize>(&self, dir: &[f64; N], curvature: &[f64; N], band: f64) -> FibreVerdict {
+        let m = if M == 0 { self.rows.len() } else { M };
         let (reference, jac0) = self.chain.pose_and_jacobian(&self.q0);
         if jac0[(0, 0)].is_nan() {
             return FibreVerdict::Uncertain;
@@ -273,11 +288,11 @@ impl<const N: usize> FibreProblem<'_, N> {
             for c in 0..ns {
                 offset[c] = along[c] * s;
             }
-            let Some((q, full, jac)) = self.point(&reference, &offset, start) else {
+            let Some((q, full, jac)) = self.point::<M>(&reference, &offset, start) else {
                 return failed;
             };
             let d: f64 = (0..m).map(|i| self.u[i] * full[self.rows[i]]).sum();
-            let Some((lower, upper)) = sigma_min_bounds(&jac, self.rows) else {
+            let Some((lower, upper)) = sigma_min_bounds::<N, M>(&jac, self.rows) else {
                 return failed;
             };
             let flat = within(
