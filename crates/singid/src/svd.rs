@@ -325,6 +325,13 @@ fn sweeps_of<const SIZE: usize>(
     sweeps
 }
 
+/// The power of two `2^-e` that scales a matrix whose largest magnitude is `amax > 0` to a
+/// largest entry in `[1, 2)`: the scaling and its undoing are exact.
+fn power_of_two_scale(amax: f64) -> f64 {
+    let exponent = (amax.log2().floor() as i32).clamp(-1000, 1000);
+    2f64.powi(-exponent)
+}
+
 /// `Jᵀ P = Q R` for a finite, non-zero `j` (m × n, `m ≤ 6`, `m ≤ n ≤ 8`) scaled by a power
 /// of two (exactly) to a largest entry in `[1, 2)`: Householder QR with column pivoting (the
 /// column of largest remaining norm first), on the stack.
@@ -359,9 +366,7 @@ impl PivotedQr {
     #[inline]
     fn new_of<const M: usize, const N: usize>(j: &DMatrix<f64>, amax: f64) -> Self {
         let (m, n) = if M == 0 { j.shape() } else { (M, N) };
-        // A power of two: the scaling and its undoing are exact.
-        let exponent = (amax.log2().floor() as i32).clamp(-1000, 1000);
-        let scale = 2f64.powi(-exponent);
+        let scale = power_of_two_scale(amax);
         // A = Jᵀ (n × m), column-major: column c is row c of J.
         let mut a = [0.0; SMALL_ROWS * SMALL_COLS];
         for c in 0..m {
@@ -501,30 +506,22 @@ pub(crate) fn triangular_singular_value_range(r: &[f64], k: usize) -> Option<(f6
     if amax == 0.0 {
         return Some((0.0, 0.0));
     }
-    let exponent = (amax.log2().floor() as i32).clamp(-1000, 1000);
-    let scale = 2f64.powi(-exponent);
-    // X = Rᵀ, column c holding row c of R.
-    let mut stack = [0.0; SMALL_ROWS * SMALL_ROWS];
+    let scale = power_of_two_scale(amax);
+    // X = Rᵀ (column c holding row c of R) and the squared norms, on the stack up to 6 × 6.
+    let mut stack = [0.0; SMALL_ROWS * SMALL_ROWS + SMALL_ROWS];
     let mut heap = Vec::new();
-    let x = if k <= SMALL_ROWS {
-        &mut stack[..k * k]
+    let buffer = if k <= SMALL_ROWS {
+        &mut stack[..k * k + k]
     } else {
-        heap.resize(k * k, 0.0);
+        heap.resize(k * k + k, 0.0);
         &mut heap[..]
     };
+    let (x, norm2) = buffer.split_at_mut(k * k);
     for c in 0..k {
         for row in c..k {
             x[c * k + row] = r[row * k + c] * scale;
         }
     }
-    let mut norm2_stack = [0.0; SMALL_ROWS];
-    let mut norm2_heap = Vec::new();
-    let norm2 = if k <= SMALL_ROWS {
-        &mut norm2_stack[..k]
-    } else {
-        norm2_heap.resize(k, 0.0);
-        &mut norm2_heap[..]
-    };
     if jacobi_sweeps(x, k, k, &mut [], norm2) >= MAX_SWEEPS {
         return None;
     }
