@@ -119,58 +119,89 @@ impl<const N: usize> FixedChain<N> {
     /// constant factor on the right: `R(q) R(q₀)ᵀ` is the tool's.
     #[inline(always)]
     pub fn pose_and_jacobian(&self, q: &[f64]) -> (ChainPose, SMatrix<f64, 6, N>) {
-        let mut angles = [0.0; N];
-        angles.copy_from_slice(q);
-        let (sin, cos) = super::trig::sin_cos::<N>(q);
-        let (columns, pose, bounded) = self.columns(&angles, &sin, &cos);
-        if bounded {
+        let angles: [[f64; 1]; N] = std::array::from_fn(|j| [q[j]]);
+        let chain = self.lanes(&angles);
+        let pose = ChainPose {
+            rotation: chain.rotation.map(|c| c.map(|x| x[0])),
+            position: chain.position.map(|x| x[0]),
+        };
+        if chain.bounded[0] {
+            let columns = chain.columns.map(|c| c.map(|x| x[0]));
             (pose, SMatrix::from_array_storage(ArrayStorage(columns)))
         } else {
             (pose, SMatrix::from_element(f64::NAN))
         }
     }
 
-    /// Jacobian columns at `q`, whose sines and cosines are `sin` and `cos`, the pose, and
-    /// whether every position along the chain is within [`MAX_MAGNITUDE`].
+    /// The chain at `L` configurations side by side (`q[j][l]`: joint j in lane l): the one
+    /// arithmetic of every path, so that a lane's numbers equal a one-configuration call's bit
+    /// for bit.
     #[inline(always)]
-    fn columns(&self, q: &[f64; N], sin: &[f64; N], cos: &[f64; N]) -> ([[f64; 6]; N], ChainPose, bool) {
-        // `fold` rather than `all`: no early exit, no branch.
-        let within = |v: &[f64; 3]| v.iter().fold(true, |ok, x| ok & (x.abs() <= MAX_MAGNITUDE));
+    pub fn lanes<const L: usize>(&self, q: &[[f64; L]; N]) -> LaneChain<N, L> {
+        let (sin, cos) = super::trig::sin_cos_lanes(q);
+        self.columns(q, &sin, &cos)
+    }
+
+    /// Jacobian columns at `q`, whose sines and cosines are `sin` and `cos`, the pose, and
+    /// whether every position along the chain is within [`MAX_MAGNITUDE`], lane by lane.
+    #[inline(always)]
+    fn columns<const L: usize>(
+        &self,
+        q: &[[f64; L]; N],
+        sin: &[[f64; L]; N],
+        cos: &[[f64; L]; N],
+    ) -> LaneChain<N, L> {
+        // No early exit, no branch: the comparison vectorises.
+        let within = |v: &[[f64; L]; 3], ok: &mut [bool; L]| {
+            for x in v {
+                for l in 0..L {
+                    ok[l] &= x[l].abs() <= MAX_MAGNITUDE;
+                }
+            }
+        };
         // Plain arrays and explicit products, which skip the exact zeros and ones of the
         // chain's constants. `r[c]` is column `c` of the current frame's rotation, `p` its
         // origin.
-        let mut r = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-        let mut p = [0.0; 3];
-        let mut axes = [[0.0; 3]; N];
-        let mut origins = [[0.0; 3]; N];
-        let mut bounded = true;
+        let (one, zero) = ([1.0; L], [0.0; L]);
+        let mut r = [[one, zero, zero], [zero, one, zero], [zero, zero, one]];
+        let mut p = [zero; 3];
+        let mut axes = [[zero; 3]; N];
+        let mut origins = [[zero; 3]; N];
+        let mut bounded = [true; L];
         for j in 0..N {
             // p += R t.
             let t = &self.trans[j];
             for k in 0..3 {
                 if t[k] != 0.0 {
                     for i in 0..3 {
-                        p[i] += r[k][i] * t[k];
+                        for l in 0..L {
+                            p[i][l] += r[k][i][l] * t[k];
+                        }
                     }
                 }
             }
-            bounded &= within(&p);
+            within(&p, &mut bounded);
             // R ← R · rot.
             match self.twist[j] {
                 Twist::Identity => {}
                 Twist::AboutX { c, s } => {
                     let (y, z) = (r[1], r[2]);
                     for i in 0..3 {
-                        r[1][i] = y[i] * c + z[i] * s;
-                        r[2][i] = z[i] * c - y[i] * s;
+                        for l in 0..L {
+                            r[1][i][l] = y[i][l] * c + z[i][l] * s;
+                            r[2][i][l] = z[i][l] * c - y[i][l] * s;
+                        }
                     }
                 }
                 Twist::General => {
                     let (old, rot) = (r, &self.rot[j]);
                     for c in 0..3 {
                         for i in 0..3 {
-                            r[c][i] =
-                                old[0][i] * rot[(0, c)] + old[1][i] * rot[(1, c)] + old[2][i] * rot[(2, c)];
+                            for l in 0..L {
+                                r[c][i][l] = old[0][i][l] * rot[(0, c)]
+                                    + old[1][i][l] * rot[(1, c)]
+                                    + old[2][i][l] * rot[(2, c)];
+                            }
                         }
                     }
                 }
@@ -181,52 +212,69 @@ impl<const N: usize> FixedChain<N> {
             origins[j] = p;
             if self.prismatic[j] {
                 for i in 0..3 {
-                    p[i] += z[i] * q[j];
+                    for l in 0..L {
+                        p[i][l] += z[i][l] * q[j][l];
+                    }
                 }
-                bounded &= within(&p);
+                within(&p, &mut bounded);
             } else {
-                let (s, c) = (sin[j], cos[j]);
+                let (s, c) = (&sin[j], &cos[j]);
                 let (x, y) = (r[0], r[1]);
                 for i in 0..3 {
-                    r[0][i] = x[i] * c + y[i] * s;
-                    r[1][i] = y[i] * c - x[i] * s;
+                    for l in 0..L {
+                        r[0][i][l] = x[i][l] * c[l] + y[i][l] * s[l];
+                        r[1][i][l] = y[i][l] * c[l] - x[i][l] * s[l];
+                    }
                 }
             }
         }
         let mut tool = p;
         for k in 0..3 {
             for i in 0..3 {
-                tool[i] += r[k][i] * self.tool[k];
+                for l in 0..L {
+                    tool[i][l] += r[k][i][l] * self.tool[k];
+                }
             }
         }
-        bounded &= within(&tool);
-        let mut columns = [[0.0; 6]; N];
+        within(&tool, &mut bounded);
+        let mut columns = [[zero; 6]; N];
         for j in 0..N {
             let z = axes[j];
             if self.prismatic[j] {
                 columns[j][..3].copy_from_slice(&z);
             } else {
                 let o = origins[j];
-                let d = [tool[0] - o[0], tool[1] - o[1], tool[2] - o[2]];
-                columns[j] = [
-                    z[1] * d[2] - z[2] * d[1],
-                    z[2] * d[0] - z[0] * d[2],
-                    z[0] * d[1] - z[1] * d[0],
-                    z[0],
-                    z[1],
-                    z[2],
-                ];
+                for l in 0..L {
+                    let d = [tool[0][l] - o[0][l], tool[1][l] - o[1][l], tool[2][l] - o[2][l]];
+                    columns[j][0][l] = z[1][l] * d[2] - z[2][l] * d[1];
+                    columns[j][1][l] = z[2][l] * d[0] - z[0][l] * d[2];
+                    columns[j][2][l] = z[0][l] * d[1] - z[1][l] * d[0];
+                    columns[j][3][l] = z[0][l];
+                    columns[j][4][l] = z[1][l];
+                    columns[j][5][l] = z[2][l];
+                }
             }
         }
-        (
+        LaneChain {
             columns,
-            ChainPose {
-                rotation: r,
-                position: tool,
-            },
+            rotation: r,
+            position: tool,
             bounded,
-        )
+        }
     }
+}
+
+/// The chain at `L` configurations side by side ([`FixedChain::lanes`]), every value indexed
+/// by lane last.
+pub struct LaneChain<const N: usize, const L: usize> {
+    /// Jacobian columns `[v; ω]` (base frame, tool point): `columns[j][row][lane]`.
+    pub columns: [[[f64; L]; 6]; N],
+    /// Columns of the last joint frame's rotation.
+    pub rotation: [[[f64; L]; 3]; 3],
+    /// The tool point.
+    pub position: [[f64; L]; 3],
+    /// Whether every position along the chain is within [`MAX_MAGNITUDE`].
+    pub bounded: [bool; L],
 }
 
 #[cfg(test)]

@@ -81,15 +81,6 @@ pub enum Outcome {
     Fallback,
 }
 
-/// Whether every entry of `jac` is at most a third of [`MAX_MAGNITUDE`] (NaN is not).
-#[inline(always)]
-#[allow(clippy::inline_always)]
-fn bounded<const N: usize>(jac: &SMatrix<f64, 6, N>) -> bool {
-    // `fold` rather than `all`: no early exit, so the comparison vectorises.
-    jac.iter()
-        .fold(true, |ok, x| ok & (x.abs() <= MAX_MAGNITUDE / 3.0))
-}
-
 /// Classifies one configuration; implemented by [`Kernel`] for every supported `(M, N)`.
 pub trait Classify: Send + Sync {
     /// Classifies one finite configuration of the robot's length.
@@ -186,136 +177,150 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         }
     }
 
-    /// `J_t J_tᵀ / trace` of the task rows `J_t` of `jac`, and the trace.
+    /// `G = J_t J_tᵀ / trace` of the task rows `J_t` of each lane's Jacobian `columns`
+    /// ([`LaneChain::columns`]), and the trace.
     #[inline(always)]
     #[allow(clippy::inline_always)]
-    fn task_gram(&self, jac: &SMatrix<f64, 6, N>) -> (Mat, f64) {
-        let mut g: Mat = ZERO;
-        let trace = self.gram_into(jac, |i, k, x| g[i][k] = x);
-        (g, trace)
-    }
-
-    /// Writes `J_t J_tᵀ / trace` entry by entry through `put(i, k, value)` (every `i, k < M`)
-    /// and returns the trace: one arithmetic for [`Self::task_gram`] and the lanes.
-    #[inline(always)]
-    #[allow(clippy::inline_always)]
-    fn gram_into(&self, jac: &SMatrix<f64, 6, N>, mut put: impl FnMut(usize, usize, f64)) -> f64 {
+    fn gram<const L: usize>(&self, columns: &[[[f64; L]; 6]; N]) -> (LaneMat<L>, [f64; L]) {
         // The task rows first, so that the products below index with constants only.
-        let mut rows = [[0.0; N]; M];
+        let mut rows = [[[0.0; L]; N]; M];
         for (row, &r) in rows.iter_mut().zip(&self.rows) {
             for j in 0..N {
-                row[j] = jac[(r, j)];
+                row[j] = columns[j][r];
             }
         }
-        let mut raw = [[0.0; M]; M];
-        let mut trace = 0.0;
+        let mut raw = [[[0.0; L]; M]; M];
+        let mut trace = [0.0; L];
         for i in 0..M {
             for k in 0..=i {
-                let s: f64 = (0..N).map(|j| rows[i][j] * rows[k][j]).sum();
+                // `Iterator::sum`'s order and start (−0).
+                let mut s = [-0.0; L];
+                for j in 0..N {
+                    for l in 0..L {
+                        s[l] += rows[i][j][l] * rows[k][j][l];
+                    }
+                }
                 raw[i][k] = s;
                 raw[k][i] = s;
             }
-            trace += raw[i][i];
-        }
-        let scale = 1.0 / trace;
-        for i in 0..M {
-            for k in 0..M {
-                put(i, k, raw[i][k] * scale);
+            for l in 0..L {
+                trace[l] += raw[i][i][l];
             }
         }
-        trace
+        let scale = trace.map(|t| 1.0 / t);
+        let mut g: LaneMat<L> = [[[0.0; L]; MAX]; MAX];
+        for i in 0..M {
+            for k in 0..M {
+                for l in 0..L {
+                    g[i][k][l] = raw[i][k][l] * scale[l];
+                }
+            }
+        }
+        (g, trace)
     }
 
-    /// Classifies one configuration (finite, length N).
+    /// Classifies one configuration (finite, length N): the one-lane instance of
+    /// [`Self::classify_lanes`].
     fn classify_one(&self, q: &[f64]) -> Outcome {
-        let Some((jac, mut g, trace)) = self.prepare(q) else {
-            return Outcome::Fallback;
-        };
-        let extremes = Extremes::new(&mut g, M);
-        let lo = extremes.smallest_of_gram();
-        self.decide(q, &jac, trace, &extremes, |i, j| g[i][j], lo)
+        let mut out = [Outcome::Fallback];
+        self.classify_lanes(q, &mut out);
+        out[0]
     }
 
-    /// Classifies `L` configurations (`qs` holds them one after the other), running the
-    /// Jacobians, the tridiagonalisation and Laguerre's iteration of all of them side by side;
-    /// the outcome of each equals `classify_one`'s bit for bit.
+    /// Classifies `L` configurations (`qs` holds them one after the other), running the chains,
+    /// the Gram matrices, the tridiagonalisation and Laguerre's iterations of all of them side
+    /// by side; each lane's arithmetic is the one-lane instance's, so the outcome of each
+    /// equals `classify_one`'s bit for bit. A group with a lane the fallback decides before
+    /// the screen (an entry past a third of [`MAX_MAGNITUDE`], a trace under [`TRACE_FLOOR`] or
+    /// NaN) goes one configuration at a time.
     #[inline(always)]
     #[allow(clippy::inline_always)]
     fn classify_lanes<const L: usize>(&self, qs: &[f64], out: &mut [Outcome; L]) {
-        let one_by_one = |out: &mut [Outcome; L]| {
+        let mut angles = [[0.0; L]; N];
+        for l in 0..L {
+            for j in 0..N {
+                angles[j][l] = qs[l * N + j];
+            }
+        }
+        let chain = self.chain.lanes(&angles);
+        let columns = &chain.columns;
+        // Bounded entries (NaN fails), and ‖J‖_F in nalgebra's order (column by column, from +0).
+        let mut ok = chain.bounded;
+        let mut norm2 = [0.0; L];
+        for column in columns {
+            let mut c = [0.0; L];
+            for row in column {
+                for l in 0..L {
+                    ok[l] &= row[l].abs() <= MAX_MAGNITUDE / 3.0;
+                    c[l] += row[l] * row[l];
+                }
+            }
+            for l in 0..L {
+                norm2[l] += c[l];
+            }
+        }
+        let (mut soa, traces) = self.gram(columns);
+        for l in 0..L {
+            ok[l] &= !(traces[l].is_nan() || traces[l] < TRACE_FLOOR);
+        }
+        if !ok.iter().all(|&x| x) {
             for (l, o) in out.iter_mut().enumerate() {
-                *o = self.classify_one(&qs[l * N..(l + 1) * N]);
+                *o = if L == 1 {
+                    Outcome::Fallback
+                } else {
+                    self.classify_one(&qs[l * N..(l + 1) * N])
+                };
             }
-        };
-        if M < 2 {
-            return one_by_one(out);
+            return;
         }
-        let mut jacs = [SMatrix::<f64, 6, N>::zeros(); L];
-        let mut traces = [0.0; L];
-        let mut soa: LaneMat<L> = [[[0.0; L]; MAX]; MAX];
-        for l in 0..L {
-            jacs[l] = self.chain.jacobian(&qs[l * N..(l + 1) * N]);
-            if !bounded(&jacs[l]) {
-                return one_by_one(out);
-            }
-            traces[l] = self.gram_into(&jacs[l], |i, k, x| soa[i][k][l] = x);
-            if traces[l].is_nan() || traces[l] < TRACE_FLOOR {
-                return one_by_one(out);
-            }
-        }
-        let mut d: LaneDiag<L> = [[0.0; MAX]; L];
-        let mut e: LaneDiag<L> = [[0.0; MAX]; L];
+        let mut d: LaneDiag<L> = [[0.0; L]; MAX];
+        let mut e: LaneDiag<L> = [[0.0; L]; MAX];
         lanes::tridiagonalize(&mut soa, M, &mut d, &mut e);
-        let extremes: [Extremes; L] = std::array::from_fn(|l| Extremes::from_tridiagonal(d[l], e[l], M));
-        let start = std::array::from_fn(|l| extremes[l].gram_start());
-        let scale = std::array::from_fn(|l| extremes[l].parts().2);
-        let lo = lanes::laguerre(&d, &e, M, start, scale);
+        let extremes: [Extremes; L] =
+            std::array::from_fn(|l| Extremes::from_tridiagonal(lanes::lane(&d, l), lanes::lane(&e, l), M));
+        // Both extremes of each lane; a 1 × 1 matrix is its own eigenvalue.
+        let (lo, hi) = if M == 1 {
+            (d[0], d[0])
+        } else {
+            let scale = std::array::from_fn(|l| extremes[l].parts().2);
+            let start = std::array::from_fn(|l| extremes[l].gram_start());
+            let top = std::array::from_fn(|l| extremes[l].top_start());
+            (
+                lanes::laguerre(&d, &e, M, start, scale),
+                lanes::laguerre(&d, &e, M, top, scale),
+            )
+        };
         for l in 0..L {
+            let jacobian = || SMatrix::<f64, 6, N>::from_fn(|r, j| columns[j][r][l]);
+            // ρ of `Tolerances`, ROUNDING_RTOL · ‖J₆‖_F.
+            let rounding = ROUNDING_RTOL * norm2[l].sqrt();
             out[l] = self.decide(
                 &qs[l * N..(l + 1) * N],
-                &jacs[l],
-                traces[l],
+                jacobian,
+                (traces[l], rounding),
                 &extremes[l],
                 |i, j| soa[i][j][l],
-                lo[l],
+                (lo[l], hi[l]),
             );
         }
     }
 
-    /// The Jacobian at `q`, `G = J_t J_tᵀ / trace` of its task rows `J_t` and the trace;
-    /// `None` where the fallback decides (entries past a third of [`MAX_MAGNITUDE`], a trace
-    /// under [`TRACE_FLOOR`] or NaN).
-    #[inline(always)]
-    #[allow(clippy::inline_always)]
-    fn prepare(&self, q: &[f64]) -> Option<(SMatrix<f64, 6, N>, Mat, f64)> {
-        let jac = self.chain.jacobian(q);
-        if !bounded(&jac) {
-            return None;
-        }
-        let (g, trace) = self.task_gram(&jac);
-        if trace.is_nan() || trace < TRACE_FLOOR {
-            return None;
-        }
-        Some((jac, g, trace))
-    }
-
-    /// Everything after the smallest eigenvalue `lo` of `G/trace` (whose reduction is
-    /// `extremes`, and whose reduced matrix, with the Householder vectors, is `reduced(i, j)`):
-    /// the screen's decisions, then the singular side.
+    /// Everything after the extreme eigenvalues `(lo, hi)` of `G/trace` (whose reduction is
+    /// `extremes`, and whose reduced matrix, with the Householder vectors, is `reduced(i, j)`),
+    /// given the trace and `ρ`: the screen's decisions, then the singular side, which alone
+    /// forms the Jacobian (`jacobian`).
     #[inline(always)]
     #[allow(clippy::inline_always)]
     fn decide(
         &self,
         q: &[f64],
-        jac: &SMatrix<f64, 6, N>,
-        trace: f64,
+        jacobian: impl FnOnce() -> SMatrix<f64, 6, N>,
+        (trace, rounding): (f64, f64),
         extremes: &Extremes,
         reduced: impl Fn(usize, usize) -> f64,
-        lo: f64,
+        (lo, hi): (f64, f64),
     ) -> Outcome {
         let m = M;
-        // ρ of `Tolerances`, ROUNDING_RTOL · ‖J₆‖_F.
-        let rounding = ROUNDING_RTOL * jac.norm();
         let sigma_est = (lo.max(0.0) * trace).sqrt();
         // Screening with an upper bound on σ_1 (the eigenvalues of G/trace are at most 1): the
         // thresholds grow with σ_1, so a σ_min above them at the bound is above them at σ_1.
@@ -323,7 +328,6 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         let near_bound = self
             .tol
             .near_singular_threshold((hi_bound * trace).sqrt(), rounding);
-        let hi = extremes.largest();
         let sigma1 = (hi * trace).sqrt();
         // The measures where σ_min comes from the screen (`lo ≥ SEPARATION² hi`): the
         // determinant of the tridiagonal form to a relative `ε/lo ≤ 1e6 ε`, so w to `1e-10`.
@@ -383,6 +387,7 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
             *x /= norm;
         }
         canonical_sign(&mut u[..m]);
+        let jac = &jacobian();
         let mut jt: Mat = ZERO;
         for i in 0..m {
             for j in 0..N {

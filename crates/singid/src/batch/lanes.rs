@@ -1,7 +1,9 @@
-//! The screen's two latency-bound steps, written once for `L` configurations side by side: the
-//! Householder tridiagonalisation of `J Jᵀ` and Laguerre's iteration for its smallest
-//! eigenvalue. `L = 1` is the one-configuration code ([`super::small::Extremes`]); the batch loop
-//! runs 4 lanes, or 8 where AVX-512 is there ([`Level`]).
+//! The screen's latency-bound step, written once for `L` configurations side by side: the
+//! Householder tridiagonalisation of `J Jᵀ` and Laguerre's iteration for its extreme
+//! eigenvalues (the chain and the Gram matrix before it run side by side too:
+//! [`super::chain::FixedChain::lanes`]). `L = 1` is the one-configuration code
+//! ([`super::small::Extremes`]); the batch loop runs 4 lanes, or 8 where AVX-512 is there
+//! ([`Level`]).
 //!
 //! One configuration's steps form long chains of dependent multiplies, divisions and square
 //! roots; running independent chains side by side (structure of arrays, lane index innermost)
@@ -9,7 +11,7 @@
 //! the instruction set dispatched at run time allows. Every lane performs the same IEEE
 //! operations in the same order whatever `L` and the instruction set (no FMA is written, and
 //! Rust contracts none), so a configuration's results do not depend on either; a lane's early
-//! exits become per-lane flags.
+//! exits become per-lane masks.
 // Index loops mirror the matrix formulas they implement.
 #![allow(clippy::needless_range_loop)]
 // Always inlined into the kernel, whose compile-time sizes then unroll every loop.
@@ -20,8 +22,8 @@ use super::small::MAX;
 /// A symmetric matrix per lane, entry-major: `a[i][j][lane]`.
 pub type LaneMat<const L: usize> = [[[f64; L]; MAX]; MAX];
 
-/// Diagonals or sub-diagonals of the lanes' tridiagonal forms, lane-major.
-pub type LaneDiag<const L: usize> = [[f64; MAX]; L];
+/// Diagonals or sub-diagonals of the lanes' tridiagonal forms, entry-major: `d[i][lane]`.
+pub type LaneDiag<const L: usize> = [[f64; L]; MAX];
 
 /// The instruction sets the batch loop dispatches to at run time (pulp's detection, safe code).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -101,7 +103,7 @@ impl Level {
 }
 
 /// Householder reduction of each lane's symmetric matrix (size k ≥ 2) to tridiagonal form
-/// `T = Qᵀ a Q`: writes the diagonals to `d` and the off-diagonals to `e` (`e[l][i]` couples `i`
+/// `T = Qᵀ a Q`: writes the diagonals to `d` and the off-diagonals to `e` (`e[i][l]` couples `i`
 /// and `i + 1`). `a` is overwritten: the Householder vector of step `col` lies below the
 /// diagonal in column `col`, for [`super::small::back_transform`]. Where a lane's column is
 /// already zero (or its squares underflow) that lane skips the step: its column below the
@@ -200,14 +202,18 @@ pub fn tridiagonalize<const L: usize>(
             }
         }
     }
-    for l in 0..L {
-        for i in 0..k {
-            d[l][i] = a[i][i][l];
-            if i + 1 < k {
-                e[l][i] = a[i][i + 1][l];
-            }
+    for i in 0..k {
+        d[i] = a[i][i];
+        if i + 1 < k {
+            e[i] = a[i][i + 1];
         }
     }
+}
+
+/// Lane `l` of entry-major lane arrays.
+#[inline(always)]
+pub fn lane<const L: usize>(x: &LaneDiag<L>, l: usize) -> [f64; MAX] {
+    std::array::from_fn(|i| x[i][l])
 }
 
 /// `p(x) = det(T − xI)` of each lane's tridiagonal `(d, e)` of size k, with `p'` and `p''`.
@@ -225,12 +231,12 @@ fn char_poly<const L: usize>(
     let mut s0 = [0.0; L];
     let mut s1 = [0.0; L];
     for l in 0..L {
-        p1[l] = d[l][0] - x[l];
+        p1[l] = d[0][l] - x[l];
     }
     for i in 1..k {
         for l in 0..L {
-            let diag = d[l][i] - x[l];
-            let e2 = e[l][i - 1] * e[l][i - 1];
+            let diag = d[i][l] - x[l];
+            let e2 = e[i - 1][l] * e[i - 1][l];
             let p2 = diag * p1[l] - e2 * p0[l];
             let dd2 = -p1[l] + diag * d1[l] - e2 * d0[l];
             let s2 = -2.0 * d1[l] + diag * s1[l] - e2 * s0[l];
@@ -249,6 +255,8 @@ fn char_poly<const L: usize>(
 /// stops once a step is under `4ε·scale` (`scale` bounds the eigenvalues' magnitude: below that,
 /// rounding in `p` decides the step) or stops shrinking.
 #[inline(always)]
+// `&` keeps the update free of branches; `!(a >= b)` holds for NaN, which `a < b` does not.
+#[allow(clippy::needless_bitwise_bool, clippy::neg_cmp_op_on_partial_ord)]
 pub fn laguerre<const L: usize>(
     d: &LaneDiag<L>,
     e: &LaneDiag<L>,
@@ -265,33 +273,19 @@ pub fn laguerre<const L: usize>(
             break;
         }
         let (p, dp, ddp) = char_poly(d, e, k, &x);
+        // Every lane computes its step; a lane that stops keeps its x (masks, not branches, so
+        // that the lanes share one instruction stream).
         for l in 0..L {
-            if !active[l] {
-                continue;
-            }
-            if p[l] == 0.0 {
-                active[l] = false;
-                continue;
-            }
             let g = dp[l] / p[l];
             let h = g * g - ddp[l] / p[l];
             let root = ((kf - 1.0) * (kf * h - g * g)).max(0.0).sqrt();
             let denom = if g >= 0.0 { g + root } else { g - root };
-            if denom == 0.0 {
-                active[l] = false;
-                continue;
-            }
             let step = kf / denom;
-            if step.abs() >= last[l] {
-                active[l] = false;
-                continue;
-            }
-            x[l] -= step;
-            if step.abs() <= 4.0 * f64::EPSILON * scale[l] {
-                active[l] = false;
-                continue;
-            }
-            last[l] = step.abs();
+            let size = step.abs();
+            let go = active[l] & (p[l] != 0.0) & (denom != 0.0) & !(size >= last[l]);
+            x[l] = if go { x[l] - step } else { x[l] };
+            active[l] = go & !(size <= 4.0 * f64::EPSILON * scale[l]);
+            last[l] = if go { size } else { last[l] };
         }
     }
     x
@@ -330,20 +324,29 @@ mod tests {
                         }
                     }
                 }
-                let mut d = [[0.0; MAX]; L];
-                let mut e = [[0.0; MAX]; L];
+                let mut d = [[0.0; L]; MAX];
+                let mut e = [[0.0; L]; MAX];
                 tridiagonalize(&mut soa, k, &mut d, &mut e);
                 let mut reduced = mats;
                 let scalar: [Extremes; L] = std::array::from_fn(|l| Extremes::new(&mut reduced[l], k));
-                let lanes: [Extremes; L] = std::array::from_fn(|l| Extremes::from_tridiagonal(d[l], e[l], k));
+                let lanes: [Extremes; L] =
+                    std::array::from_fn(|l| Extremes::from_tridiagonal(lane(&d, l), lane(&e, l), k));
                 let start = std::array::from_fn(|l| lanes[l].gram_start());
                 let scale = std::array::from_fn(|l| lanes[l].parts().2);
                 let lo = laguerre(&d, &e, k, start, scale);
                 for l in 0..L {
                     let (sd, se, _) = scalar[l].parts();
                     let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
-                    assert_eq!(bits(&sd[..k]), bits(&d[l][..k]), "k {k} group {group} lane {l}");
-                    assert_eq!(bits(&se[..k]), bits(&e[l][..k]), "k {k} group {group} lane {l}");
+                    assert_eq!(
+                        bits(&sd[..k]),
+                        bits(&lane(&d, l)[..k]),
+                        "k {k} group {group} lane {l}"
+                    );
+                    assert_eq!(
+                        bits(&se[..k]),
+                        bits(&lane(&e, l)[..k]),
+                        "k {k} group {group} lane {l}"
+                    );
                     // The Householder vectors, below the diagonal.
                     for i in 0..k {
                         for j in 0..i {
@@ -379,9 +382,9 @@ mod tests {
         for i in 0..4 {
             a[i][i][0] = 1.0 + i as f64;
         }
-        let (mut d, mut e) = ([[0.0; MAX]], [[0.0; MAX]]);
+        let (mut d, mut e) = ([[0.0]; MAX], [[0.0]; MAX]);
         tridiagonalize(&mut a, 4, &mut d, &mut e);
-        assert_eq!(&d[0][..4], &[1.0, 2.0, 3.0, 4.0]);
-        assert!(e[0][..3].iter().all(|x| *x == 0.0));
+        assert_eq!(&lane(&d, 0)[..4], &[1.0, 2.0, 3.0, 4.0]);
+        assert!(lane(&e, 0)[..3].iter().all(|x| *x == 0.0));
     }
 }

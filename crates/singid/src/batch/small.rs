@@ -97,14 +97,14 @@ impl Extremes {
                 lane[i][j][0] = a[i][j];
             }
         }
-        let (mut d, mut e) = ([[0.0; MAX]], [[0.0; MAX]]);
+        let (mut d, mut e) = ([[0.0]; MAX], [[0.0]; MAX]);
         lanes::tridiagonalize(&mut lane, k, &mut d, &mut e);
         for i in 0..k {
             for j in 0..k {
                 a[i][j] = lane[i][j][0];
             }
         }
-        Self::from_tridiagonal(d[0], e[0], k)
+        Self::from_tridiagonal(lanes::lane(&d, 0), lanes::lane(&e, 0), k)
     }
 
     /// The tridiagonal matrix with diagonal `d` and sub-diagonal `e` (size k ≥ 1).
@@ -147,7 +147,13 @@ impl Extremes {
         if self.k == 1 {
             return self.d[0];
         }
-        lanes::laguerre(&[self.d], &[self.e], self.k, [start], [self.scale])[0]
+        lanes::laguerre(
+            &self.d.map(|x| [x]),
+            &self.e.map(|x| [x]),
+            self.k,
+            [start],
+            [self.scale],
+        )[0]
     }
 
     /// The smallest eigenvalue of a positive semi-definite matrix (a Gram matrix): Laguerre's
@@ -208,7 +214,13 @@ impl Extremes {
     /// The largest eigenvalue.
     #[inline(always)]
     pub fn largest(&self) -> f64 {
-        self.laguerre_from(self.upper + 1e-12 * self.scale)
+        self.laguerre_from(self.top_start())
+    }
+
+    /// Where [`Self::largest`] starts Laguerre's iteration: right of every eigenvalue.
+    #[inline(always)]
+    pub fn top_start(&self) -> f64 {
+        self.upper + 1e-12 * self.scale
     }
 
     /// A unit eigenvector of the tridiagonal form for its eigenvalue `shift` (known to within

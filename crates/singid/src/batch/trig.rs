@@ -55,29 +55,42 @@ fn kernel(r: f64) -> (f64, f64) {
 }
 
 /// `(sin q_j, cos q_j)` for every entry of `q`.
+#[cfg(test)]
+fn sin_cos<const N: usize>(q: &[f64]) -> ([f64; N], [f64; N]) {
+    let angles: [[f64; 1]; N] = std::array::from_fn(|j| [q[j]]);
+    let (sin, cos) = sin_cos_lanes(&angles);
+    (sin.map(|x| x[0]), cos.map(|x| x[0]))
+}
+
+/// `(sin q_j[l], cos q_j[l])` for every entry of `q`; each entry's result depends on that entry
+/// alone, whatever `N` and `L`.
 #[inline(always)]
-pub fn sin_cos<const N: usize>(q: &[f64]) -> ([f64; N], [f64; N]) {
-    let mut sin = [0.0; N];
-    let mut cos = [0.0; N];
+pub fn sin_cos_lanes<const N: usize, const L: usize>(q: &[[f64; L]; N]) -> ([[f64; L]; N], [[f64; L]; N]) {
+    let mut sin = [[0.0; L]; N];
+    let mut cos = [[0.0; L]; N];
     let mut wide = false;
     for j in 0..N {
-        let x = q[j];
-        wide |= x.abs() > REDUCED_RANGE || x.is_nan();
-        let k = (x * TWO_OVER_PI + ROUNDER) - ROUNDER;
-        let r = ((x - k * PIO2_1) - k * PIO2_2) - k * PIO2_3;
-        let (s, c) = kernel(r);
-        // Quadrant k mod 4: (s, c), (c, −s), (−s, −c), (−c, s).
-        let quadrant = (k as i64) & 3;
-        let swap = quadrant & 1 == 1;
-        let (s, c) = if swap { (c, -s) } else { (s, c) };
-        let flip = if quadrant & 2 == 2 { -1.0 } else { 1.0 };
-        sin[j] = flip * s;
-        cos[j] = flip * c;
+        for l in 0..L {
+            let x = q[j][l];
+            wide |= x.abs() > REDUCED_RANGE || x.is_nan();
+            let k = (x * TWO_OVER_PI + ROUNDER) - ROUNDER;
+            let r = ((x - k * PIO2_1) - k * PIO2_2) - k * PIO2_3;
+            let (s, c) = kernel(r);
+            // Quadrant k mod 4: (s, c), (c, −s), (−s, −c), (−c, s).
+            let quadrant = (k as i64) & 3;
+            let swap = quadrant & 1 == 1;
+            let (s, c) = if swap { (c, -s) } else { (s, c) };
+            let flip = if quadrant & 2 == 2 { -1.0 } else { 1.0 };
+            sin[j][l] = flip * s;
+            cos[j][l] = flip * c;
+        }
     }
     if wide {
         for j in 0..N {
-            if q[j].abs() > REDUCED_RANGE || q[j].is_nan() {
-                (sin[j], cos[j]) = q[j].sin_cos();
+            for l in 0..L {
+                if q[j][l].abs() > REDUCED_RANGE || q[j][l].is_nan() {
+                    (sin[j][l], cos[j][l]) = q[j][l].sin_cos();
+                }
             }
         }
     }
