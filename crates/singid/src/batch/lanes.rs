@@ -124,10 +124,12 @@ pub fn tridiagonalize<const L: usize>(
         }
         let mut beta = [0.0; L];
         let mut v = [[0.0; L]; MAX];
-        let mut skip = [false; L];
+        // 1 where the lane skips this step, 0 where it reflects (a float mask, which vector
+        // compares read directly).
+        let mut skip = [0.0; L];
         for l in 0..L {
             let alpha_norm = alpha[l].sqrt();
-            skip[l] = alpha_norm == 0.0;
+            skip[l] = if alpha_norm == 0.0 { 1.0 } else { 0.0 };
             let x0 = a[col + 1][col][l];
             beta[l] = if x0 >= 0.0 { -alpha_norm } else { alpha_norm };
             v[col + 1][l] = x0 - beta[l];
@@ -145,8 +147,10 @@ pub fn tridiagonalize<const L: usize>(
         // lane's block exactly as it was (x − 0 = x).
         let mut tau = [0.0; L];
         for l in 0..L {
-            skip[l] |= vnorm2[l] == 0.0;
-            tau[l] = if skip[l] { 0.0 } else { 2.0 / vnorm2[l] };
+            if vnorm2[l] == 0.0 {
+                skip[l] = 1.0;
+            }
+            tau[l] = if skip[l] == 0.0 { 2.0 / vnorm2[l] } else { 0.0 };
         }
         let mut p = [[0.0; L]; MAX];
         for i in (col + 1)..k {
@@ -178,27 +182,27 @@ pub fn tridiagonalize<const L: usize>(
         }
         for i in (col + 1)..k {
             for j in (col + 1)..=i {
+                // All lanes first, then both stores: the lanes' loads and stores then do not
+                // interleave, so they go as one vector.
+                let mut x = a[i][j];
                 for l in 0..L {
-                    let x = if skip[l] {
-                        a[i][j][l]
-                    } else {
-                        a[i][j][l] - (v[i][l] * w[j][l] + w[i][l] * v[j][l])
-                    };
-                    a[i][j][l] = x;
-                    a[j][i][l] = x;
+                    let reflected = x[l] - (v[i][l] * w[j][l] + w[i][l] * v[j][l]);
+                    x[l] = if skip[l] == 0.0 { reflected } else { x[l] };
                 }
+                a[i][j] = x;
+                a[j][i] = x;
             }
         }
         // Row and column `col` of T are now (…, d, beta, 0, …): beta goes above the diagonal,
         // the Householder vector below it.
         for l in 0..L {
-            if !skip[l] {
+            if skip[l] == 0.0 {
                 a[col][col + 1][l] = beta[l];
             }
         }
         for i in (col + 1)..k {
             for l in 0..L {
-                a[i][col][l] = if skip[l] { 0.0 } else { v[i][l] };
+                a[i][col][l] = if skip[l] == 0.0 { v[i][l] } else { 0.0 };
             }
         }
     }
@@ -267,9 +271,10 @@ pub fn laguerre<const L: usize>(
     let kf = k as f64;
     let mut x = x0;
     let mut last = [f64::INFINITY; L];
-    let mut active = [true; L];
+    // 1 while the lane iterates, 0 once it stopped (a float mask, as in `tridiagonalize`).
+    let mut active = [1.0; L];
     for _ in 0..60 {
-        if !active.iter().any(|&a| a) {
+        if active.iter().all(|&a| a == 0.0) {
             break;
         }
         let (p, dp, ddp) = char_poly(d, e, k, &x);
@@ -282,9 +287,10 @@ pub fn laguerre<const L: usize>(
             let denom = if g >= 0.0 { g + root } else { g - root };
             let step = kf / denom;
             let size = step.abs();
-            let go = active[l] & (p[l] != 0.0) & (denom != 0.0) & !(size >= last[l]);
+            let go = (active[l] != 0.0) & (p[l] != 0.0) & (denom != 0.0) & !(size >= last[l]);
             x[l] = if go { x[l] - step } else { x[l] };
-            active[l] = go & !(size <= 4.0 * f64::EPSILON * scale[l]);
+            let more = go & !(size <= 4.0 * f64::EPSILON * scale[l]);
+            active[l] = if more { 1.0 } else { 0.0 };
             last[l] = if go { size } else { last[l] };
         }
     }
