@@ -69,24 +69,27 @@ pub fn sin_cos_lanes<const N: usize, const L: usize>(q: &[[f64; L]; N]) -> ([[f6
     let mut sin = [[0.0; L]; N];
     let mut cos = [[0.0; L]; N];
     let mut wide = false;
-    for j in 0..N {
-        for l in 0..L {
-            let x = q[j][l];
-            wide |= x.abs() > REDUCED_RANGE || x.is_nan();
-            let shifted = x * TWO_OVER_PI + ROUNDER;
-            let k = shifted - ROUNDER;
-            let r = ((x - k * PIO2_1) - k * PIO2_2) - k * PIO2_3;
-            let (s, c) = kernel(r);
-            // Quadrant k mod 4: (s, c), (c, −s), (−s, −c), (−c, s). The shifted sum holds k in
-            // its last mantissa bits (its unit in the last place is 1, and ROUNDER ≡ 0 mod 4),
-            // which a vector integer `and` reads without a float-to-integer conversion.
-            let quadrant = shifted.to_bits() & 3;
-            let swap = quadrant & 1 == 1;
-            let (s, c) = if swap { (c, -s) } else { (s, c) };
-            let flip = if quadrant & 2 == 2 { -1.0 } else { 1.0 };
-            sin[j][l] = flip * s;
-            cos[j][l] = flip * c;
-        }
+    // One flat loop over every entry, which the loop vectoriser takes whole.
+    for ((&x, sin), cos) in q
+        .as_flattened()
+        .iter()
+        .zip(sin.as_flattened_mut())
+        .zip(cos.as_flattened_mut())
+    {
+        wide |= x.abs() > REDUCED_RANGE || x.is_nan();
+        let shifted = x * TWO_OVER_PI + ROUNDER;
+        let k = shifted - ROUNDER;
+        let r = ((x - k * PIO2_1) - k * PIO2_2) - k * PIO2_3;
+        let (s, c) = kernel(r);
+        // Quadrant k mod 4: (s, c), (c, −s), (−s, −c), (−c, s). The shifted sum holds k in
+        // its last mantissa bits (its unit in the last place is 1, and ROUNDER ≡ 0 mod 4),
+        // which a vector integer `and` reads without a float-to-integer conversion.
+        let quadrant = shifted.to_bits() & 3;
+        let swap = quadrant & 1 == 1;
+        let (s, c) = if swap { (c, -s) } else { (s, c) };
+        let flip = if quadrant & 2 == 2 { -1.0 } else { 1.0 };
+        *sin = flip * s;
+        *cos = flip * c;
     }
     if wide {
         for j in 0..N {
