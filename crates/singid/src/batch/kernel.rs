@@ -36,7 +36,7 @@ use nalgebra::SMatrix;
 use super::chain::FixedChain;
 use super::lanes::{self, LaneDiag, LaneMat, Level};
 use super::self_motion::{FibreProblem, FibreVerdict};
-use super::small::{back_transform, jacobi_eigen, row_volume, Extremes, Mat, MAX, ZERO};
+use super::small::{self, back_transform, jacobi_eigen, row_volume, Extremes, Mat, MAX, ZERO};
 use super::theta::{theta_and_scale, Twists};
 use super::{ConfigResult, Measures};
 use crate::analysis::{condition_number, Tolerances, ROUNDING_RTOL};
@@ -70,6 +70,22 @@ struct FibreInput<'a> {
     q: &'a [f64],
     sigma: (f64, f64),
     rounding: f64,
+}
+
+/// What the screen knows of one configuration's `G = J_t J_tᵀ / trace`.
+#[derive(Debug, Clone, Copy)]
+struct Screen {
+    /// `trace(J_t J_tᵀ)`.
+    trace: f64,
+    /// `ρ` of [`Tolerances`]: `ROUNDING_RTOL · ‖J₆‖_F`.
+    rounding: f64,
+    /// The smallest and the largest eigenvalue of `G`.
+    lo: f64,
+    hi: f64,
+    /// Gershgorin's upper bound on `hi`, from the tridiagonal form.
+    upper: f64,
+    /// The determinant of `G`'s tridiagonal form.
+    determinant: f64,
 }
 
 /// What the fast path found.
@@ -276,15 +292,14 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         let mut d: LaneDiag<L> = [[0.0; L]; MAX];
         let mut e: LaneDiag<L> = [[0.0; L]; MAX];
         lanes::tridiagonalize(&mut soa, M, &mut d, &mut e);
-        let extremes: [Extremes; L] =
-            std::array::from_fn(|l| Extremes::from_tridiagonal(lanes::lane(&d, l), lanes::lane(&e, l), M));
+        let [lower, upper, scale] = lanes::gershgorin(&d, &e, M);
+        let determinant = lanes::determinant(&d, &e, M);
         // Both extremes of each lane; a 1 × 1 matrix is its own eigenvalue.
         let (lo, hi) = if M == 1 {
             (d[0], d[0])
         } else {
-            let scale = std::array::from_fn(|l| extremes[l].parts().2);
-            let start = std::array::from_fn(|l| extremes[l].gram_start());
-            let top = std::array::from_fn(|l| extremes[l].top_start());
+            let start = std::array::from_fn(|l| small::gram_start(lower[l], scale[l]));
+            let top = std::array::from_fn(|l| small::top_start(upper[l], scale[l]));
             (
                 lanes::laguerre(&d, &e, M, start, scale),
                 lanes::laguerre(&d, &e, M, top, scale),
@@ -292,39 +307,52 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         };
         for l in 0..L {
             let jacobian = || SMatrix::<f64, 6, N>::from_fn(|r, j| columns[j][r][l]);
-            // ρ of `Tolerances`, ROUNDING_RTOL · ‖J₆‖_F.
-            let rounding = ROUNDING_RTOL * norm2[l].sqrt();
-            out[l] = self.decide(
-                &qs[l * N..(l + 1) * N],
-                jacobian,
-                (traces[l], rounding),
-                &extremes[l],
-                |i, j| soa[i][j][l],
-                (lo[l], hi[l]),
-            );
+            let screen = Screen {
+                trace: traces[l],
+                // ρ of `Tolerances`, ROUNDING_RTOL · ‖J₆‖_F.
+                rounding: ROUNDING_RTOL * norm2[l].sqrt(),
+                lo: lo[l],
+                hi: hi[l],
+                upper: upper[l],
+                determinant: determinant[l],
+            };
+            let extremes = || {
+                let bounds = [lower[l], upper[l], scale[l]];
+                Extremes::from_parts(lanes::lane(&d, l), lanes::lane(&e, l), M, bounds)
+            };
+            out[l] = self.decide(&qs[l * N..(l + 1) * N], jacobian, screen, extremes, |i, j| {
+                soa[i][j][l]
+            });
         }
     }
 
-    /// Everything after the extreme eigenvalues `(lo, hi)` of `G/trace` (whose reduction is
-    /// `extremes`, and whose reduced matrix, with the Householder vectors, is `reduced(i, j)`),
-    /// given the trace and `ρ`: the screen's decisions, then the singular side, which alone
-    /// forms the Jacobian (`jacobian`).
+    /// Everything after the `screen` of `G/trace` (whose reduction `extremes` forms, and whose
+    /// reduced matrix, with the Householder vectors, is `reduced(i, j)`): the screen's
+    /// decisions, then the singular side. Only a configuration the screen leaves forms the
+    /// reduction and the Jacobian (`jacobian`).
     #[inline(always)]
     #[allow(clippy::inline_always)]
     fn decide(
         &self,
         q: &[f64],
         jacobian: impl FnOnce() -> SMatrix<f64, 6, N>,
-        (trace, rounding): (f64, f64),
-        extremes: &Extremes,
+        screen: Screen,
+        extremes: impl FnOnce() -> Extremes,
         reduced: impl Fn(usize, usize) -> f64,
-        (lo, hi): (f64, f64),
     ) -> Outcome {
         let m = M;
+        let Screen {
+            trace,
+            rounding,
+            lo,
+            hi,
+            upper,
+            determinant,
+        } = screen;
         let sigma_est = (lo.max(0.0) * trace).sqrt();
         // Screening with an upper bound on σ_1 (the eigenvalues of G/trace are at most 1): the
         // thresholds grow with σ_1, so a σ_min above them at the bound is above them at σ_1.
-        let hi_bound = extremes.upper_bound().min(1.0);
+        let hi_bound = upper.min(1.0);
         let near_bound = self
             .tol
             .near_singular_threshold((hi_bound * trace).sqrt(), rounding);
@@ -332,13 +360,13 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         // The measures where σ_min comes from the screen (`lo ≥ SEPARATION² hi`): the
         // determinant of the tridiagonal form to a relative `ε/lo ≤ 1e6 ε`, so w to `1e-10`.
         let screened = |sigma_min: f64| Measures {
-            manipulability: extremes.determinant().max(0.0).sqrt()
-                * [trace.sqrt(); M].iter().product::<f64>(),
+            manipulability: determinant.max(0.0).sqrt() * [trace.sqrt(); M].iter().product::<f64>(),
             condition_number: condition_number(sigma1, sigma_min),
         };
         if sigma_est > near_bound * (1.0 + MARGIN) && lo >= SEPARATION * SEPARATION * hi_bound {
             return Outcome::Done(ConfigResult::regular(sigma_est, screened(sigma_est)));
         }
+        let extremes = extremes();
         let near = self.tol.near_singular_threshold(sigma1, rounding);
         let rank_tol = self.tol.rank_tolerance(sigma1, rounding);
         let near_border = |x: f64, t: f64| (x - t).abs() <= MARGIN * t;

@@ -195,15 +195,17 @@ pub fn tridiagonalize<const L: usize>(
         }
         // Row and column `col` of T are now (…, d, beta, 0, …): beta goes above the diagonal,
         // the Householder vector below it.
+        let mut above = a[col][col + 1];
         for l in 0..L {
-            if skip[l] == 0.0 {
-                a[col][col + 1][l] = beta[l];
-            }
+            above[l] = if skip[l] == 0.0 { beta[l] } else { above[l] };
         }
+        a[col][col + 1] = above;
         for i in (col + 1)..k {
+            let mut below = [0.0; L];
             for l in 0..L {
-                a[i][col][l] = if skip[l] == 0.0 { v[i][l] } else { 0.0 };
+                below[l] = if skip[l] == 0.0 { v[i][l] } else { 0.0 };
             }
+            a[i][col] = below;
         }
     }
     for i in 0..k {
@@ -218,6 +220,42 @@ pub fn tridiagonalize<const L: usize>(
 #[inline(always)]
 pub fn lane<const L: usize>(x: &LaneDiag<L>, l: usize) -> [f64; MAX] {
     std::array::from_fn(|i| x[i][l])
+}
+
+/// Gershgorin's bounds `(lower, upper)` of each lane's tridiagonal `(d, e)` of size k ≥ 1
+/// (every eigenvalue lies between them), and `scale`, a bound on the eigenvalues' magnitude
+/// (at least the smallest normal number).
+#[inline(always)]
+pub fn gershgorin<const L: usize>(d: &LaneDiag<L>, e: &LaneDiag<L>, k: usize) -> [[f64; L]; 3] {
+    let mut lower = [f64::INFINITY; L];
+    let mut upper = [f64::NEG_INFINITY; L];
+    for i in 0..k {
+        for l in 0..L {
+            let radius =
+                if i > 0 { e[i - 1][l].abs() } else { 0.0 } + if i + 1 < k { e[i][l].abs() } else { 0.0 };
+            lower[l] = lower[l].min(d[i][l] - radius);
+            upper[l] = upper[l].max(d[i][l] + radius);
+        }
+    }
+    let scale = std::array::from_fn(|l| lower[l].abs().max(upper[l].abs()).max(f64::MIN_POSITIVE));
+    [lower, upper, scale]
+}
+
+/// The determinant of each lane's tridiagonal `(d, e)` of size k ≥ 1 (its continuant,
+/// `p_i = d_i p_{i−1} − e_{i−1}² p_{i−2}`), the product of its eigenvalues: with the
+/// eigenvalues' absolute error `ε·scale`, relative to the determinant `ε·scale/λ_min`
+/// (accurate where the smallest eigenvalue is well apart from zero).
+#[inline(always)]
+pub fn determinant<const L: usize>(d: &LaneDiag<L>, e: &LaneDiag<L>, k: usize) -> [f64; L] {
+    let (mut previous, mut p) = ([1.0; L], d[0]);
+    for i in 1..k {
+        for l in 0..L {
+            let next = d[i][l] * p[l] - e[i - 1][l] * e[i - 1][l] * previous[l];
+            previous[l] = p[l];
+            p[l] = next;
+        }
+    }
+    p
 }
 
 /// `p(x) = det(T − xI)` of each lane's tridiagonal `(d, e)` of size k, with `p'` and `p''`.

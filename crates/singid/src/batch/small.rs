@@ -68,6 +68,21 @@ pub fn row_volume(a: &Mat, m: usize, n: usize) -> f64 {
     volume
 }
 
+/// Where Laguerre's iteration for the smallest eigenvalue of a positive semi-definite matrix
+/// starts, from its Gershgorin bound `lower` and magnitude bound `scale`
+/// ([`Extremes::smallest_of_gram`]).
+#[inline(always)]
+pub fn gram_start(lower: f64, scale: f64) -> f64 {
+    (lower - 1e-12 * scale).max(-1e-12 * scale)
+}
+
+/// Where Laguerre's iteration for the largest eigenvalue starts, from the Gershgorin bound
+/// `upper` and magnitude bound `scale` ([`Extremes::largest`]).
+#[inline(always)]
+pub fn top_start(upper: f64, scale: f64) -> f64 {
+    upper + 1e-12 * scale
+}
+
 /// The extreme eigenvalues of a symmetric matrix, from its tridiagonal form: the smallest or
 /// the largest on request, each by [`lanes::laguerre`] from its Gershgorin bound.
 pub struct Extremes {
@@ -110,14 +125,14 @@ impl Extremes {
     /// The tridiagonal matrix with diagonal `d` and sub-diagonal `e` (size k ≥ 1).
     #[inline(always)]
     pub fn from_tridiagonal(d: [f64; MAX], e: [f64; MAX], k: usize) -> Self {
-        let mut lower = f64::INFINITY;
-        let mut upper = f64::NEG_INFINITY;
-        for i in 0..k {
-            let radius = if i > 0 { e[i - 1].abs() } else { 0.0 } + if i + 1 < k { e[i].abs() } else { 0.0 };
-            lower = lower.min(d[i] - radius);
-            upper = upper.max(d[i] + radius);
-        }
-        let scale = lower.abs().max(upper.abs()).max(f64::MIN_POSITIVE);
+        let [lower, upper, scale] = lanes::gershgorin(&d.map(|x| [x]), &e.map(|x| [x]), k);
+        Self::from_parts(d, e, k, [lower[0], upper[0], scale[0]])
+    }
+
+    /// The tridiagonal matrix `(d, e)` (size k ≥ 1) whose [`lanes::gershgorin`] bounds are
+    /// `[lower, upper, scale]`.
+    #[inline(always)]
+    pub fn from_parts(d: [f64; MAX], e: [f64; MAX], k: usize, [lower, upper, scale]: [f64; 3]) -> Self {
         Self {
             d,
             e,
@@ -167,10 +182,11 @@ impl Extremes {
     /// Where [`Self::smallest_of_gram`] starts Laguerre's iteration.
     #[inline(always)]
     pub fn gram_start(&self) -> f64 {
-        (self.lower - 1e-12 * self.scale).max(-1e-12 * self.scale)
+        gram_start(self.lower, self.scale)
     }
 
     /// The diagonal, sub-diagonal and magnitude bound, for [`super::lanes::laguerre`].
+    #[cfg(test)]
     #[inline(always)]
     pub fn parts(&self) -> (&[f64; MAX], &[f64; MAX], f64) {
         (&self.d, &self.e, self.scale)
@@ -196,21 +212,6 @@ impl Extremes {
         count
     }
 
-    /// The determinant of the tridiagonal form (its continuant, `p_i = d_i p_{i−1} −
-    /// e_{i−1}² p_{i−2}`), the product of its eigenvalues: with the eigenvalues' absolute error
-    /// `ε·scale`, relative to the determinant `ε·scale/λ_min` (accurate where the smallest
-    /// eigenvalue is well apart from zero).
-    #[inline(always)]
-    pub fn determinant(&self) -> f64 {
-        let (mut previous, mut p) = (1.0, self.d[0]);
-        for i in 1..self.k {
-            let next = self.d[i] * p - self.e[i - 1] * self.e[i - 1] * previous;
-            previous = p;
-            p = next;
-        }
-        p
-    }
-
     /// The largest eigenvalue.
     #[inline(always)]
     pub fn largest(&self) -> f64 {
@@ -220,7 +221,7 @@ impl Extremes {
     /// Where [`Self::largest`] starts Laguerre's iteration: right of every eigenvalue.
     #[inline(always)]
     pub fn top_start(&self) -> f64 {
-        self.upper + 1e-12 * self.scale
+        top_start(self.upper, self.scale)
     }
 
     /// A unit eigenvector of the tridiagonal form for its eigenvalue `shift` (known to within
