@@ -73,7 +73,7 @@ struct FibreInput<'a> {
 }
 
 /// What the screen knows of one configuration's `G = J_t J_tᵀ / trace`.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 struct Screen {
     /// `trace(J_t J_tᵀ)`.
     trace: f64,
@@ -82,10 +82,12 @@ struct Screen {
     /// The smallest and the largest eigenvalue of `G`.
     lo: f64,
     hi: f64,
-    /// Gershgorin's upper bound on `hi`, from the tridiagonal form.
-    upper: f64,
-    /// The determinant of `G`'s tridiagonal form.
-    determinant: f64,
+    /// `σ_min` and `σ_1` from them.
+    sigma_est: f64,
+    sigma1: f64,
+    /// Manipulability (from the determinant of `G`'s tridiagonal form) and condition number
+    /// where `σ_min` is `sigma_est`.
+    measures: Measures,
 }
 
 /// What the fast path found.
@@ -305,17 +307,52 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
                 lanes::laguerre(&d, &e, M, top, scale),
             )
         };
+        // The screen's first decision, side by side: regular where σ_min clears the
+        // near-singular threshold taken at an upper bound of σ_1 (the eigenvalues of G/trace are
+        // at most 1): the thresholds grow with σ_1, so a σ_min above them at the bound is above
+        // them at σ_1.
+        let mut screens = [Screen::default(); L];
+        let mut regular = [false; L];
         for l in 0..L {
-            let jacobian = || SMatrix::<f64, 6, N>::from_fn(|r, j| columns[j][r][l]);
-            let screen = Screen {
-                trace: traces[l],
-                // ρ of `Tolerances`, ROUNDING_RTOL · ‖J₆‖_F.
-                rounding: ROUNDING_RTOL * norm2[l].sqrt(),
+            let trace = traces[l];
+            // ρ of `Tolerances`, ROUNDING_RTOL · ‖J₆‖_F.
+            let rounding = ROUNDING_RTOL * norm2[l].sqrt();
+            let sigma_est = (lo[l].max(0.0) * trace).sqrt();
+            let hi_bound = upper[l].min(1.0);
+            let near_bound = self
+                .tol
+                .near_singular_threshold((hi_bound * trace).sqrt(), rounding);
+            let sigma1 = (hi[l] * trace).sqrt();
+            // The measures where σ_min comes from the screen (`lo ≥ SEPARATION² hi`): the
+            // determinant of the tridiagonal form to a relative `ε/lo ≤ 1e6 ε`, so w to `1e-10`.
+            let root = trace.sqrt();
+            let mut power = 1.0;
+            for _ in 0..M {
+                power *= root;
+            }
+            let measures = Measures {
+                manipulability: determinant[l].max(0.0).sqrt() * power,
+                condition_number: condition_number(sigma1, sigma_est),
+            };
+            regular[l] =
+                sigma_est > near_bound * (1.0 + MARGIN) && lo[l] >= SEPARATION * SEPARATION * hi_bound;
+            screens[l] = Screen {
+                trace,
+                rounding,
                 lo: lo[l],
                 hi: hi[l],
-                upper: upper[l],
-                determinant: determinant[l],
+                sigma_est,
+                sigma1,
+                measures,
             };
+        }
+        for l in 0..L {
+            let screen = screens[l];
+            if regular[l] {
+                out[l] = Outcome::Done(ConfigResult::regular(screen.sigma_est, screen.measures));
+                continue;
+            }
+            let jacobian = || SMatrix::<f64, 6, N>::from_fn(|r, j| columns[j][r][l]);
             let extremes = || {
                 let bounds = [lower[l], upper[l], scale[l]];
                 Extremes::from_parts(lanes::lane(&d, l), lanes::lane(&e, l), M, bounds)
@@ -326,10 +363,10 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         }
     }
 
-    /// Everything after the `screen` of `G/trace` (whose reduction `extremes` forms, and whose
-    /// reduced matrix, with the Householder vectors, is `reduced(i, j)`): the screen's
-    /// decisions, then the singular side. Only a configuration the screen leaves forms the
-    /// reduction and the Jacobian (`jacobian`).
+    /// Everything after the screen's first decision, for a configuration it did not find
+    /// regular: given the `screen` of `G/trace`, whose reduction `extremes` forms and whose
+    /// reduced matrix, with the Householder vectors, is `reduced(i, j)`, the screen's second
+    /// decision, then the singular side, which alone forms the Jacobian (`jacobian`).
     #[inline(always)]
     #[allow(clippy::inline_always)]
     fn decide(
@@ -346,26 +383,10 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
             rounding,
             lo,
             hi,
-            upper,
-            determinant,
+            sigma_est,
+            sigma1,
+            measures: screened,
         } = screen;
-        let sigma_est = (lo.max(0.0) * trace).sqrt();
-        // Screening with an upper bound on σ_1 (the eigenvalues of G/trace are at most 1): the
-        // thresholds grow with σ_1, so a σ_min above them at the bound is above them at σ_1.
-        let hi_bound = upper.min(1.0);
-        let near_bound = self
-            .tol
-            .near_singular_threshold((hi_bound * trace).sqrt(), rounding);
-        let sigma1 = (hi * trace).sqrt();
-        // The measures where σ_min comes from the screen (`lo ≥ SEPARATION² hi`): the
-        // determinant of the tridiagonal form to a relative `ε/lo ≤ 1e6 ε`, so w to `1e-10`.
-        let screened = |sigma_min: f64| Measures {
-            manipulability: determinant.max(0.0).sqrt() * [trace.sqrt(); M].iter().product::<f64>(),
-            condition_number: condition_number(sigma1, sigma_min),
-        };
-        if sigma_est > near_bound * (1.0 + MARGIN) && lo >= SEPARATION * SEPARATION * hi_bound {
-            return Outcome::Done(ConfigResult::regular(sigma_est, screened(sigma_est)));
-        }
         let extremes = extremes();
         let near = self.tol.near_singular_threshold(sigma1, rounding);
         let rank_tol = self.tol.rank_tolerance(sigma1, rounding);
@@ -376,7 +397,7 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
             && !near_border(sigma_est, rank_tol)
             && !near_border(sigma_est, near)
         {
-            let measures = screened(sigma_est);
+            let measures = screened;
             return Outcome::Done(if sigma_est <= near {
                 ConfigResult::near_singular(sigma_est, measures)
             } else {

@@ -53,7 +53,7 @@ pub struct ConfigResult {
 }
 
 /// The two measures of the task Jacobian that the batch loop reports beside the class.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub(crate) struct Measures {
     /// `w = √det(J Jᵀ)`.
     pub manipulability: f64,
