@@ -302,10 +302,8 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         } else {
             let start = std::array::from_fn(|l| small::gram_start(lower[l], scale[l]));
             let top = std::array::from_fn(|l| small::top_start(upper[l], scale[l]));
-            (
-                lanes::laguerre(&d, &e, M, start, scale),
-                lanes::laguerre(&d, &e, M, top, scale),
-            )
+            let [lo, hi] = lanes::laguerre(&d, &e, M, [start, top], scale);
+            (lo, hi)
         };
         // The screen's first decision, side by side: regular where σ_min clears the
         // near-singular threshold taken at an upper bound of σ_1 (the eigenvalues of G/trace are

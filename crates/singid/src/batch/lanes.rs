@@ -258,78 +258,88 @@ pub fn determinant<const L: usize>(d: &LaneDiag<L>, e: &LaneDiag<L>, k: usize) -
     p
 }
 
-/// `p(x) = det(T − xI)` of each lane's tridiagonal `(d, e)` of size k, with `p'` and `p''`.
+/// `p(x) = det(T − xI)` of each lane's tridiagonal `(d, e)` of size k, with `p'` and `p''`, at
+/// `S` points `x[s]` per lane.
 #[inline(always)]
-fn char_poly<const L: usize>(
+fn char_poly<const L: usize, const S: usize>(
     d: &LaneDiag<L>,
     e: &LaneDiag<L>,
     k: usize,
-    x: &[f64; L],
-) -> ([f64; L], [f64; L], [f64; L]) {
-    let mut p0 = [1.0; L];
-    let mut p1 = [0.0; L];
-    let mut d0 = [0.0; L];
-    let mut d1 = [-1.0; L];
-    let mut s0 = [0.0; L];
-    let mut s1 = [0.0; L];
-    for l in 0..L {
-        p1[l] = d[0][l] - x[l];
-    }
-    for i in 1..k {
+    x: &[[f64; L]; S],
+) -> [[[f64; L]; S]; 3] {
+    let mut p0 = [[1.0; L]; S];
+    let mut p1 = [[0.0; L]; S];
+    let mut d0 = [[0.0; L]; S];
+    let mut d1 = [[-1.0; L]; S];
+    let mut s0 = [[0.0; L]; S];
+    let mut s1 = [[0.0; L]; S];
+    for s in 0..S {
         for l in 0..L {
-            let diag = d[i][l] - x[l];
-            let e2 = e[i - 1][l] * e[i - 1][l];
-            let p2 = diag * p1[l] - e2 * p0[l];
-            let dd2 = -p1[l] + diag * d1[l] - e2 * d0[l];
-            let s2 = -2.0 * d1[l] + diag * s1[l] - e2 * s0[l];
-            (p0[l], p1[l]) = (p1[l], p2);
-            (d0[l], d1[l]) = (d1[l], dd2);
-            (s0[l], s1[l]) = (s1[l], s2);
+            p1[s][l] = d[0][l] - x[s][l];
         }
     }
-    (p1, d1, s1)
+    for i in 1..k {
+        // The S recurrences are independent: interleaved, their latencies overlap.
+        for s in 0..S {
+            for l in 0..L {
+                let diag = d[i][l] - x[s][l];
+                let e2 = e[i - 1][l] * e[i - 1][l];
+                let p2 = diag * p1[s][l] - e2 * p0[s][l];
+                let dd2 = -p1[s][l] + diag * d1[s][l] - e2 * d0[s][l];
+                let s2 = -2.0 * d1[s][l] + diag * s1[s][l] - e2 * s0[s][l];
+                (p0[s][l], p1[s][l]) = (p1[s][l], p2);
+                (d0[s][l], d1[s][l]) = (d1[s][l], dd2);
+                (s0[s][l], s1[s][l]) = (s1[s][l], s2);
+            }
+        }
+    }
+    [p1, d1, s1]
 }
 
-/// Laguerre's iteration in every lane from `x0`, which lies left (right) of every eigenvalue of
-/// the lane's tridiagonal matrix (size k ≥ 2): it converges to the smallest (largest) one,
-/// cubically once close. The denominator takes the sign of `p'/p`, which is the direction toward
-/// the nearest root and stays stable when rounding flips the sign of `p` at convergence. A lane
-/// stops once a step is under `4ε·scale` (`scale` bounds the eigenvalues' magnitude: below that,
-/// rounding in `p` decides the step) or stops shrinking.
+/// Laguerre's iteration in every lane from each of the `S` starts `x0[s]`, each of which lies
+/// left (right) of every eigenvalue of the lane's tridiagonal matrix (size k ≥ 2): it converges
+/// to the smallest (largest) one, cubically once close. The denominator takes the sign of
+/// `p'/p`, which is the direction toward the nearest root and stays stable when rounding flips
+/// the sign of `p` at convergence. An iteration stops once a step is under `4ε·scale` (`scale`
+/// bounds the eigenvalues' magnitude: below that, rounding in `p` decides the step) or stops
+/// shrinking. Each `(s, lane)` runs on its own: its result does not depend on `S` or `L`.
 #[inline(always)]
 // `&` keeps the update free of branches; `!(a >= b)` holds for NaN, which `a < b` does not.
 #[allow(clippy::needless_bitwise_bool, clippy::neg_cmp_op_on_partial_ord)]
-pub fn laguerre<const L: usize>(
+pub fn laguerre<const L: usize, const S: usize>(
     d: &LaneDiag<L>,
     e: &LaneDiag<L>,
     k: usize,
-    x0: [f64; L],
+    x0: [[f64; L]; S],
     scale: [f64; L],
-) -> [f64; L] {
+) -> [[f64; L]; S] {
     let kf = k as f64;
     let mut x = x0;
-    let mut last = [f64::INFINITY; L];
-    // 1 while the lane iterates, 0 once it stopped (a float mask, as in `tridiagonalize`).
-    let mut active = [1.0; L];
+    let mut last = [[f64::INFINITY; L]; S];
+    // 1 while the iteration runs, 0 once it stopped (a float mask, as in `tridiagonalize`).
+    let mut active = [[1.0; L]; S];
     for _ in 0..60 {
-        if active.iter().all(|&a| a == 0.0) {
+        if active.as_flattened().iter().all(|&a| a == 0.0) {
             break;
         }
-        let (p, dp, ddp) = char_poly(d, e, k, &x);
+        let [p, dp, ddp] = char_poly(d, e, k, &x);
         // Every lane computes its step; a lane that stops keeps its x (masks, not branches, so
         // that the lanes share one instruction stream).
-        for l in 0..L {
-            let g = dp[l] / p[l];
-            let h = g * g - ddp[l] / p[l];
-            let root = ((kf - 1.0) * (kf * h - g * g)).max(0.0).sqrt();
-            let denom = if g >= 0.0 { g + root } else { g - root };
-            let step = kf / denom;
-            let size = step.abs();
-            let go = (active[l] != 0.0) & (p[l] != 0.0) & (denom != 0.0) & !(size >= last[l]);
-            x[l] = if go { x[l] - step } else { x[l] };
-            let more = go & !(size <= 4.0 * f64::EPSILON * scale[l]);
-            active[l] = if more { 1.0 } else { 0.0 };
-            last[l] = if go { size } else { last[l] };
+        for s in 0..S {
+            for l in 0..L {
+                let (p, dp, ddp) = (p[s][l], dp[s][l], ddp[s][l]);
+                let g = dp / p;
+                let h = g * g - ddp / p;
+                let root = ((kf - 1.0) * (kf * h - g * g)).max(0.0).sqrt();
+                let denom = if g >= 0.0 { g + root } else { g - root };
+                let step = kf / denom;
+                let size = step.abs();
+                let go = (active[s][l] != 0.0) & (p != 0.0) & (denom != 0.0) & !(size >= last[s][l]);
+                x[s][l] = if go { x[s][l] - step } else { x[s][l] };
+                let more = go & !(size <= 4.0 * f64::EPSILON * scale[l]);
+                active[s][l] = if more { 1.0 } else { 0.0 };
+                last[s][l] = if go { size } else { last[s][l] };
+            }
         }
     }
     x
@@ -377,7 +387,7 @@ mod tests {
                     std::array::from_fn(|l| Extremes::from_tridiagonal(lane(&d, l), lane(&e, l), k));
                 let start = std::array::from_fn(|l| lanes[l].gram_start());
                 let scale = std::array::from_fn(|l| lanes[l].parts().2);
-                let lo = laguerre(&d, &e, k, start, scale);
+                let [lo] = laguerre(&d, &e, k, [start], scale);
                 for l in 0..L {
                     let (sd, se, _) = scalar[l].parts();
                     let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();

@@ -166,9 +166,9 @@ impl Extremes {
             &self.d.map(|x| [x]),
             &self.e.map(|x| [x]),
             self.k,
-            [start],
+            [[start]],
             [self.scale],
-        )[0]
+        )[0][0]
     }
 
     /// The smallest eigenvalue of a positive semi-definite matrix (a Gram matrix): Laguerre's
