@@ -436,6 +436,49 @@ pub(super) mod tests {
         }
     }
 
+    /// The tridiagonal form's Gershgorin bounds contain nalgebra's eigenvalues of the matrix it
+    /// reduces, and its determinant is their product.
+    #[test]
+    fn bounds_and_determinant_of_the_tridiagonal_form() {
+        for k in 1..=MAX {
+            for seed in 0..20 {
+                let a = random_spd(k, seed * 17 + 5 * k as u64);
+                let expected = reference(&a, k);
+                let mut lane: LaneMat<1> = [[[0.0]; MAX]; MAX];
+                for i in 0..k {
+                    for j in 0..k {
+                        lane[i][j][0] = a[i][j];
+                    }
+                }
+                let (mut d, mut e) = ([[0.0]; MAX], [[0.0]; MAX]);
+                lanes::tridiagonalize(&mut lane, k, &mut d, &mut e);
+                let [lower, upper, scale] = lanes::gershgorin(&d, &e, k);
+                let slack = 1e-14 * scale[0];
+                assert!(
+                    lower[0] <= expected[0] + slack,
+                    "k={k} lower {} vs {}",
+                    lower[0],
+                    expected[0]
+                );
+                assert!(
+                    upper[0] >= expected[k - 1] - slack,
+                    "k={k} upper {} vs {}",
+                    upper[0],
+                    expected[k - 1]
+                );
+                assert!(scale[0] >= expected[k - 1].abs().max(expected[0].abs()));
+                let product: f64 = expected.iter().product();
+                let det = lanes::determinant(&d, &e, k)[0];
+                // Each eigenvalue to ε·scale: the product to Σ ε·scale/|λ_i| relative.
+                let bound: f64 = expected.iter().map(|x| 1e-13 * scale[0] / x.abs()).sum();
+                assert!(
+                    (det - product).abs() <= bound * product.abs(),
+                    "k={k} det {det} vs {product}"
+                );
+            }
+        }
+    }
+
     #[test]
     fn jacobi_matches_nalgebra() {
         for k in 1..=7 {
