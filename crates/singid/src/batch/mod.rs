@@ -5,8 +5,9 @@
 //! Each configuration gets what [`Robot::analyze`] would say of it, reduced to numbers: the class
 //! code (index in [`Classification::NAMES`]), `σ_min`, the corank, the feasible direction (fold
 //! only) and `A_unit`, with `σ_min` within `2.2e-13 σ_1` of the SVD's. Regular and most
-//! near-singular configurations cost a Jacobian and the smallest eigenvalue of `J Jᵀ`; the
-//! second-order analysis runs only under the rank tolerance. Chains of more
+//! near-singular configurations cost a Jacobian and the extreme eigenvalues of `J Jᵀ`, for four
+//! or eight configurations side by side ([`Level`]); the second-order analysis runs only under
+//! the rank tolerance. Chains of more
 //! than 7 joints, and the rare configurations the fast loop leaves to it (see [`kernel`]), are
 //! analysed by [`Robot::analyze`] itself.
 
