@@ -196,7 +196,7 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
     }
 
     /// `G = J_t J_tᵀ / trace` of the task rows `J_t` of each lane's Jacobian `columns`
-    /// ([`LaneChain::columns`]), and the trace.
+    /// ([`super::chain::LaneChain::columns`]), and the trace.
     #[inline(always)]
     #[allow(clippy::inline_always)]
     fn gram<const L: usize>(&self, columns: &[[[f64; L]; 6]; N]) -> (LaneMat<L>, [f64; L]) {
@@ -383,7 +383,7 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
             hi,
             sigma_est,
             sigma1,
-            measures: screened,
+            measures,
         } = screen;
         let extremes = extremes();
         let near = self.tol.near_singular_threshold(sigma1, rounding);
@@ -395,7 +395,6 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
             && !near_border(sigma_est, rank_tol)
             && !near_border(sigma_est, near)
         {
-            let measures = screened;
             return Outcome::Done(if sigma_est <= near {
                 ConfigResult::near_singular(sigma_est, measures)
             } else {

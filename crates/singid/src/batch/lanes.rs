@@ -386,8 +386,10 @@ mod tests {
                 let lanes: [Extremes; L] =
                     std::array::from_fn(|l| Extremes::from_tridiagonal(lane(&d, l), lane(&e, l), k));
                 let start = std::array::from_fn(|l| lanes[l].gram_start());
+                let top = std::array::from_fn(|l| lanes[l].top_start());
                 let scale = std::array::from_fn(|l| lanes[l].parts().2);
-                let [lo] = laguerre(&d, &e, k, [start], scale);
+                // Both extremes interleaved in one iteration, as the batch loop runs them.
+                let [lo, hi] = laguerre(&d, &e, k, [start, top], scale);
                 for l in 0..L {
                     let (sd, se, _) = scalar[l].parts();
                     let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
@@ -414,6 +416,11 @@ mod tests {
                     assert_eq!(
                         scalar[l].smallest_of_gram().to_bits(),
                         lo[l].to_bits(),
+                        "k {k} group {group} lane {l}"
+                    );
+                    assert_eq!(
+                        scalar[l].largest().to_bits(),
+                        hi[l].to_bits(),
                         "k {k} group {group} lane {l}"
                     );
                     compared += 1;
