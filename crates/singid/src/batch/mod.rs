@@ -554,7 +554,8 @@ mod tests {
     }
 
     /// Random configurations, a quarter of them with one joint zeroed (on or near the singular
-    /// sets of most catalog arms), and the same with tiny offsets.
+    /// sets of most catalog arms), and the same with tiny offsets; one in 24 has an angle of up
+    /// to 3e6 rad.
     fn configurations(n: usize, count: usize, seed: u64) -> Vec<f64> {
         let mut state = seed;
         let mut next = || {
@@ -568,6 +569,8 @@ mod tests {
             match c % 8 {
                 0 | 1 => qs[c * n + (c / 8) % n] = 0.0,
                 2 => qs[c * n + (c / 8) % n] = 1e-4 * next(),
+                // An angle past the sine's reduced range (`f64::sin_cos` in that lane only).
+                3 if c % 24 == 3 => qs[c * n + (c / 8) % n] = 1e6 * next(),
                 _ => {}
             }
         }
