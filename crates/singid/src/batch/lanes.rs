@@ -1,8 +1,8 @@
-//! The screen's latency-bound step, written once for `L` configurations side by side: the
-//! Householder tridiagonalisation of `J Jᵀ` and Laguerre's iteration for its extreme
-//! eigenvalues (the chain and the Gram matrix before it run side by side too:
-//! [`super::chain::FixedChain::lanes`]). `L = 1` is the one-configuration code
-//! ([`super::small::Extremes`]); the batch loop runs 4 lanes, or 8 where AVX-512 is there
+//! The screen's eigenvalue steps, written once for `L` configurations side by side: the
+//! Householder tridiagonalisation of `J Jᵀ`, its Gershgorin bounds and determinant, and
+//! Laguerre's iteration for its extreme eigenvalues (the chain and the Gram matrix before them
+//! run side by side too: [`super::chain::FixedChain::lanes`]). `L = 1` is the one-configuration
+//! code ([`super::small::Extremes`]); the batch loop runs 4 lanes, or 8 where AVX-512 is there
 //! ([`Level`]).
 //!
 //! One configuration's steps form long chains of dependent multiplies, divisions and square
