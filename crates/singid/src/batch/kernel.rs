@@ -34,7 +34,7 @@
 use nalgebra::SMatrix;
 
 use super::chain::FixedChain;
-use super::lanes::{self, LaneDiag, LaneMat, Level};
+use super::lanes::{self, LaneDiag, LaneMat, Level, LANES};
 use super::self_motion::{FibreProblem, FibreVerdict};
 use super::small::{self, back_transform, jacobi_eigen, row_volume, Extremes, Mat, MAX, ZERO};
 use super::theta::{theta_and_scale, Twists};
@@ -126,30 +126,21 @@ impl<const M: usize, const N: usize> Classify for Kernel<M, N> {
     }
 
     fn classify_group(&self, level: Level, qs: &[f64], out: &mut [Outcome]) {
-        // Each level runs its own lane count only, so each is compiled once per kernel.
-        let done = match level {
-            Level::V4 => <&mut [Outcome; 8]>::try_from(&mut *out).ok().and_then(|out| {
-                Level::run_v4(Group {
-                    kernel: self,
-                    qs,
-                    out,
-                })
-            }),
-            Level::V3 => <&mut [Outcome; 4]>::try_from(&mut *out).ok().and_then(|out| {
-                Level::run_v3(Group {
-                    kernel: self,
-                    qs,
-                    out,
-                })
-            }),
-            Level::Baseline => <&mut [Outcome; 4]>::try_from(&mut *out).ok().map(|out| {
-                Level::run_baseline(Group {
-                    kernel: self,
-                    qs,
-                    out,
-                });
-            }),
-        };
+        let done = <&mut [Outcome; LANES]>::try_from(&mut *out).ok().and_then(|out| {
+            let group = Group {
+                kernel: self,
+                qs,
+                out,
+            };
+            match level {
+                Level::V4 => Level::run_v4(group),
+                Level::V3 => Level::run_v3(group),
+                Level::Baseline => {
+                    Level::run_baseline(group);
+                    Some(())
+                }
+            }
+        });
         if done.is_none() {
             for (l, o) in out.iter_mut().enumerate() {
                 *o = self.classify_one(&qs[l * N..(l + 1) * N]);

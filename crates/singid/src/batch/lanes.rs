@@ -2,8 +2,8 @@
 //! Householder tridiagonalisation of `J Jᵀ`, its Gershgorin bounds and determinant, and
 //! Laguerre's iteration for its extreme eigenvalues (the chain and the Gram matrix before them
 //! run side by side too: [`super::chain::FixedChain::lanes`]). `L = 1` is the one-configuration
-//! code ([`super::small::Extremes`]); the batch loop runs 4 lanes, or 8 where AVX-512 is there
-//! ([`Level`]).
+//! code ([`super::small::Extremes`]); the batch loop runs [`LANES`] at every instruction-set
+//! level ([`Level`]).
 //!
 //! One configuration's steps form long chains of dependent multiplies, divisions and square
 //! roots; running independent chains side by side (structure of arrays, lane index innermost)
@@ -25,14 +25,20 @@ pub type LaneMat<const L: usize> = [[[f64; L]; MAX]; MAX];
 /// Diagonals or sub-diagonals of the lanes' tridiagonal forms, entry-major: `d[i][lane]`.
 pub type LaneDiag<const L: usize> = [[f64; L]; MAX];
 
+/// Configurations per group of the batch loop, at every level: one AVX-512 register of f64,
+/// two AVX2 registers or four SSE2 registers per value. At AVX2, eight lanes ran faster than
+/// four (two independent register chains per step overlap their latencies); at the baseline,
+/// as fast.
+pub const LANES: usize = 8;
+
 /// The instruction sets the batch loop dispatches to at run time (pulp's detection, safe code).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Level {
-    /// The build's baseline (SSE2 on x86-64): 4 lanes.
+    /// The build's baseline (SSE2 on x86-64).
     Baseline,
-    /// AVX2 and FMA (x86-64-v3): 4 lanes in one register.
+    /// AVX2 and FMA (x86-64-v3).
     V3,
-    /// AVX-512 (x86-64-v4): 8 lanes in one register.
+    /// AVX-512 (x86-64-v4).
     V4,
 }
 
@@ -62,13 +68,10 @@ impl Level {
             .collect()
     }
 
-    /// Configurations per group at this level.
+    /// Configurations per group at this level ([`LANES`] at every level).
     #[must_use]
     pub const fn lanes(self) -> usize {
-        match self {
-            Self::V4 => 8,
-            Self::Baseline | Self::V3 => 4,
-        }
+        LANES
     }
 
     /// Runs `op` compiled for AVX-512 (x86-64-v4); `None` where the machine lacks it. Each

@@ -5,8 +5,8 @@
 //! Each configuration gets what [`Robot::analyze`] would say of it, reduced to numbers: the class
 //! code (index in [`Classification::NAMES`]), `σ_min`, the corank, the feasible direction (fold
 //! only) and `A_unit`, with `σ_min` within `2.2e-13 σ_1` of the SVD's. Regular and most
-//! near-singular configurations cost a Jacobian and the extreme eigenvalues of `J Jᵀ`, for four
-//! or eight configurations side by side ([`Level`]); the second-order analysis runs only under
+//! near-singular configurations cost a Jacobian and the extreme eigenvalues of `J Jᵀ`, for
+//! [`LANES`] configurations side by side ([`Level`]); the second-order analysis runs only under
 //! the rank tolerance. Chains of more
 //! than 7 joints, and the rare configurations the fast loop leaves to it (see [`kernel`]), are
 //! analysed by [`Robot::analyze`] itself.
@@ -28,7 +28,7 @@ use crate::model::Robot;
 use crate::partition::PartitionChoice;
 pub(crate) use chain::FixedChain;
 use kernel::{Classify, Kernel, Outcome};
-pub use lanes::Level;
+pub use lanes::{Level, LANES};
 pub(crate) use small::{back_transform, Extremes, Mat, MAX, ZERO};
 pub(crate) use theta::{theta_and_scale, theta_with, Twists};
 
@@ -333,7 +333,7 @@ impl<'a> Prepared<'a> {
         };
         let count = qs.len() / n;
         let lanes = self.level.lanes();
-        let mut buffer = [Outcome::Fallback; 8];
+        let mut buffer = [Outcome::Fallback; LANES];
         let outcomes = &mut buffer[..lanes];
         let mut i = 0;
         while i < count {
@@ -591,7 +591,7 @@ mod tests {
             for level in Level::available() {
                 let lanes = level.lanes();
                 for group in qs.chunks_exact(lanes * n) {
-                    let mut buffer = [Outcome::Fallback; 8];
+                    let mut buffer = [Outcome::Fallback; LANES];
                     let together = &mut buffer[..lanes];
                     kernel.classify_group(level, group, together);
                     for (l, outcome) in together.iter().enumerate() {
