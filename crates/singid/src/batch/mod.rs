@@ -332,22 +332,20 @@ impl<'a> Prepared<'a> {
             out.condition_number[i] = result.condition_number;
         };
         let count = qs.len() / n;
-        let lanes = self.level.lanes();
-        let mut buffer = [Outcome::Fallback; LANES];
-        let outcomes = &mut buffer[..lanes];
+        let mut outcomes = [Outcome::Fallback; LANES];
         let mut i = 0;
         while i < count {
             // Groups of finite configurations go through the kernel side by side; a group with a
             // non-finite entry goes one by one, so that errors come in row order.
             if let Some(kernel) = &self.kernel {
-                let group = &qs[i * n..(i + lanes).min(count) * n];
-                if group.len() == lanes * n && group.iter().all(|x| x.is_finite()) {
-                    kernel.classify_group(self.level, group, outcomes);
+                let group = &qs[i * n..(i + LANES).min(count) * n];
+                if group.len() == LANES * n && group.iter().all(|x| x.is_finite()) {
+                    kernel.classify_group(self.level, group, &mut outcomes);
                     for (l, &outcome) in outcomes.iter().enumerate() {
                         let result = self.finish(outcome, &group[l * n..(l + 1) * n])?;
                         write(i + l, result);
                     }
-                    i += lanes;
+                    i += LANES;
                     continue;
                 }
             }

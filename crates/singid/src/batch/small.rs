@@ -444,14 +444,11 @@ pub(super) mod tests {
             for seed in 0..20 {
                 let a = random_spd(k, seed * 17 + 5 * k as u64);
                 let expected = reference(&a, k);
-                let mut lane: LaneMat<1> = [[[0.0]; MAX]; MAX];
-                for i in 0..k {
-                    for j in 0..k {
-                        lane[i][j][0] = a[i][j];
-                    }
-                }
-                let (mut d, mut e) = ([[0.0]; MAX], [[0.0]; MAX]);
-                lanes::tridiagonalize(&mut lane, k, &mut d, &mut e);
+                // The reduction `Extremes::new` runs, as one lane.
+                let mut work = a;
+                let reduced = Extremes::new(&mut work, k);
+                let (d, e, _) = reduced.parts();
+                let (d, e) = (d.map(|x| [x]), e.map(|x| [x]));
                 let [lower, upper, scale] = lanes::gershgorin(&d, &e, k);
                 let slack = 1e-14 * scale[0];
                 assert!(
