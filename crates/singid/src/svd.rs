@@ -62,6 +62,48 @@ impl Svd {
         Ok(Self { u, sigma, v })
     }
 
+    /// [`SmallSvd::new`] as a full-factor [`Svd`] (the same bits).
+    fn preconditioned_jacobi(j: &DMatrix<f64>) -> Option<Self> {
+        let (m, n) = j.shape();
+        let small = SmallSvd::new(|r, c| j[(r, c)], m, n)?;
+        let u = DMatrix::from_fn(m, m, |r, c| small.u(r, c));
+        let sigma = DVector::from_column_slice(&small.sigma[..m]);
+        let v = DMatrix::from_fn(n, n, |r, c| small.v(r, c));
+        Some(Self { u, sigma, v })
+    }
+
+    /// Largest singular value `σ_1` (the scale of the problem).
+    #[must_use]
+    pub fn sigma_max(&self) -> f64 {
+        self.sigma[0]
+    }
+
+    /// Smallest singular value `σ_m`.
+    #[must_use]
+    pub fn sigma_min(&self) -> f64 {
+        self.sigma[self.sigma.len() - 1]
+    }
+
+    /// Number of singular values above `tolerance`.
+    #[must_use]
+    pub fn rank(&self, tolerance: f64) -> usize {
+        self.sigma.iter().filter(|&&s| s > tolerance).count()
+    }
+}
+
+/// The SVD of a task Jacobian of up to 6 × 8 in stack arrays: `U` (m × m) and `V` (n × n)
+/// column-major in the leading entries, `σ` non-increasing. No heap allocation.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct SmallSvd {
+    m: usize,
+    n: usize,
+    u: [f64; SMALL_ROWS * SMALL_ROWS],
+    /// `σ_1 ≥ … ≥ σ_m` in the first m entries.
+    pub(crate) sigma: [f64; SMALL_ROWS],
+    v: [f64; SMALL_COLS * SMALL_COLS],
+}
+
+impl SmallSvd {
     /// The SVD of a finite `j` (m × n, `1 ≤ m ≤ 6`, `m ≤ n ≤ 8`) on the stack, after
     /// Drmač and Veselić's preconditioned one-sided Jacobi:
     ///
@@ -79,28 +121,51 @@ impl Svd {
     /// `ε σ_1/σ_r` as the problem allows; a column of B that is exactly zero (or whose square
     /// underflows) is completed by Gram–Schmidt. `Q₂` spans the null space of the row space
     /// exactly. `None` where the sweeps do not converge or a result is not finite.
-    fn preconditioned_jacobi(j: &DMatrix<f64>) -> Option<Self> {
-        match j.shape() {
-            (6, 6) => Self::preconditioned_jacobi_of::<6, 6>(j),
-            (6, 7) => Self::preconditioned_jacobi_of::<6, 7>(j),
-            _ => Self::preconditioned_jacobi_of::<0, 0>(j),
+    ///
+    /// `j(r, c)` reads entry `(r, c)` of the m × n matrix.
+    pub(crate) fn new(j: impl Fn(usize, usize) -> f64, m: usize, n: usize) -> Option<Self> {
+        if !((1..=SMALL_ROWS).contains(&m) && (m..=SMALL_COLS).contains(&n)) {
+            return None;
+        }
+        match (m, n) {
+            (6, 6) => Self::of::<6, 6>(&j, m, n),
+            (6, 7) => Self::of::<6, 7>(&j, m, n),
+            _ => Self::of::<0, 0>(&j, m, n),
         }
     }
 
-    /// [`Svd::preconditioned_jacobi`] for `j` of shape `M × N`, or of any shape where `M = 0`:
-    /// the same operations in the same order, with lengths the compiler knows.
+    /// [`SmallSvd::new`] for `j` of shape `M × N`, or of any shape where `M = 0`: the same
+    /// operations in the same order, with lengths the compiler knows.
     #[inline]
-    fn preconditioned_jacobi_of<const M: usize, const N: usize>(j: &DMatrix<f64>) -> Option<Self> {
-        let (m, n) = if M == 0 { j.shape() } else { (M, N) };
-        let amax = j.amax();
-        if amax == 0.0 {
-            return Some(Self {
-                u: DMatrix::identity(m, m),
-                sigma: DVector::zeros(m),
-                v: DMatrix::identity(n, n),
-            });
+    fn of<const M: usize, const N: usize>(
+        j: &impl Fn(usize, usize) -> f64,
+        m: usize,
+        n: usize,
+    ) -> Option<Self> {
+        let (m, n) = if M == 0 { (m, n) } else { (M, N) };
+        let mut amax = 0.0_f64;
+        for c in 0..n {
+            for r in 0..m {
+                amax = amax.max(j(r, c).abs());
+            }
         }
-        let qr = PivotedQr::new(j, amax);
+        let mut out = Self {
+            m,
+            n,
+            u: [0.0; SMALL_ROWS * SMALL_ROWS],
+            sigma: [0.0; SMALL_ROWS],
+            v: [0.0; SMALL_COLS * SMALL_COLS],
+        };
+        if amax == 0.0 {
+            for i in 0..m {
+                out.u[i * m + i] = 1.0;
+            }
+            for i in 0..n {
+                out.v[i * n + i] = 1.0;
+            }
+            return Some(out);
+        }
+        let qr = PivotedQr::new(j, m, n, amax);
         let (scale, perm) = (qr.scale, qr.perm);
         let q = qr.q();
         let mut x = qr.r_transpose();
@@ -122,52 +187,55 @@ impl Svd {
             }
             order[at] = i;
         }
-        let mut u = DMatrix::zeros(m, m);
-        let mut sigma = DVector::zeros(m);
-        let mut v = DMatrix::zeros(n, n);
         let mut completed = 0;
         for (i, &o) in order.iter().take(m).enumerate() {
             let s = norm2[o].sqrt();
-            sigma[i] = s / scale;
+            out.sigma[i] = s / scale;
             if norm2[o] > 0.0 {
                 for k in 0..m {
-                    u[(perm[k], i)] = x[o * m + k] / s;
+                    out.u[i * m + perm[k]] = x[o * m + k] / s;
                 }
             } else {
                 completed += 1;
             }
             for r in 0..n {
-                v[(r, i)] = (0..m).map(|k| q[k * n + r] * w[o * m + k]).sum();
+                out.v[i * n + r] = (0..m).map(|k| q[k * n + r] * w[o * m + k]).sum();
             }
         }
         for c in m..n {
             for r in 0..n {
-                v[(r, c)] = q[c * n + r];
+                out.v[c * n + r] = q[c * n + r];
             }
         }
         if completed > 0 {
-            complete_orthonormal(&mut u, m - completed);
+            complete_orthonormal(&mut out.u[..m * m], m, m - completed);
         }
-        let finite = |x: &DMatrix<f64>| x.as_slice().iter().all(|e| e.is_finite());
-        (finite(&u) && finite(&v) && sigma.iter().all(|s| s.is_finite())).then_some(Self { u, sigma, v })
+        let finite = out.u[..m * m]
+            .iter()
+            .chain(&out.v[..n * n])
+            .chain(&out.sigma[..m])
+            .all(|e| e.is_finite());
+        finite.then_some(out)
     }
 
-    /// Largest singular value `σ_1` (the scale of the problem).
-    #[must_use]
-    pub fn sigma_max(&self) -> f64 {
-        self.sigma[0]
+    /// Entry `(r, c)` of `U`.
+    pub(crate) fn u(&self, r: usize, c: usize) -> f64 {
+        self.u[c * self.m + r]
     }
 
-    /// Smallest singular value `σ_m`.
-    #[must_use]
-    pub fn sigma_min(&self) -> f64 {
-        self.sigma[self.sigma.len() - 1]
+    /// Column c of `U` (length m).
+    pub(crate) fn u_column(&self, c: usize) -> &[f64] {
+        &self.u[c * self.m..(c + 1) * self.m]
     }
 
-    /// Number of singular values above `tolerance`.
-    #[must_use]
-    pub fn rank(&self, tolerance: f64) -> usize {
-        self.sigma.iter().filter(|&&s| s > tolerance).count()
+    /// Entry `(r, c)` of `V`.
+    pub(crate) fn v(&self, r: usize, c: usize) -> f64 {
+        self.v[c * self.n + r]
+    }
+
+    /// Column c of `V` (length n).
+    pub(crate) fn v_column(&self, c: usize) -> &[f64] {
+        &self.v[c * self.n..(c + 1) * self.n]
     }
 }
 
@@ -353,25 +421,31 @@ struct PivotedQr {
 impl PivotedQr {
     /// The factorisation of `j`, whose largest magnitude is `amax > 0`; the common shapes run
     /// as instances whose lengths are constants (the same bits), as in [`jacobi_sweeps`].
-    fn new(j: &DMatrix<f64>, amax: f64) -> Self {
-        match j.shape() {
-            (5, 5) => Self::new_of::<5, 5>(j, amax),
-            (6, 6) => Self::new_of::<6, 6>(j, amax),
-            (6, 7) => Self::new_of::<6, 7>(j, amax),
-            _ => Self::new_of::<0, 0>(j, amax),
+    /// `j(r, c)` reads entry `(r, c)` of the m × n matrix.
+    fn new(j: &impl Fn(usize, usize) -> f64, m: usize, n: usize, amax: f64) -> Self {
+        match (m, n) {
+            (5, 5) => Self::new_of::<5, 5>(j, m, n, amax),
+            (6, 6) => Self::new_of::<6, 6>(j, m, n, amax),
+            (6, 7) => Self::new_of::<6, 7>(j, m, n, amax),
+            _ => Self::new_of::<0, 0>(j, m, n, amax),
         }
     }
 
     /// [`PivotedQr::new`] for `j` of shape `M × N`, or of any shape where `M = 0`.
     #[inline]
-    fn new_of<const M: usize, const N: usize>(j: &DMatrix<f64>, amax: f64) -> Self {
-        let (m, n) = if M == 0 { j.shape() } else { (M, N) };
+    fn new_of<const M: usize, const N: usize>(
+        j: &impl Fn(usize, usize) -> f64,
+        m: usize,
+        n: usize,
+        amax: f64,
+    ) -> Self {
+        let (m, n) = if M == 0 { (m, n) } else { (M, N) };
         let scale = power_of_two_scale(amax);
         // A = Jᵀ (n × m), column-major: column c is row c of J.
         let mut a = [0.0; SMALL_ROWS * SMALL_COLS];
         for c in 0..m {
             for r in 0..n {
-                a[c * n + r] = j[(c, r)] * scale;
+                a[c * n + r] = j(c, r) * scale;
             }
         }
         let mut perm = [0usize; SMALL_ROWS];
@@ -536,28 +610,33 @@ pub(crate) fn triangular_singular_value_range(r: &[f64], k: usize) -> Option<(f6
     Some(range)
 }
 
-/// Fills columns `from..` of the square `u`, whose first `from` columns are orthonormal, with
+/// Fills columns `from..` of the square `u` (m × m, column-major), whose first `from` columns
+/// are orthonormal, with
 /// an orthonormal completion: each the unit vector `e_t` with the largest component orthogonal
 /// to the columns before it, orthogonalised twice (classical Gram–Schmidt).
-fn complete_orthonormal(u: &mut DMatrix<f64>, from: usize) {
-    let m = u.nrows();
+fn complete_orthonormal(u: &mut [f64], m: usize, from: usize) {
     for i in from..m {
-        let mut best = (DVector::zeros(m), -1.0);
+        let mut best = ([0.0; SMALL_ROWS], -1.0);
         for t in 0..m {
-            let mut y = DVector::zeros(m);
+            let mut y = [0.0; SMALL_ROWS];
             y[t] = 1.0;
             for _ in 0..2 {
                 for k in 0..i {
-                    let proj = u.column(k).dot(&y);
-                    y.axpy(-proj, &u.column(k), 1.0);
+                    let column = &u[k * m..(k + 1) * m];
+                    let proj: f64 = column.iter().zip(&y).map(|(a, b)| a * b).sum();
+                    for (yi, ci) in y.iter_mut().zip(column) {
+                        *yi -= proj * ci;
+                    }
                 }
             }
-            let norm = y.norm();
+            let norm = y[..m].iter().map(|x| x * x).sum::<f64>().sqrt();
             if norm > best.1 {
                 best = (y, norm);
             }
         }
-        u.set_column(i, &(best.0 / best.1));
+        for r in 0..m {
+            u[i * m + r] = best.0[r] / best.1;
+        }
     }
 }
 

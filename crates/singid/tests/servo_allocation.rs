@@ -5,9 +5,10 @@
 //! blocked toward `−f`, near-singular, turning next to a self-motion, and reconfiguring along
 //! a self-motion after its first step.
 //!
-//! What may still allocate (`Servo::step_into`'s documentation): the first step of a
-//! self-motion's reconfiguration, which plans it; the corank ≥ 2 path; chains of more than 7
-//! joints; and the rare configurations the stack step leaves to the full SVD.
+//! What may still allocate (`Servo::step_into`'s documentation): the first step at an exactly
+//! singular `A = 0` configuration, which reads the cubic coefficient κ that tells a cusp from a
+//! self-motion; the corank ≥ 2 path; chains of more than 7 joints; and the rare configurations
+//! the stack step leaves to the full SVD.
 //!
 //! Its own binary without the test harness (`harness = false`): the harness's main thread sets
 //! up its wait for the test's result concurrently with the test, and those allocations were
@@ -151,7 +152,9 @@ fn regular_and_corank_one_steps_do_not_allocate() {
                 "turning",
                 60,
             ),
-            // The first step plans the reconfiguration (allocating); the rest follow it.
+            // The first step reads the cubic coefficient κ (on a full SVD, allocating) and
+            // plans the reconfiguration (the walk along the self-motion, on the stack); the
+            // rest follow it.
             (
                 "along u at the wrist",
                 &wrist,
@@ -174,21 +177,18 @@ fn regular_and_corank_one_steps_do_not_allocate() {
         }
     }
 
-    // The counter counts: the first step at the wrist plans the reconfiguration
-    // (`follow_self_motion`) and does allocate, so a zero above is not the counter missing the
-    // servo's allocations.
-    let (allocated, seen) = allocations(
-        ur5,
-        ServoOptions::default(),
-        &wrist,
-        (&wrist_u * 0.05).as_slice(),
-        0,
-        1,
-    );
-    assert!(
-        count(&seen, "reconfiguring") == 1 && allocated > 0,
-        "{allocated} allocations planning"
-    );
+    // The counter counts: at the upright pose (corank 3) the reachable cone is built on a full
+    // SVD, which allocates, so a zero above is not the counter missing the servo's allocations.
+    let upright = [
+        0.0,
+        -std::f64::consts::FRAC_PI_2,
+        0.0,
+        -std::f64::consts::FRAC_PI_2,
+        0.0,
+        0.0,
+    ];
+    let (allocated, _) = allocations(ur5, ServoOptions::default(), &upright, &twist, 0, 1);
+    assert!(allocated > 0, "{allocated} allocations at corank 3");
 }
 
 /// `options` with per-joint limits cut to `n` joints.

@@ -26,10 +26,10 @@ use crate::classification::Classification;
 use crate::error::{check_finite, Error, Result};
 use crate::model::Robot;
 use crate::partition::PartitionChoice;
-pub(crate) use chain::FixedChain;
+pub(crate) use chain::{ChainPose, FixedChain};
 use kernel::{Classify, Kernel, Outcome};
 pub use lanes::{Level, LANES};
-pub(crate) use small::{back_transform, Extremes, Mat, MAX, ZERO};
+pub(crate) use small::{back_transform, Extremes, Lq, Mat, MAX, ZERO};
 pub(crate) use theta::{theta_and_scale, theta_with, Twists};
 
 /// The result for one configuration.

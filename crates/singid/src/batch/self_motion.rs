@@ -50,7 +50,7 @@ pub struct FibreProblem<'a, const N: usize> {
 
 /// `f(q)` over all six rows for the pose `pose`, relative to `reference`: the tool point's
 /// displacement and the rotation vector of `R R₀ᵀ`.
-fn task_map(pose: &ChainPose, reference: &ChainPose) -> ([f64; 6], Vector3<f64>) {
+pub(crate) fn task_map(pose: &ChainPose, reference: &ChainPose) -> ([f64; 6], Vector3<f64>) {
     let (r, r0) = (&pose.rotation, &reference.rotation);
     // (R R₀ᵀ)[i][j] = Σ_k R[i][k] R₀[j][k], with `rotation[k]` column k.
     let m = Matrix3::from_fn(|i, j| (0..3).map(|k| r[k][i] * r0[k][j]).sum());
@@ -61,6 +61,24 @@ fn task_map(pose: &ChainPose, reference: &ChainPose) -> ([f64; 6], Vector3<f64>)
         [p[0] - p0[0], p[1] - p0[1], p[2] - p0[2], phi.x, phi.y, phi.z],
         phi,
     )
+}
+
+/// `Df(q)` over all six rows (rows of the result) from the geometric Jacobian `jac` at `q` and
+/// the rotation vector `φ` of [`task_map`] there: the Jacobian's rows, the angular ones turned
+/// by `J_l⁻¹(φ)`.
+#[inline]
+pub(crate) fn map_jacobian<const N: usize>(jac: &SMatrix<f64, 6, N>, phi: &Vector3<f64>) -> [[f64; N]; 6] {
+    let turn = inverse_left_jacobian(phi);
+    let mut df = [[0.0; N]; 6];
+    for j in 0..N {
+        let w = Vector3::new(jac[(3, j)], jac[(4, j)], jac[(5, j)]);
+        let t = turn * w;
+        for i in 0..3 {
+            df[i][j] = jac[(i, j)];
+            df[i + 3][j] = t[i];
+        }
+    }
+    df
 }
 
 /// Solves `a x = b` (size `K ≤ MAX`, a constant so that the loops unroll) by Gaussian
@@ -200,17 +218,7 @@ impl<const N: usize> FibreProblem<'_, N> {
                 return Some((q, full, jac));
             }
             previous = size;
-            // Df: the Jacobian's rows, the angular ones turned by J_l⁻¹(φ).
-            let turn = inverse_left_jacobian(&phi);
-            let mut df = [[0.0; N]; 6];
-            for j in 0..N {
-                let w = Vector3::new(jac[(3, j)], jac[(4, j)], jac[(5, j)]);
-                let t = turn * w;
-                for i in 0..3 {
-                    df[i][j] = jac[(i, j)];
-                    df[i + 3][j] = t[i];
-                }
-            }
+            let df = map_jacobian(&jac, &phi);
             for c in 0..r {
                 for j in 0..N {
                     system[c][j] = (0..m).map(|i| self.held[c][i] * df[self.rows[i]][j]).sum();

@@ -1,5 +1,6 @@
 //! Dense linear algebra on small matrices held in stack arrays (at most 7 × 7): symmetric
-//! eigenvalue extremes and the smallest one's eigenvector, Jacobi eigen-decomposition. No heap
+//! eigenvalue extremes and the smallest one's eigenvector, Jacobi eigen-decomposition, the LQ
+//! factorisation of a wide matrix (minimum-norm solutions, null spaces). No heap
 //! allocation.
 // Index loops mirror the matrix formulas they implement.
 #![allow(clippy::needless_range_loop)]
@@ -378,6 +379,94 @@ pub fn jacobi_eigen(a: &Mat, k: usize) -> ([f64; MAX], Mat) {
     (values, vectors)
 }
 
+/// The Householder QR `Jᵀ = H_0 ⋯ H_{m−1} [R; 0]` of an m × n matrix `J` (`m ≤ n ≤ 7`) of
+/// full row rank, that is the LQ factorisation `J = [Rᵀ 0] Qᵀ`: the minimum-norm solutions of
+/// `J x = v` and the null space of `J`, backward stable (relative error `ε κ(J)`, where the
+/// normal equations' is `ε κ(J)²`).
+pub(crate) struct Lq {
+    m: usize,
+    n: usize,
+    /// `r[c]`: column c of R in its first c + 1 entries.
+    r: Mat,
+    /// Unit-scaled reflectors: `H_c = I − w_c w_cᵀ`, `w_c` zero before entry c.
+    w: Mat,
+}
+
+impl Lq {
+    /// Factors the first `m` rows (first `n` entries each) of `j`; `None` where a pivot
+    /// vanishes or is not finite.
+    pub(crate) fn new(j: &Mat, m: usize, n: usize) -> Option<Self> {
+        // a[c] = column c of Jᵀ = row c of J, reduced in place to R's columns.
+        let mut a = *j;
+        let mut w: Mat = ZERO;
+        for c in 0..m {
+            let alpha = a[c][c..n].iter().map(|x| x * x).sum::<f64>().sqrt();
+            let mut h = [0.0; MAX];
+            h[c..n].copy_from_slice(&a[c][c..n]);
+            let pivot = if h[c] >= 0.0 { -alpha } else { alpha };
+            h[c] -= pivot;
+            let hh: f64 = h[c..n].iter().map(|x| x * x).sum();
+            if !(hh.is_finite() && hh > 0.0 && pivot != 0.0) {
+                return None;
+            }
+            let scale = (2.0 / hh).sqrt();
+            for i in c..n {
+                w[c][i] = h[i] * scale;
+            }
+            a[c][c] = pivot;
+            for i in c + 1..n {
+                a[c][i] = 0.0;
+            }
+            for col in &mut a[c + 1..m] {
+                let f: f64 = (c..n).map(|i| w[c][i] * col[i]).sum();
+                for i in c..n {
+                    col[i] -= f * w[c][i];
+                }
+            }
+        }
+        Some(Self { m, n, r: a, w })
+    }
+
+    /// `H_0 ⋯ H_{m−1} x`, the last reflector first.
+    pub(crate) fn apply(&self, x: &mut [f64; MAX]) {
+        for c in (0..self.m).rev() {
+            let f: f64 = (c..self.n).map(|i| self.w[c][i] * x[i]).sum();
+            for i in c..self.n {
+                x[i] -= f * self.w[c][i];
+            }
+        }
+    }
+
+    /// The minimum-norm `x` (n entries) of `J x = v` (`v` of length m): `H [R⁻ᵀ v; 0]`; `None`
+    /// where it is not finite.
+    pub(crate) fn solve(&self, v: &[f64]) -> Option<[f64; MAX]> {
+        // Rᵀ y = v, forward: R[k][i] (row k, column i ≥ k) is r[i][k].
+        let mut y = [0.0; MAX];
+        for i in 0..self.m {
+            let s: f64 = (0..i).map(|k| self.r[i][k] * y[k]).sum();
+            y[i] = (v[i] - s) / self.r[i][i];
+        }
+        self.apply(&mut y);
+        y[..self.n].iter().all(|x| x.is_finite()).then_some(y)
+    }
+
+    /// Orthonormal basis of the null space of `J`, as the columns of an n × (n − m) block:
+    /// `H [0; I]`.
+    pub(crate) fn null_basis(&self) -> (Mat, usize) {
+        let p = self.n - self.m;
+        let mut basis: Mat = ZERO;
+        for s in 0..p {
+            let mut col = [0.0; MAX];
+            col[self.m + s] = 1.0;
+            self.apply(&mut col);
+            for i in 0..self.n {
+                basis[i][s] = col[i];
+            }
+        }
+        (basis, p)
+    }
+}
+
 #[cfg(test)]
 pub(super) mod tests {
     use super::*;
@@ -544,5 +633,57 @@ pub(super) mod tests {
             }
         }
         assert!(aligned > 300, "{aligned}");
+    }
+
+    /// Uniform numbers in [-0.5, 0.5) from a seeded LCG.
+    fn uniform(seed: u64) -> impl FnMut() -> f64 {
+        let mut state = seed;
+        move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((state >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        }
+    }
+
+    /// The LQ's minimum-norm solution against `Jᵀ (J Jᵀ)⁻¹ v` by nalgebra's LU, and its null
+    /// basis against `J` (orthonormal, annihilated), on random full-rank matrices of every shape.
+    #[test]
+    fn lq_solves_and_spans_the_null_space() {
+        let mut next = uniform(12345);
+        for n in 1..=MAX {
+            for m in 1..=n.min(6) {
+                let mut j: Mat = ZERO;
+                for row in j.iter_mut().take(m) {
+                    for x in row.iter_mut().take(n) {
+                        *x = next();
+                    }
+                }
+                let v: Vec<f64> = (0..m).map(|_| next()).collect();
+                let lq = Lq::new(&j, m, n).unwrap();
+                let x = lq.solve(&v).unwrap();
+                let jm = DMatrix::from_fn(m, n, |r, c| j[r][c]);
+                let vm = nalgebra::DVector::from_column_slice(&v);
+                let expected = jm.transpose() * (&jm * jm.transpose()).lu().solve(&vm).unwrap();
+                let got = nalgebra::DVector::from_column_slice(&x[..n]);
+                let err = (&got - &expected).norm() / expected.norm();
+                assert!(err < 1e-12, "m {m} n {n}: {err:e}");
+                let (basis, p) = lq.null_basis();
+                assert_eq!(p, n - m);
+                let q = DMatrix::from_fn(n, p, |r, c| basis[r][c]);
+                assert!((q.transpose() * &q - DMatrix::identity(p, p)).amax() < 1e-14);
+                assert!((&jm * &q).amax() < 1e-14, "m {m} n {n}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_vanishing_pivot_is_refused() {
+        let mut j: Mat = ZERO;
+        j[0][..3].copy_from_slice(&[1.0, 2.0, 3.0]);
+        assert!(Lq::new(&ZERO, 1, 3).is_none());
+        // An exactly dependent second row: its pivot is zero after the first reflection.
+        j[1][..3].copy_from_slice(&[0.0, 0.0, 0.0]);
+        assert!(Lq::new(&j, 2, 3).is_none());
     }
 }

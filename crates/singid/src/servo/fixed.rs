@@ -9,7 +9,9 @@
 //!   basis of `u⊥`, which spans what the SVD's `U_r` spans) from one QR of `Kᵀ`, and
 //!   `Θ = uᵀ ∂J/∂q` from the Jacobian's columns. The servo's corank-1 law runs on these arrays
 //!   as they are (borrowed, the form's eigen-decomposition by Jacobi rotations on the stack):
-//!   no heap allocation in the band either, but for the one-time plan of a self-motion.
+//!   no heap allocation in the band either, but for the one-time reading of `κ` where `A`
+//!   vanishes. The plan of a self-motion's reconfiguration walks the self-motion on the same
+//!   chain ([`FixedStep::self_motion_sense`]).
 //!
 //! The screen's `σ_min` carries the Gram matrix's rounding error `ε σ_1²/σ_min`, at most
 //! `100 ε σ_1` outside the band (`σ_min > 1e-2 σ_1`), far inside [`SCREEN_MARGIN`]; inside it
@@ -23,8 +25,9 @@
 use std::fmt;
 use std::sync::Arc;
 
-use crate::analysis::ROUNDING_RTOL;
-use crate::batch::{back_transform, theta_and_scale, Extremes, FixedChain, Mat, Twists, MAX, ZERO};
+use crate::analysis::{Tolerances, ROUNDING_RTOL};
+use crate::batch::{back_transform, theta_and_scale, Extremes, FixedChain, Lq, Mat, Twists, MAX, ZERO};
+use crate::fibre::OnStack;
 use crate::model::Robot;
 
 /// Relative margin around the band's edge inside which the general path decides: the stack
@@ -86,6 +89,18 @@ pub(super) trait FixedStep: Send + Sync {
     /// ([`Fixed::Regular`]), or returns the corank-1 band's terms, or leaves it to the general
     /// path.
     fn step(&self, q: &[f64], twist: &[f64], band: f64, qdot: &mut [f64]) -> Fixed;
+
+    /// The sense (`±1`) of the null direction `start` (length n) in which the walk along the
+    /// self-motion through `q` reaches the unit task direction `target` (length m) the shorter
+    /// way inside `within` ([`crate::fibre::follow_self_motion`]), on the stack.
+    fn self_motion_sense(
+        &self,
+        q: &[f64],
+        start: &[f64],
+        target: &[f64],
+        tol: &Tolerances,
+        within: &dyn Fn(&[f64]) -> bool,
+    ) -> OnStack<f64>;
 }
 
 /// A shared [`FixedStep`] (the servo is `Clone`); `None` for chains of more than 7 joints.
@@ -143,6 +158,20 @@ impl Stack {
             .as_ref()
             .map_or(Fixed::General, |s| s.step(q, twist, band, qdot))
     }
+
+    /// [`FixedStep::self_motion_sense`]; [`OnStack::Declined`] where there is no stack step.
+    pub(super) fn self_motion_sense(
+        &self,
+        q: &[f64],
+        start: &[f64],
+        target: &[f64],
+        tol: &Tolerances,
+        within: &dyn Fn(&[f64]) -> bool,
+    ) -> OnStack<f64> {
+        self.0.as_ref().map_or(OnStack::Declined, |s| {
+            s.self_motion_sense(q, start, target, tol, within)
+        })
+    }
 }
 
 /// The stack step of a chain of `N` joints.
@@ -156,6 +185,17 @@ struct TaskChain<const N: usize> {
 }
 
 impl<const N: usize> FixedStep for TaskChain<N> {
+    fn self_motion_sense(
+        &self,
+        q: &[f64],
+        start: &[f64],
+        target: &[f64],
+        tol: &Tolerances,
+        within: &dyn Fn(&[f64]) -> bool,
+    ) -> OnStack<f64> {
+        crate::fibre::self_motion_sense(&self.chain, &self.rows[..self.m], q, (start, target), tol, within)
+    }
+
     fn step(&self, q: &[f64], twist: &[f64], band: f64, qdot: &mut [f64]) -> Fixed {
         let m = self.m;
         let jac = self.chain.jacobian(q);
@@ -346,132 +386,13 @@ impl<const N: usize> TaskChain<N> {
     }
 }
 
-/// The Householder QR `Jᵀ = H_0 ⋯ H_{m−1} [R; 0]` of an m × n matrix `J` (`m ≤ n ≤ 7`) of
-/// full row rank, that is the LQ factorisation `J = [Rᵀ 0] Qᵀ`: the minimum-norm solutions of
-/// `J x = v` and the null space of `J`, backward stable (relative error `ε κ(J)`, where the
-/// normal equations' is `ε κ(J)²`).
-struct Lq {
-    m: usize,
-    n: usize,
-    /// `r[c]`: column c of R in its first c + 1 entries.
-    r: Mat,
-    /// Unit-scaled reflectors: `H_c = I − w_c w_cᵀ`, `w_c` zero before entry c.
-    w: Mat,
-}
-
-impl Lq {
-    /// Factors the first `m` rows (first `n` entries each) of `j`; `None` where a pivot
-    /// vanishes or is not finite.
-    fn new(j: &Mat, m: usize, n: usize) -> Option<Self> {
-        // a[c] = column c of Jᵀ = row c of J, reduced in place to R's columns.
-        let mut a = *j;
-        let mut w: Mat = ZERO;
-        for c in 0..m {
-            let alpha = a[c][c..n].iter().map(|x| x * x).sum::<f64>().sqrt();
-            let mut h = [0.0; MAX];
-            h[c..n].copy_from_slice(&a[c][c..n]);
-            let pivot = if h[c] >= 0.0 { -alpha } else { alpha };
-            h[c] -= pivot;
-            let hh: f64 = h[c..n].iter().map(|x| x * x).sum();
-            if !(hh.is_finite() && hh > 0.0 && pivot != 0.0) {
-                return None;
-            }
-            let scale = (2.0 / hh).sqrt();
-            for i in c..n {
-                w[c][i] = h[i] * scale;
-            }
-            a[c][c] = pivot;
-            for i in c + 1..n {
-                a[c][i] = 0.0;
-            }
-            for col in &mut a[c + 1..m] {
-                let f: f64 = (c..n).map(|i| w[c][i] * col[i]).sum();
-                for i in c..n {
-                    col[i] -= f * w[c][i];
-                }
-            }
-        }
-        Some(Self { m, n, r: a, w })
-    }
-
-    /// `H_0 ⋯ H_{m−1} x`, the last reflector first.
-    fn apply(&self, x: &mut [f64; MAX]) {
-        for c in (0..self.m).rev() {
-            let f: f64 = (c..self.n).map(|i| self.w[c][i] * x[i]).sum();
-            for i in c..self.n {
-                x[i] -= f * self.w[c][i];
-            }
-        }
-    }
-
-    /// The minimum-norm `x` (n entries) of `J x = v` (`v` of length m): `H [R⁻ᵀ v; 0]`; `None`
-    /// where it is not finite.
-    fn solve(&self, v: &[f64]) -> Option<[f64; MAX]> {
-        // Rᵀ y = v, forward: R[k][i] (row k, column i ≥ k) is r[i][k].
-        let mut y = [0.0; MAX];
-        for i in 0..self.m {
-            let s: f64 = (0..i).map(|k| self.r[i][k] * y[k]).sum();
-            y[i] = (v[i] - s) / self.r[i][i];
-        }
-        self.apply(&mut y);
-        y[..self.n].iter().all(|x| x.is_finite()).then_some(y)
-    }
-
-    /// Orthonormal basis of the null space of `J`, as the columns of an n × (n − m) block:
-    /// `H [0; I]`.
-    fn null_basis(&self) -> (Mat, usize) {
-        let p = self.n - self.m;
-        let mut basis: Mat = ZERO;
-        for s in 0..p {
-            let mut col = [0.0; MAX];
-            col[self.m + s] = 1.0;
-            self.apply(&mut col);
-            for i in 0..self.n {
-                basis[i][s] = col[i];
-            }
-        }
-        (basis, p)
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::{DMatrix, DVector};
+    use nalgebra::DMatrix;
 
     fn random() -> impl FnMut() -> f64 {
         super::super::tests::uniform(12345_u64)
-    }
-
-    /// The LQ's minimum-norm solution against `Jᵀ (J Jᵀ)⁻¹ v` by nalgebra's LU, and its null
-    /// basis against `J` (orthonormal, annihilated), on random full-rank matrices of every shape.
-    #[test]
-    fn lq_solves_and_spans_the_null_space() {
-        let mut next = random();
-        for n in 1..=MAX {
-            for m in 1..=n.min(6) {
-                let mut j: Mat = ZERO;
-                for row in j.iter_mut().take(m) {
-                    for x in row.iter_mut().take(n) {
-                        *x = next();
-                    }
-                }
-                let v: Vec<f64> = (0..m).map(|_| next()).collect();
-                let lq = Lq::new(&j, m, n).unwrap();
-                let x = lq.solve(&v).unwrap();
-                let jm = DMatrix::from_fn(m, n, |r, c| j[r][c]);
-                let vm = DVector::from_column_slice(&v);
-                let expected = jm.transpose() * (&jm * jm.transpose()).lu().solve(&vm).unwrap();
-                let got = DVector::from_column_slice(&x[..n]);
-                let err = (&got - &expected).norm() / expected.norm();
-                assert!(err < 1e-12, "m {m} n {n}: {err:e}");
-                let (basis, p) = lq.null_basis();
-                assert_eq!(p, n - m);
-                let q = DMatrix::from_fn(n, p, |r, c| basis[r][c]);
-                assert!((q.transpose() * &q - DMatrix::identity(p, p)).amax() < 1e-14);
-                assert!((&jm * &q).amax() < 1e-14, "m {m} n {n}");
-            }
-        }
     }
 
     /// The Cholesky certificate against nalgebra's smallest eigenvalue, on random Gram matrices
@@ -494,15 +415,5 @@ mod tests {
                 assert!(!positive_definite_above(&g, m, lo * (1.0 + 1e-6)), "m {m}");
             }
         }
-    }
-
-    #[test]
-    fn a_vanishing_pivot_is_refused() {
-        let mut j: Mat = ZERO;
-        j[0][..3].copy_from_slice(&[1.0, 2.0, 3.0]);
-        assert!(Lq::new(&ZERO, 1, 3).is_none());
-        // An exactly dependent second row: its pivot is zero after the first reflection.
-        j[1][..3].copy_from_slice(&[0.0, 0.0, 0.0]);
-        assert!(Lq::new(&j, 2, 3).is_none());
     }
 }

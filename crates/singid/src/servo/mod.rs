@@ -40,7 +40,7 @@ use nalgebra::{DMatrix, DVector};
 use crate::analysis::{rounding_level, symmetric_eigen, Tolerances};
 use crate::cone::{ConeReach, ReachableCone};
 use crate::error::{check_positive, check_task_vector, Error, Result};
-use crate::fibre::follow_self_motion;
+use crate::fibre::{follow_self_motion, within_limits, OnStack};
 use crate::kinematics::Task;
 use crate::model::Robot;
 use crate::second_order::{symmetric_part, Derivatives};
@@ -600,8 +600,10 @@ impl Servo {
     /// band and in a corank-1 band alike (tracking, near-singular, escaping, blocked, and
     /// reconfiguring along a self-motion once under way): it runs on stack arrays, and the
     /// status carries its direction inline ([`TaskVector`]). What may still allocate:
-    /// - the first step of a self-motion's reconfiguration, which plans it
-    ///   ([`crate::fibre::follow_self_motion`]), once per entry into the band;
+    /// - the first step at an exactly singular configuration where `A` vanishes, which reads
+    ///   the cubic coefficient `κ` that tells a cusp from a self-motion, once per entry into
+    ///   the band (the plan of a self-motion's reconfiguration that follows,
+    ///   [`crate::fibre::follow_self_motion`]'s walk, runs on the stack);
     /// - corank ≥ 2 (the reachable cone, on a full SVD);
     /// - chains of more than 7 joints (the full SVD at every step);
     /// - the configurations the stack step leaves to the full SVD: within a relative `1e-6` of
@@ -858,8 +860,9 @@ impl Servo {
     /// The law of a corank-1 band (`line`), shared by the stack step and the general path:
     /// writes the unlimited rate for the command `v` (length m) into `out` (length n) and
     /// returns the status; `null_terms` gives the null space and `A` on it where the command
-    /// has a lost component to realise. Allocates nothing itself, beyond what `null_terms` does
-    /// and the one-time plan of a self-motion's reconfiguration.
+    /// has a lost component to realise. Allocates nothing itself, beyond what `null_terms` does,
+    /// the one-time reading of `κ` at an `A = 0` point and, for chains of more than 7 joints,
+    /// the one-time plan of a self-motion's reconfiguration.
     fn line<S: AsRef<[f64]> + AsMut<[f64]>>(
         &mut self,
         q: &[f64],
@@ -1069,8 +1072,9 @@ impl Servo {
     /// command along it (the least-curved null direction, in `out` on entry), the null motion
     /// into `out`. On
     /// entering, the way is planned: the shorter walk along the self-motion after which the
-    /// command lies in the range of J (`follow_self_motion`, the one step that allocates); its
-    /// starting sense is kept by continuity. Where no walk gets there, the lost part is blocked.
+    /// command lies in the range of J (`follow_self_motion`'s walk, on the stack for chains of
+    /// up to 7 joints); its starting sense is kept by continuity. Where no walk gets there, the
+    /// lost part is blocked.
     fn self_motion(
         &mut self,
         q: &[f64],
@@ -1083,25 +1087,34 @@ impl Servo {
         let v_norm = norm(v);
         let alignment = u.iter().zip(v).map(|(a, b)| a * (b / v_norm)).sum::<f64>().abs();
         if self.reconfiguring.is_none() {
-            let vhat = DVector::from_iterator(v.len(), v.iter().map(|x| x / v_norm));
-            let plan = follow_self_motion(
-                &self.robot,
-                &self.rows,
-                q,
-                &DVector::from_column_slice(out),
-                &vhat,
-                &self.options.tolerances,
-            )
-            .ok()
-            .flatten();
-            if let Some(plan) = &plan {
-                if dot(plan.tangent.as_slice(), out) < 0.0 {
+            // The command's unit direction, on the stack (a task has at most 6 rows).
+            let mut unit = [0.0; 6];
+            for (x, y) in unit.iter_mut().zip(v) {
+                *x = y / v_norm;
+            }
+            let unit = &unit[..v.len()];
+            let tol = &self.options.tolerances;
+            let within = |q: &[f64]| within_limits(&self.robot, q);
+            let sense = match self.stack.self_motion_sense(q, out, unit, tol, &within) {
+                OnStack::Reached(sign) => Some(sign),
+                OnStack::Unreached => None,
+                OnStack::Declined => {
+                    // Chains of more than 7 joints, or a configuration the stack declines.
+                    let (start, target) = (DVector::from_column_slice(out), DVector::from_column_slice(unit));
+                    follow_self_motion(&self.robot, &self.rows, q, &start, &target, tol)
+                        .ok()
+                        .flatten()
+                        .map(|plan| dot(plan.tangent.as_slice(), out).signum())
+                }
+            };
+            if let Some(sign) = sense {
+                if sign < 0.0 {
                     scale(out, -1.0);
                 }
                 self.null_sign.copy_from_slice(out);
                 self.null_sign_known = true;
             }
-            self.reconfiguring = Some(plan.is_some());
+            self.reconfiguring = Some(sense.is_some());
         }
         if self.reconfiguring != Some(true) {
             out.fill(0.0);
