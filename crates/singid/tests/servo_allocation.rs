@@ -3,12 +3,11 @@
 //! (`stats_alloc`, which this test binary alone installs) sees no allocation over many
 //! `Servo::step_into` calls tracking (with and without limits), escaping a fold toward `f`,
 //! blocked toward `−f`, near-singular, turning next to a self-motion, and reconfiguring along
-//! a self-motion after its first step.
+//! a self-motion, its first step (which reads κ and plans the walk) included.
 //!
-//! What may still allocate (`Servo::step_into`'s documentation): the first step at an exactly
-//! singular `A = 0` configuration, which reads the cubic coefficient κ that tells a cusp from a
-//! self-motion; the corank ≥ 2 path; chains of more than 7 joints; and the rare configurations
-//! the stack step leaves to the full SVD.
+//! What may still allocate (`Servo::step_into`'s documentation): the first step of a cusp's
+//! walk; the corank ≥ 2 path; chains of more than 7 joints; and the rare configurations the
+//! stack step leaves to the full SVD.
 //!
 //! Its own binary without the test harness (`harness = false`): the harness's main thread sets
 //! up its wait for the test's result concurrently with the test, and those allocations were
@@ -152,14 +151,13 @@ fn regular_and_corank_one_steps_do_not_allocate() {
                 "turning",
                 60,
             ),
-            // The first step reads the cubic coefficient κ (on a full SVD, allocating) and
-            // plans the reconfiguration (the walk along the self-motion, on the stack); the
-            // rest follow it.
+            // The first step reads the cubic coefficient κ (zero: not a cusp) and plans the
+            // reconfiguration (the walk along the self-motion); the rest follow it.
             (
                 "along u at the wrist",
                 &wrist,
                 &wrist_u * 0.05,
-                1,
+                0,
                 "reconfiguring",
                 100,
             ),

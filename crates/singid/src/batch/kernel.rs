@@ -513,8 +513,6 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         for i in 0..m {
             u6[self.rows[i]] = u[i];
         }
-        let uv = [u6[0], u6[1], u6[2]];
-        let uw = [u6[3], u6[4], u6[5]];
         let tw = Twists::from_jacobian(jac);
         // Θ[k][j] = u₆ · ∂J_j/∂q_k, and the Hessian scale (largest task-row Frobenius norm).
         let (theta, hscale) = theta_and_scale(&tw, &u6, &self.in_task);
@@ -628,8 +626,7 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
                 zero_tol,
                 band,
             };
-            return match line.decide(|n| self.cubic_coefficient(&tw, &theta, k, &reflectors, u, &uv, &uw, n))
-            {
+            return match line.decide(|n| self.cubic_coefficient(&tw, &theta, k, &reflectors, u, n)) {
                 Some(class) => done(class, [0.0; 6]),
                 None => Outcome::Fallback,
             };
@@ -641,7 +638,7 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         for i in 0..N {
             n[i] = qb[i][0] * vecs[0][0];
         }
-        let (kappa, w0) = self.cubic_coefficient(&tw, &theta, k, &reflectors, u, &uv, &uw, &n);
+        let (kappa, w0) = self.cubic_coefficient(&tw, &theta, k, &reflectors, u, &n);
         match kappa_beyond(kappa, &w0, zero_tol, band) {
             None => return Outcome::Fallback,
             Some(true) => return done(ClassCode::TwoSided, [0.0; 6]),
@@ -683,11 +680,10 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         }
     }
 
-    /// `κ = T₀ + 3 cᵀw₀` and `w₀` (first N entries) along the unit null direction `n` (see
-    /// [`crate::ThirdOrder`]): `c = Θ_sym n`, `T₀` of the task map, and the minimum-norm
-    /// `w₀ = −K⁺ Y_NN` from the QR `Kᵀ = H [R; 0]` (`H`'s unit-scaled reflectors `reflectors`),
-    /// `Y_NN = Wᵀ D²f(n, n)` in the Householder basis `W` of `u⊥` that `K` is written in.
+    /// [`cubic_coefficient`] with the kernel's factorisation of `Kᵀ`: `R`'s entries from the
+    /// reflectors and K's rows.
     #[allow(clippy::too_many_arguments)]
+    #[inline]
     fn cubic_coefficient(
         &self,
         tw: &Twists<N>,
@@ -695,60 +691,10 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         k: &Mat,
         reflectors: &Mat,
         u: &[f64; MAX],
-        uv: &[f64; 3],
-        uw: &[f64; 3],
         n: &[f64; MAX],
     ) -> (f64, [f64; MAX]) {
-        let (m, r) = (M, M - 1);
-        // D²f(n, n) and T₀ = u₆ · D³f(n, n, n) of the map, from the twists in O(N).
-        let column = |j: usize| (tw.v[j], tw.w[j]);
-        let acc = directional::second(N, column, &n[..N]);
-        let mut rate = Twists::<N> {
-            v: [[0.0; 3]; N],
-            w: [[0.0; 3]; N],
-        };
-        directional::jacobian_rate(N, column, &n[..N], |j, (v, w)| {
-            rate.v[j] = v;
-            rate.w[j] = w;
-        });
-        let third = directional::map_third(N, column, |j| (rate.v[j], rate.w[j]), &n[..N]);
-        let t0 = directional::dot6(uv, uw, &third);
-        // Y_NN = Wᵀ y with W the first r columns of H = I − 2 v vᵀ/(vᵀv), v = u ± e_last.
-        let mut y = [0.0; MAX];
-        for i in 0..m {
-            y[i] = acc[self.rows[i]];
-        }
-        let last = m - 1;
-        let mut v = *u;
-        v[last] += if u[last] >= 0.0 { 1.0 } else { -1.0 };
-        let vv: f64 = v[..m].iter().map(|x| x * x).sum();
-        let vy: f64 = (0..m).map(|i| v[i] * y[i]).sum();
-        // Rᵀ z = −Y_NN by forward substitution, R = Hᵀ Kᵀ (first r rows).
-        let mut z = [0.0; MAX];
-        for c in 0..r {
-            let rhs = -(y[c] - v[c] * 2.0 * vy / vv);
-            let mut s = rhs;
-            for i in 0..c {
-                s -= Self::r_entry(reflectors, k, i, c) * z[i];
-            }
-            z[c] = s / Self::r_entry(reflectors, k, c, c);
-        }
-        // w₀ = H [z; 0], the reflectors applied last to first.
-        let mut w0 = [0.0; MAX];
-        w0[..r].copy_from_slice(&z[..r]);
-        for w in reflectors[..r].iter().rev() {
-            let f: f64 = (0..N).map(|i| w[i] * w0[i]).sum();
-            for i in 0..N {
-                w0[i] -= f * w[i];
-            }
-        }
-        // c = Θ_sym n; κ = T₀ + 3 cᵀw₀.
-        let mut cw = 0.0;
-        for i in 0..N {
-            let ci: f64 = (0..N).map(|j| 0.5 * (theta[i][j] + theta[j][i]) * n[j]).sum();
-            cw += ci * w0[i];
-        }
-        (t0 + 3.0 * cw, w0)
+        let r_entry = |i, c| Self::r_entry(reflectors, k, i, c);
+        cubic_coefficient(M, &self.rows, tw, theta, (reflectors, r_entry), u, n)
     }
 
     /// `R[i][c]` of `Kᵀ = H [R; 0]`: the i-th column of `H = H_0 ⋯ H_{r−1}` dotted with row `c`
@@ -765,6 +711,81 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         }
         (0..N).map(|j| col[j] * k[c][j]).sum()
     }
+}
+
+/// `κ = T₀ + 3 cᵀw₀` and `w₀` (first N entries) along the unit null direction `n` (see
+/// [`crate::ThirdOrder`]) for the lost direction `u` (first m entries) of the task `rows`:
+/// `c = Θ_sym n`, `T₀` of the task map (from the Jacobian's twists `tw`), and the
+/// minimum-norm `w₀ = −K⁺ Y_NN` from the QR `Kᵀ = H [R; 0]` (`H`'s unit-scaled reflectors
+/// `reflectors.0`, `H_c = I − w_c w_cᵀ`; `R[i][c]` read by `reflectors.1(i, c)`),
+/// `Y_NN = Wᵀ D²f(n, n)` in the Householder basis `W` of `u⊥` that `K = Wᵀ J_t` is written in
+/// (`W`: the first m − 1 columns of `I − 2 h hᵀ/(hᵀh)`, `h = u + sign(u_last) e_last`).
+/// The batch kernel and the servo's stack step both read it.
+#[inline]
+pub(crate) fn cubic_coefficient<const N: usize>(
+    m: usize,
+    rows: &[usize],
+    tw: &Twists<N>,
+    theta: &Mat,
+    (reflectors, r_entry): (&Mat, impl Fn(usize, usize) -> f64),
+    u: &[f64; MAX],
+    n: &[f64; MAX],
+) -> (f64, [f64; MAX]) {
+    let r = m - 1;
+    let mut u6 = [0.0; 6];
+    for i in 0..m {
+        u6[rows[i]] = u[i];
+    }
+    let (uv, uw) = ([u6[0], u6[1], u6[2]], [u6[3], u6[4], u6[5]]);
+    // D²f(n, n) and T₀ = u₆ · D³f(n, n, n) of the map, from the twists in O(N).
+    let column = |j: usize| (tw.v[j], tw.w[j]);
+    let acc = directional::second(N, column, &n[..N]);
+    let mut rate = Twists::<N> {
+        v: [[0.0; 3]; N],
+        w: [[0.0; 3]; N],
+    };
+    directional::jacobian_rate(N, column, &n[..N], |j, (v, w)| {
+        rate.v[j] = v;
+        rate.w[j] = w;
+    });
+    let third = directional::map_third(N, column, |j| (rate.v[j], rate.w[j]), &n[..N]);
+    let t0 = directional::dot6(&uv, &uw, &third);
+    // Y_NN = Wᵀ y with W the first r columns of H = I − 2 v vᵀ/(vᵀv), v = u ± e_last.
+    let mut y = [0.0; MAX];
+    for i in 0..m {
+        y[i] = acc[rows[i]];
+    }
+    let last = m - 1;
+    let mut v = *u;
+    v[last] += if u[last] >= 0.0 { 1.0 } else { -1.0 };
+    let vv: f64 = v[..m].iter().map(|x| x * x).sum();
+    let vy: f64 = (0..m).map(|i| v[i] * y[i]).sum();
+    // Rᵀ z = −Y_NN by forward substitution.
+    let mut z = [0.0; MAX];
+    for c in 0..r {
+        let rhs = -(y[c] - v[c] * 2.0 * vy / vv);
+        let mut s = rhs;
+        for i in 0..c {
+            s -= r_entry(i, c) * z[i];
+        }
+        z[c] = s / r_entry(c, c);
+    }
+    // w₀ = H [z; 0], the reflectors applied last to first.
+    let mut w0 = [0.0; MAX];
+    w0[..r].copy_from_slice(&z[..r]);
+    for w in reflectors[..r].iter().rev() {
+        let f: f64 = (0..N).map(|i| w[i] * w0[i]).sum();
+        for i in 0..N {
+            w0[i] -= f * w[i];
+        }
+    }
+    // c = Θ_sym n; κ = T₀ + 3 cᵀw₀.
+    let mut cw = 0.0;
+    for i in 0..N {
+        let ci: f64 = (0..N).map(|j| 0.5 * (theta[i][j] + theta[j][i]) * n[j]).sum();
+        cw += ci * w0[i];
+    }
+    (t0 + 3.0 * cw, w0)
 }
 
 /// Whether `|κ|` lies beyond its tolerance ([`kappa_tolerance`] of the zero tolerance and `|w₀|`),

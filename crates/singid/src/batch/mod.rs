@@ -27,6 +27,7 @@ use crate::error::{check_finite, Error, Result};
 use crate::model::Robot;
 use crate::partition::PartitionChoice;
 pub(crate) use chain::{ChainPose, FixedChain};
+pub(crate) use kernel::cubic_coefficient;
 use kernel::{Classify, Kernel, Outcome};
 pub use lanes::{Level, LANES};
 pub(crate) use small::{back_transform, Extremes, Lq, Mat, MAX, ZERO};

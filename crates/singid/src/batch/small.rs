@@ -427,6 +427,16 @@ impl Lq {
         Some(Self { m, n, r: a, w })
     }
 
+    /// `R[i][c]` (`i ≤ c < m`).
+    pub(crate) fn r_entry(&self, i: usize, c: usize) -> f64 {
+        self.r[c][i]
+    }
+
+    /// The unit-scaled reflectors, `H_c = I − w_c w_cᵀ` in row c.
+    pub(crate) fn reflectors(&self) -> &Mat {
+        &self.w
+    }
+
     /// `H_0 ⋯ H_{m−1} x`, the last reflector first.
     pub(crate) fn apply(&self, x: &mut [f64; MAX]) {
         for c in (0..self.m).rev() {

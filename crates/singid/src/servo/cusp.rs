@@ -9,7 +9,8 @@
 //! null speed `|ṡ| = min(ρ, 2|δ|/(|κ| s²))`, `ρ = (2|δ|/(|κ| τ²))^{1/3}`: from rest the tool's
 //! speed along the command reaches `|δ|` at the ramp time τ and then stays there, until the
 //! fold's second-order motion (where `A ≈ κ s` has grown) and at the band's edge the
-//! first-order solution take over. Starting a walk allocates; continuing it does not.
+//! first-order solution take over. `κ` is read on the stack for chains of up to 7 joints
+//! ([`Cubic`]); starting a walk allocates, continuing it does not.
 
 use nalgebra::DVector;
 
@@ -67,12 +68,35 @@ impl CuspWalk {
     }
 }
 
+/// The cubic coefficient read at a configuration where `A` vanishes: `κ` along a unit null
+/// direction, the norm of the fibre's curvature `w₀` there, and the lost direction `u`
+/// (length m, in the first entries) it was measured with.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Cubic {
+    pub kappa: f64,
+    pub w0_norm: f64,
+    pub lost: [f64; 6],
+}
+
+/// The cusp walk that starts at `q` along the unit null direction `dir` (length n) with the
+/// cubic reading `cubic` for the task of `m` rows, or `None` where `κ` is under its tolerance
+/// ([`kappa_tolerance`] of `zero`, the servo's zero of `A`): not a cusp (a self-motion, or
+/// undecided at third order). Allocates only where it starts a walk.
+pub(super) fn walk_from(cubic: &Cubic, m: usize, q: &[f64], dir: &[f64], zero: f64) -> Option<CuspWalk> {
+    if cubic.kappa.abs() <= kappa_tolerance(zero, cubic.w0_norm) {
+        return None;
+    }
+    Some(CuspWalk {
+        kappa: cubic.kappa,
+        lost: cubic.lost[..m].to_vec(),
+        start: q.to_vec(),
+        start_tangent: dir.to_vec(),
+        tangent: dir.to_vec(),
+    })
+}
+
 /// The cusp walk that starts at `q` along the least-curved null direction `dir` (length n)
-/// where `A` vanishes, or `None` where `κ` is under its tolerance ([`kappa_tolerance`] of
-/// `zero`, the servo's zero of `A`): not a cusp (a self-motion, or undecided at third order).
-///
-/// `κ` comes from [`ThirdOrder`] with the lost direction and the regular rows of the SVD at
-/// `q`.
+/// where `A` vanishes ([`walk_from`]), with the reading of [`dynamic_cubic`].
 ///
 /// # Errors
 /// The errors of the kinematics and of the SVD.
@@ -83,6 +107,22 @@ pub(super) fn start(
     dir: &[f64],
     zero: f64,
 ) -> Result<Option<CuspWalk>> {
+    let (cubic, direction) = dynamic_cubic(robot, rows, q, dir)?;
+    Ok(walk_from(&cubic, rows.len(), q, direction.as_slice(), zero))
+}
+
+/// The cubic reading at `q` along `dir` (length n, normalised here) on dynamic matrices: `κ`
+/// from [`ThirdOrder`] with the lost direction and the regular rows of the SVD at `q`; with
+/// the unit direction it was read along.
+///
+/// # Errors
+/// The errors of the kinematics and of the SVD.
+pub(super) fn dynamic_cubic(
+    robot: &Robot,
+    rows: &[usize],
+    q: &[f64],
+    dir: &[f64],
+) -> Result<(Cubic, DVector<f64>)> {
     let (m, n) = (rows.len(), robot.dof());
     let derivatives = Derivatives::new(robot, q, rows.to_vec())?;
     let svd = Svd::new(&derivatives.jacobian())?;
@@ -104,14 +144,12 @@ pub(super) fn start(
         &theta,
         DVector::from_column_slice(dir).normalize(),
     );
-    if third.kappa.abs() <= kappa_tolerance(zero, third.w0.norm()) {
-        return Ok(None);
-    }
-    Ok(Some(CuspWalk {
+    let mut lost = [0.0; 6];
+    lost[..m].copy_from_slice(u.as_slice());
+    let cubic = Cubic {
         kappa: third.kappa,
-        lost: u.as_slice().to_vec(),
-        start: q.to_vec(),
-        start_tangent: third.direction.as_slice().to_vec(),
-        tangent: third.direction.as_slice().to_vec(),
-    }))
+        w0_norm: third.w0.norm(),
+        lost,
+    };
+    Ok((cubic, third.direction))
 }

@@ -9,9 +9,9 @@
 //!   basis of `u⊥`, which spans what the SVD's `U_r` spans) from one QR of `Kᵀ`, and
 //!   `Θ = uᵀ ∂J/∂q` from the Jacobian's columns. The servo's corank-1 law runs on these arrays
 //!   as they are (borrowed, the form's eigen-decomposition by Jacobi rotations on the stack):
-//!   no heap allocation in the band either, but for the one-time reading of `κ` where `A`
-//!   vanishes. The plan of a self-motion's reconfiguration walks the self-motion on the same
-//!   chain ([`FixedStep::self_motion_sense`]).
+//!   no heap allocation in the band either. Where `A` vanishes, the cubic coefficient `κ`
+//!   ([`FixedStep::cubic`]) and the plan of a self-motion's reconfiguration (its walk,
+//!   [`FixedStep::self_motion_sense`]) run on the same chain.
 //!
 //! The screen's `σ_min` carries the Gram matrix's rounding error `ε σ_1²/σ_min`, at most
 //! `100 ε σ_1` outside the band (`σ_min > 1e-2 σ_1`), far inside [`SCREEN_MARGIN`]; inside it
@@ -25,10 +25,14 @@
 use std::fmt;
 use std::sync::Arc;
 
+use super::cusp::Cubic;
 use crate::analysis::{Tolerances, ROUNDING_RTOL};
-use crate::batch::{back_transform, theta_and_scale, Extremes, FixedChain, Lq, Mat, Twists, MAX, ZERO};
+use crate::batch::{
+    back_transform, cubic_coefficient, theta_and_scale, Extremes, FixedChain, Lq, Mat, Twists, MAX, ZERO,
+};
 use crate::fibre::OnStack;
 use crate::model::Robot;
+use crate::svd::SmallSvd;
 
 /// Relative margin around the band's edge inside which the general path decides: the stack
 /// path's own error there is under `1e-10` of the band.
@@ -101,6 +105,12 @@ pub(super) trait FixedStep: Send + Sync {
         tol: &Tolerances,
         within: &dyn Fn(&[f64]) -> bool,
     ) -> OnStack<f64>;
+
+    /// The cubic coefficient `κ` at `q` (finite, length n) along the null direction `dir`
+    /// (length n, normalised here) for the lost direction of the SVD at `q`
+    /// ([`super::cusp::start`]'s reading, on the stack); `None` where a factorisation fails or
+    /// the chain declines `q`, and the general path reads it.
+    fn cubic(&self, q: &[f64], dir: &[f64]) -> Option<Cubic>;
 }
 
 /// A shared [`FixedStep`] (the servo is `Clone`); `None` for chains of more than 7 joints.
@@ -159,6 +169,11 @@ impl Stack {
             .map_or(Fixed::General, |s| s.step(q, twist, band, qdot))
     }
 
+    /// [`FixedStep::cubic`]; `None` where there is no stack step.
+    pub(super) fn cubic(&self, q: &[f64], dir: &[f64]) -> Option<Cubic> {
+        self.0.as_ref().and_then(|s| s.cubic(q, dir))
+    }
+
     /// [`FixedStep::self_motion_sense`]; [`OnStack::Declined`] where there is no stack step.
     pub(super) fn self_motion_sense(
         &self,
@@ -185,6 +200,54 @@ struct TaskChain<const N: usize> {
 }
 
 impl<const N: usize> FixedStep for TaskChain<N> {
+    fn cubic(&self, q: &[f64], dir: &[f64]) -> Option<Cubic> {
+        let (m, r) = (self.m, self.m.checked_sub(1)?);
+        let jac = self.chain.jacobian(q);
+        if jac[(0, 0)].is_nan() || r == 0 {
+            return None;
+        }
+        let svd = SmallSvd::new(|i, j| jac[(self.rows[i], j)], m, N)?;
+        let mut u = [0.0; MAX];
+        u[..m].copy_from_slice(svd.u_column(m - 1));
+        // K = Wᵀ J_t in the Householder basis W of u⊥ (as in `line`), and its LQ.
+        let mut h = u;
+        h[m - 1] += if u[m - 1] >= 0.0 { 1.0 } else { -1.0 };
+        let hh: f64 = h[..m].iter().map(|x| x * x).sum();
+        let mut k: Mat = ZERO;
+        for j in 0..N {
+            let f = 2.0 * (0..m).map(|i| h[i] * jac[(self.rows[i], j)]).sum::<f64>() / hh;
+            for c in 0..r {
+                k[c][j] = jac[(self.rows[c], j)] - f * h[c];
+            }
+        }
+        let lq = Lq::new(&k, r, N)?;
+        let mut u6 = [0.0; 6];
+        for i in 0..m {
+            u6[self.rows[i]] = u[i];
+        }
+        let tw = Twists::from_jacobian(&jac);
+        let (theta, _) = theta_and_scale(&tw, &u6, &self.in_task);
+        let length = dir.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let mut n = [0.0; MAX];
+        for (x, d) in n.iter_mut().zip(dir) {
+            *x = d / length;
+        }
+        let r_entry = |i, c| lq.r_entry(i, c);
+        let (kappa, w0) = cubic_coefficient(
+            m,
+            &self.rows[..m],
+            &tw,
+            &theta,
+            (lq.reflectors(), r_entry),
+            &u,
+            &n,
+        );
+        let w0_norm = w0[..N].iter().map(|x| x * x).sum::<f64>().sqrt();
+        let mut lost = [0.0; 6];
+        lost[..m].copy_from_slice(&u[..m]);
+        (kappa.is_finite() && w0_norm.is_finite()).then_some(Cubic { kappa, w0_norm, lost })
+    }
+
     fn self_motion_sense(
         &self,
         q: &[f64],
@@ -393,6 +456,54 @@ mod tests {
 
     fn random() -> impl FnMut() -> f64 {
         super::super::tests::uniform(12345_u64)
+    }
+
+    /// The stack step's cubic coefficient (`κ` by the twists' directional derivatives, `w₀` by
+    /// the LQ of `K = Wᵀ J_t`) against the dynamic reading (`ThirdOrder`: the Hessian, the
+    /// SVD's `U_r` and the partition's `M`), along the last right singular vector, at the
+    /// UR5's elbow and wrist singularities, the Puma's wrist and random configurations of the
+    /// UR5 and the Panda.
+    #[test]
+    fn the_stack_cubic_agrees_with_the_third_order_terms() {
+        use crate::catalog;
+        let mut next = random();
+        let mut cases = vec![
+            (catalog::ur5(), vec![0.3, -1.0, 0.0, 0.4, 1.1, 0.2]),
+            (catalog::ur5(), vec![0.3, -1.0, 0.7, 0.4, 0.0, 0.2]),
+            (catalog::puma560(), vec![0.3, -0.5, 0.7, 0.4, 0.0, 0.2]),
+        ];
+        for _ in 0..10 {
+            cases.push((catalog::ur5(), (0..6).map(|_| 4.0 * next()).collect()));
+            cases.push((catalog::panda(), (0..7).map(|_| 3.0 * next()).collect()));
+        }
+        for (robot, q) in &cases {
+            let rows: Vec<usize> = (0..6).collect();
+            let stack = Stack::new(robot, &rows);
+            let jac = robot.jacobian(q, crate::Frame::Base).unwrap();
+            let svd = crate::Svd::new(&DMatrix::from_fn(6, q.len(), |i, j| jac[(i, j)])).unwrap();
+            let dir: Vec<f64> = svd.v.column(q.len() - 1).iter().copied().collect();
+            let fixed = stack.cubic(q, &dir).expect("a stack reading");
+            let (dynamic, _) = super::super::cusp::dynamic_cubic(robot, &rows, q, &dir).unwrap();
+            let sign: f64 = (0..6)
+                .map(|i| fixed.lost[i] * dynamic.lost[i])
+                .sum::<f64>()
+                .signum();
+            let scale = 1.0 + dynamic.kappa.abs();
+            assert!(
+                (fixed.kappa - sign * dynamic.kappa).abs() <= 1e-9 * scale,
+                "{} at {q:?}: κ {} against {}",
+                robot.name(),
+                fixed.kappa,
+                dynamic.kappa
+            );
+            assert!(
+                (fixed.w0_norm - dynamic.w0_norm).abs() <= 1e-9 * (1.0 + dynamic.w0_norm),
+                "{} at {q:?}: |w₀| {} against {}",
+                robot.name(),
+                fixed.w0_norm,
+                dynamic.w0_norm
+            );
+        }
     }
 
     /// The Cholesky certificate against nalgebra's smallest eigenvalue, on random Gram matrices

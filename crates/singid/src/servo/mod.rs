@@ -598,12 +598,10 @@ impl Servo {
     ///
     /// For chains of up to 7 joints a step allocates nothing on the heap, outside the singular
     /// band and in a corank-1 band alike (tracking, near-singular, escaping, blocked, and
-    /// reconfiguring along a self-motion once under way): it runs on stack arrays, and the
+    /// reconfiguring along a self-motion, its planning step included: the cubic coefficient `κ`
+    /// and the walk of [`crate::fibre::follow_self_motion`]): it runs on stack arrays, and the
     /// status carries its direction inline ([`TaskVector`]). What may still allocate:
-    /// - the first step at an exactly singular configuration where `A` vanishes, which reads
-    ///   the cubic coefficient `κ` that tells a cusp from a self-motion, once per entry into
-    ///   the band (the plan of a self-motion's reconfiguration that follows,
-    ///   [`crate::fibre::follow_self_motion`]'s walk, runs on the stack);
+    /// - the first step of a cusp's walk (`κ ≠ 0`), once per entry into the band;
     /// - corank ≥ 2 (the reachable cone, on a full SVD);
     /// - chains of more than 7 joints (the full SVD at every step);
     /// - the configurations the stack step leaves to the full SVD: within a relative `1e-6` of
@@ -860,9 +858,8 @@ impl Servo {
     /// The law of a corank-1 band (`line`), shared by the stack step and the general path:
     /// writes the unlimited rate for the command `v` (length m) into `out` (length n) and
     /// returns the status; `null_terms` gives the null space and `A` on it where the command
-    /// has a lost component to realise. Allocates nothing itself, beyond what `null_terms` does,
-    /// the one-time reading of `κ` at an `A = 0` point and, for chains of more than 7 joints,
-    /// the one-time plan of a self-motion's reconfiguration.
+    /// has a lost component to realise. Allocates nothing itself for chains of up to 7 joints,
+    /// beyond what `null_terms` does and the start of a cusp's walk.
     fn line<S: AsRef<[f64]> + AsMut<[f64]>>(
         &mut self,
         q: &[f64],
@@ -1049,7 +1046,18 @@ impl Servo {
             && self.reconfiguring.is_none()
             && sigma_ratio <= self.options.tolerances.rank_rtol
         {
-            self.cusp = cusp::start(&self.robot, &self.rows, q, out, zero).ok().flatten();
+            let m = self.rows.len();
+            self.cusp = match self.stack.cubic(q, out) {
+                Some(cubic) => {
+                    let length = norm(out);
+                    let mut unit = [0.0; 7];
+                    for (x, d) in unit.iter_mut().zip(out.iter()) {
+                        *x = d / length;
+                    }
+                    cusp::walk_from(&cubic, m, q, &unit[..out.len()], zero)
+                }
+                None => cusp::start(&self.robot, &self.rows, q, out, zero).ok().flatten(),
+            };
         }
         if let Some(walk) = self.cusp.as_mut() {
             let (ramp, cap) = (self.options.ramp_time, self.options.reconfiguration_speed);
