@@ -1,11 +1,13 @@
 //! Servo latency: one `Servo::step_into` on a UR5, at a regular configuration and at singular
 //! ones (the stretched elbow, a fold, commanded toward its feasible side `f`; the wrist, a
-//! self-motion, commanded along its lost direction `u`), beside one damped-least-squares step
+//! self-motion, commanded along its lost direction `u`; the upright pose, corank 3, commanded
+//! along the first of its lost directions), beside one damped-least-squares step
 //! written with nalgebra (Jacobian, `J Jᵀ + λ² I`, Cholesky solve), the first-order baseline.
 //! "singid step" is a first step (the servo reset before each: at the fold it escapes, at the
-//! self-motion it plans the reconfiguration); "singid step, continuing" one cycle of a running
-//! servo (escaping, or reconfiguring with its null motion's sign and plan kept), the cost a
-//! control loop pays every cycle.
+//! self-motion it plans the reconfiguration, at corank 3 it searches the reachable cone);
+//! "singid step, continuing" one cycle of a running servo (escaping, or reconfiguring with its
+//! null motion's sign and plan kept, or at corank 3 starting the cone's search from the
+//! previous cycle's null rate), the cost a control loop pays every cycle.
 //!
 //! `cargo bench -p singid-bench --bench servo`; read the ratios within one group.
 
@@ -45,6 +47,17 @@ fn servo(c: &mut Criterion) {
         ("regular", [0.3, -1.1, 0.9, 0.4, 1.1, 0.2]),
         ("elbow fold", [0.3, -1.0, 0.0, 0.4, 1.1, 0.2]),
         ("wrist self-motion", [0.3, -1.0, 0.7, 0.4, 0.0, 0.2]),
+        (
+            "upright, corank 3",
+            [
+                0.0,
+                -std::f64::consts::FRAC_PI_2,
+                0.0,
+                -std::f64::consts::FRAC_PI_2,
+                0.0,
+                0.0,
+            ],
+        ),
     ];
     let mut g = c.benchmark_group("servo");
     g.throughput(Throughput::Elements(1));

@@ -266,43 +266,18 @@ impl ReachableCone {
             cosine: -2.0,
             reaching: None,
         };
+        // The ascent's vectors, allocated once for every start: it runs up to ITERATIONS steps
+        // per start, each a few forms applied to a few vectors.
+        let k = self.forms.len();
+        let mut ascent = Ascent {
+            image: vec![0.0; k],
+            weights: vec![0.0; k],
+            grad: vec![0.0; p],
+            product: vec![0.0; p],
+            trial: vec![0.0; p],
+        };
         for start in starts {
-            let mut x = start;
-            let mut value = cosine(&x);
-            let mut rate = 0.5;
-            for _ in 0..ITERATIONS {
-                let image = self.image(&x);
-                let norm = image.norm();
-                if norm == 0.0 {
-                    break;
-                }
-                // ∇cos = (2/|Q|) Σ_i (y_i − cos·Q_i/|Q|) A_i x, tangent to the sphere.
-                let weights: DVector<f64> = (y - &image * (value / norm)) / norm;
-                let mut grad = DVector::zeros(p);
-                for (a, &w) in self.forms.iter().zip(weights.iter()) {
-                    grad += a * &x * (2.0 * w);
-                }
-                grad -= &x * x.dot(&grad);
-                if grad.norm() < 1e-15 {
-                    break;
-                }
-                let mut improved = false;
-                while rate > 1e-12 {
-                    let trial = (&x + &grad * rate).normalize();
-                    let v = cosine(&trial);
-                    if v > value {
-                        x = trial;
-                        value = v;
-                        rate *= 2.0;
-                        improved = true;
-                        break;
-                    }
-                    rate *= 0.5;
-                }
-                if !improved || value >= 1.0 - 1e-15 {
-                    break;
-                }
-            }
+            let (mut x, mut value) = self.ascend(y.as_slice(), start, &mut ascent);
             best.cosine = best.cosine.max(value);
             // The ascent may end near a zero of Q (the cosine tends to 1 along a boundary ray),
             // where the image is not substantial; an exact solution from there may be.
@@ -324,6 +299,82 @@ impl ReachableCone {
             }
         }
         best
+    }
+
+    /// Projected gradient ascent of the cosine between `Q(x)` and the unit lost coordinates `y`
+    /// on the unit sphere from `start`, its step doubled after a success and halved until one
+    /// (down to 1e-12), at most [`ITERATIONS`] steps; the point reached and its cosine.
+    fn ascend(&self, y: &[f64], start: DVector<f64>, work: &mut Ascent) -> (DVector<f64>, f64) {
+        let mut x = start;
+        let mut value = self.cosine_of(x.as_slice(), y, &mut work.image);
+        let mut rate = 0.5;
+        for _ in 0..ITERATIONS {
+            self.image_into(x.as_slice(), &mut work.image);
+            let norm = norm_of(&work.image);
+            if norm == 0.0 {
+                break;
+            }
+            // ∇cos = (2/|Q|) Σ_i (y_i − cos·Q_i/|Q|) A_i x, tangent to the sphere.
+            for ((w, &yi), &qi) in work.weights.iter_mut().zip(y).zip(&work.image) {
+                *w = (yi - qi * (value / norm)) / norm;
+            }
+            work.grad.fill(0.0);
+            for (a, &w) in self.forms.iter().zip(&work.weights) {
+                form_times(a, x.as_slice(), &mut work.product);
+                for (g, t) in work.grad.iter_mut().zip(&work.product) {
+                    *g += t * (2.0 * w);
+                }
+            }
+            let along = dot(x.as_slice(), &work.grad);
+            for (g, xi) in work.grad.iter_mut().zip(x.iter()) {
+                *g -= xi * along;
+            }
+            if norm_of(&work.grad) < 1e-15 {
+                break;
+            }
+            let mut improved = false;
+            while rate > 1e-12 {
+                for ((t, xi), g) in work.trial.iter_mut().zip(x.iter()).zip(&work.grad) {
+                    *t = xi + g * rate;
+                }
+                let length = norm_of(&work.trial);
+                for t in &mut work.trial {
+                    *t /= length;
+                }
+                let v = self.cosine_of(&work.trial, y, &mut work.image);
+                if v > value {
+                    x.as_mut_slice().copy_from_slice(&work.trial);
+                    value = v;
+                    rate *= 2.0;
+                    improved = true;
+                    break;
+                }
+                rate *= 0.5;
+            }
+            if !improved || value >= 1.0 - 1e-15 {
+                break;
+            }
+        }
+        (x, value)
+    }
+
+    /// `Q(x)` into `out` (length k) for the null coordinates `x` (length p).
+    fn image_into(&self, x: &[f64], out: &mut [f64]) {
+        for (o, a) in out.iter_mut().zip(&self.forms) {
+            *o = quadratic(a, x);
+        }
+    }
+
+    /// The cosine between `Q(x)` and the unit `y`, −1 where `Q(x) = 0`; `image` is scratch
+    /// (length k).
+    fn cosine_of(&self, x: &[f64], y: &[f64], image: &mut [f64]) -> f64 {
+        self.image_into(x, image);
+        let norm = norm_of(image);
+        if norm == 0.0 {
+            -1.0
+        } else {
+            dot(image, y) / norm
+        }
     }
 
     /// Gauss–Newton from the unit `x` on `Wᵀ Q(x) = 0`, `|x| = 1` (minimum-norm steps in the
@@ -361,6 +412,52 @@ impl ReachableCone {
         }
         None
     }
+}
+
+/// The vectors of [`ReachableCone::ascend`].
+struct Ascent {
+    image: Vec<f64>,
+    weights: Vec<f64>,
+    grad: Vec<f64>,
+    product: Vec<f64>,
+    trial: Vec<f64>,
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+fn norm_of(a: &[f64]) -> f64 {
+    dot(a, a).sqrt()
+}
+
+/// `A x` into `out` for the square `a` (p × p) and `x` (length p), summed over the columns in
+/// order.
+fn form_times(a: &DMatrix<f64>, x: &[f64], out: &mut [f64]) {
+    let p = x.len();
+    let entries = a.as_slice();
+    for (r, o) in out.iter_mut().enumerate() {
+        let mut s = 0.0;
+        for (j, xj) in x.iter().enumerate() {
+            s += entries[j * p + r] * xj;
+        }
+        *o = s;
+    }
+}
+
+/// `xᵀ A x` for the square `a` (p × p) and `x` (length p).
+fn quadratic(a: &DMatrix<f64>, x: &[f64]) -> f64 {
+    let p = x.len();
+    let entries = a.as_slice();
+    let mut total = 0.0;
+    for (r, xr) in x.iter().enumerate() {
+        let mut s = 0.0;
+        for (j, xj) in x.iter().enumerate() {
+            s += entries[j * p + r] * xj;
+        }
+        total += xr * s;
+    }
+    total
 }
 
 /// What [`ReachableCone::best_cosine`] finds.
