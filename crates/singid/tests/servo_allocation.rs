@@ -3,17 +3,22 @@
 //! (`stats_alloc`, which this test binary alone installs) sees no allocation over many
 //! `Servo::step_into` calls tracking (with and without limits), escaping a fold toward `f`,
 //! blocked toward `−f`, near-singular, turning next to a self-motion, and reconfiguring along
-//! a self-motion, its first step (which reads κ and plans the walk) included.
+//! a self-motion, its first step (which reads κ and plans the walk) included, and leaving a cusp
+//! of the cuspidal 3R arm, its first step (which starts the walk along the fibre) included.
 //!
-//! What may still allocate (`Servo::step_into`'s documentation): the first step of a cusp's
-//! walk; the corank ≥ 2 path; chains of more than 7 joints; and the rare configurations the
-//! stack step leaves to the full SVD.
+//! What may still allocate (`Servo::step_into`'s documentation): the corank ≥ 2 path, chains of
+//! more than 7 joints, and the rare configurations the stack step leaves to the full SVD.
 //!
 //! Its own binary without the test harness (`harness = false`): the harness's main thread sets
 //! up its wait for the test's result concurrently with the test, and those allocations were
 //! counted whenever the counted steps began first. Here nothing else runs.
 
+#[allow(dead_code)]
+mod common;
+
 use std::alloc::System;
+
+use common::cusp::{cusp, cuspidal_arm};
 
 use singid::servo::{Servo, ServoOptions};
 use singid::{catalog, AnalysisOptions, Classification, Robot};
@@ -173,6 +178,27 @@ fn regular_and_corank_one_steps_do_not_allocate() {
                 "{what}: {allocated} heap allocations in 200 steps {seen:?}"
             );
         }
+    }
+
+    // A cusp of the cuspidal 3R arm (THEORY.md §6), commanded along ±u: the first step reads κ
+    // and starts the walk along the fibre; the rest follow it (escaping at third order, then
+    // at second as A grows) and track once the band is left.
+    let arm = cuspidal_arm();
+    let q0 = cusp(&arm, -1.37175, -3.00083);
+    let u = arm
+        .analyze(&q0, &AnalysisOptions::default())
+        .unwrap()
+        .singular_directions
+        .column(0)
+        .into_owned();
+    for side in [1.0, -1.0] {
+        let command = &u * (0.05 * side);
+        let (allocated, seen) = allocations(&arm, ServoOptions::default(), &q0, command.as_slice(), 0, 200);
+        assert!(count(&seen, "escaping") >= 30, "side {side}: {seen:?}");
+        assert_eq!(
+            allocated, 0,
+            "leaving a cusp, side {side}: {allocated} heap allocations in 200 steps {seen:?}"
+        );
     }
 
     // The counter counts: at the upright pose (corank 3) the reachable cone is built on a full

@@ -10,7 +10,7 @@
 //! speed along the command reaches `|δ|` at the ramp time τ and then stays there, until the
 //! fold's second-order motion (where `A ≈ κ s` has grown) and at the band's edge the
 //! first-order solution take over. `κ` is read on the stack for chains of up to 7 joints
-//! ([`Cubic`]); starting a walk allocates, continuing it does not.
+//! ([`Cubic`]); the walk's vectors are the servo's, allocated once.
 
 use nalgebra::DVector;
 
@@ -40,6 +40,40 @@ pub(super) struct CuspWalk {
 }
 
 impl CuspWalk {
+    /// An idle walk whose vectors hold a task of up to 6 rows and `n` joints without
+    /// reallocating.
+    pub fn with_capacity(n: usize) -> Self {
+        Self {
+            kappa: 0.0,
+            lost: Vec::with_capacity(6),
+            tangent: Vec::with_capacity(n),
+            start: Vec::with_capacity(n),
+            start_tangent: Vec::with_capacity(n),
+        }
+    }
+
+    /// Starts the walk at `q` along the unit null direction `dir` (length n) with the cubic
+    /// reading `cubic` for a task of `m` rows, and returns `true`; or returns `false`, leaving
+    /// it as it was, where `κ` is under its tolerance ([`kappa_tolerance`] of `zero`, the
+    /// servo's zero of `A`): not a cusp (a self-motion, or undecided at third order). Within
+    /// the capacity of [`CuspWalk::with_capacity`] it allocates nothing.
+    pub fn begin(&mut self, cubic: &Cubic, m: usize, q: &[f64], dir: &[f64], zero: f64) -> bool {
+        if cubic.kappa.abs() <= kappa_tolerance(zero, cubic.w0_norm) {
+            return false;
+        }
+        self.kappa = cubic.kappa;
+        for (v, x) in [
+            (&mut self.lost, &cubic.lost[..m]),
+            (&mut self.start, q),
+            (&mut self.start_tangent, dir),
+            (&mut self.tangent, dir),
+        ] {
+            v.clear();
+            v.extend_from_slice(x);
+        }
+        true
+    }
+
     /// The signed null speed along `dir` (a null direction, length n, either sign) for the
     /// command `v` (length m) at `q`, where the lost direction is `u` (length m, either sign):
     /// the sign gives `ḋ` the sign of the command's lost component, the size follows the
@@ -78,42 +112,10 @@ pub(super) struct Cubic {
     pub lost: [f64; 6],
 }
 
-/// The cusp walk that starts at `q` along the unit null direction `dir` (length n) with the
-/// cubic reading `cubic` for the task of `m` rows, or `None` where `κ` is under its tolerance
-/// ([`kappa_tolerance`] of `zero`, the servo's zero of `A`): not a cusp (a self-motion, or
-/// undecided at third order). Allocates only where it starts a walk.
-pub(super) fn walk_from(cubic: &Cubic, m: usize, q: &[f64], dir: &[f64], zero: f64) -> Option<CuspWalk> {
-    if cubic.kappa.abs() <= kappa_tolerance(zero, cubic.w0_norm) {
-        return None;
-    }
-    Some(CuspWalk {
-        kappa: cubic.kappa,
-        lost: cubic.lost[..m].to_vec(),
-        start: q.to_vec(),
-        start_tangent: dir.to_vec(),
-        tangent: dir.to_vec(),
-    })
-}
-
-/// The cusp walk that starts at `q` along the least-curved null direction `dir` (length n)
-/// where `A` vanishes ([`walk_from`]), with the reading of [`dynamic_cubic`].
-///
-/// # Errors
-/// The errors of the kinematics and of the SVD.
-pub(super) fn start(
-    robot: &Robot,
-    rows: &[usize],
-    q: &[f64],
-    dir: &[f64],
-    zero: f64,
-) -> Result<Option<CuspWalk>> {
-    let (cubic, direction) = dynamic_cubic(robot, rows, q, dir)?;
-    Ok(walk_from(&cubic, rows.len(), q, direction.as_slice(), zero))
-}
-
 /// The cubic reading at `q` along `dir` (length n, normalised here) on dynamic matrices: `κ`
 /// from [`ThirdOrder`] with the lost direction and the regular rows of the SVD at `q`; with
-/// the unit direction it was read along.
+/// the unit direction it was read along. The servo's stack step reads the same on stack arrays
+/// for chains of up to 7 joints.
 ///
 /// # Errors
 /// The errors of the kinematics and of the SVD.

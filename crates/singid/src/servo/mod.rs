@@ -455,8 +455,9 @@ pub struct Servo {
     cone_start: Option<DVector<f64>>,
     /// While reconfiguring along a self-motion: whether a way was found (`follow_self_motion`).
     reconfiguring: Option<bool>,
-    /// While leaving a cusp (`A = 0`, `κ ≠ 0`): the walk along its fibre.
-    cusp: Option<cusp::CuspWalk>,
+    /// The walk along a cusp's fibre (`A = 0`, `κ ≠ 0`), meaningful while `leaving_cusp`.
+    cusp: cusp::CuspWalk,
+    leaving_cusp: bool,
 }
 
 fn per_joint(name: &str, values: Option<&Vec<f64>>, n: usize) -> Result<()> {
@@ -532,7 +533,8 @@ impl Servo {
             null_sign_known: false,
             cone_start: None,
             reconfiguring: None,
-            cusp: None,
+            cusp: cusp::CuspWalk::with_capacity(n),
+            leaving_cusp: false,
         })
     }
 
@@ -562,7 +564,7 @@ impl Servo {
         self.null_sign_known = false;
         self.cone_start = None;
         self.reconfiguring = None;
-        self.cusp = None;
+        self.leaving_cusp = false;
     }
 
     /// The joint rate for the task twist `twist` (length m, the task's rows of `[v; ω]` in the
@@ -601,7 +603,6 @@ impl Servo {
     /// reconfiguring along a self-motion, its planning step included: the cubic coefficient `κ`
     /// and the walk of [`crate::fibre::follow_self_motion`]): it runs on stack arrays, and the
     /// status carries its direction inline ([`TaskVector`]). What may still allocate:
-    /// - the first step of a cusp's walk (`κ ≠ 0`), once per entry into the band;
     /// - corank ≥ 2 (the reachable cone, on a full SVD);
     /// - chains of more than 7 joints (the full SVD at every step);
     /// - the configurations the stack step leaves to the full SVD: within a relative `1e-6` of
@@ -693,7 +694,7 @@ impl Servo {
         self.null_sign_known = false;
         self.cone_start = None;
         self.reconfiguring = None;
-        self.cusp = None;
+        self.leaving_cusp = false;
     }
 
     /// The general path (a full SVD): writes the unlimited joint rate into `out` (length n) and
@@ -859,7 +860,7 @@ impl Servo {
     /// writes the unlimited rate for the command `v` (length m) into `out` (length n) and
     /// returns the status; `null_terms` gives the null space and `A` on it where the command
     /// has a lost component to realise. Allocates nothing itself for chains of up to 7 joints,
-    /// beyond what `null_terms` does and the start of a cusp's walk.
+    /// beyond what `null_terms` does.
     fn line<S: AsRef<[f64]> + AsMut<[f64]>>(
         &mut self,
         q: &[f64],
@@ -1012,9 +1013,9 @@ impl Servo {
             self.continue_sign(q, out);
             // Leaving a cusp, `A ≈ κ s` grows from zero with the sign of δ: the walk's rate
             // hands over to the fold's as `A` clears its threshold.
-            if let Some(walk) = self.cusp.as_mut() {
+            if self.leaving_cusp {
                 let (ramp, cap) = (self.options.ramp_time, self.options.reconfiguration_speed);
-                speed += (1.0 - fade) * walk.speed_along(q, u, out, v, ramp, cap);
+                speed += (1.0 - fade) * self.cusp.speed_along(q, u, out, v, ramp, cap);
                 if speed < 0.0 {
                     scale(&mut self.null_sign, -1.0);
                 }
@@ -1027,7 +1028,7 @@ impl Servo {
             };
         }
         // Next to a cusp being left, `A` is small and the walk decides.
-        let within_cusp = self.cusp.is_some() && (0..null.p).all(|i| null.eigenvalue(i).abs() <= 4.0 * zero);
+        let within_cusp = self.leaving_cusp && (0..null.p).all(|i| null.eigenvalue(i).abs() <= 4.0 * zero);
         if (0..null.p).any(|i| null.eigenvalue(i).abs() > zero) && !within_cusp {
             // A definite with the other sign: the far side of a fold.
             self.null_sign_known = false;
@@ -1042,26 +1043,27 @@ impl Servo {
         // singular by the rank tolerance: off the singular set `κ` is not that of a singular
         // point (next to a self-motion it grows with σ_min).
         least_curved(null, out);
-        if self.cusp.is_none()
+        if !self.leaving_cusp
             && self.reconfiguring.is_none()
             && sigma_ratio <= self.options.tolerances.rank_rtol
         {
             let m = self.rows.len();
-            self.cusp = match self.stack.cubic(q, out) {
-                Some(cubic) => {
-                    let length = norm(out);
-                    let mut unit = [0.0; 7];
-                    for (x, d) in unit.iter_mut().zip(out.iter()) {
-                        *x = d / length;
-                    }
-                    cusp::walk_from(&cubic, m, q, &unit[..out.len()], zero)
+            self.leaving_cusp = if let Some(cubic) = self.stack.cubic(q, out) {
+                // On the stack (chains of up to 7 joints).
+                let length = norm(out);
+                let mut unit = [0.0; 7];
+                for (x, d) in unit.iter_mut().zip(out.iter()) {
+                    *x = d / length;
                 }
-                None => cusp::start(&self.robot, &self.rows, q, out, zero).ok().flatten(),
+                self.cusp.begin(&cubic, m, q, &unit[..out.len()], zero)
+            } else {
+                cusp::dynamic_cubic(&self.robot, &self.rows, q, out)
+                    .is_ok_and(|(cubic, dir)| self.cusp.begin(&cubic, m, q, dir.as_slice(), zero))
             };
         }
-        if let Some(walk) = self.cusp.as_mut() {
+        if self.leaving_cusp {
             let (ramp, cap) = (self.options.ramp_time, self.options.reconfiguration_speed);
-            let speed = walk.speed_along(q, u, out, v, ramp, cap);
+            let speed = self.cusp.speed_along(q, u, out, v, ramp, cap);
             for (sign, x) in self.null_sign.iter_mut().zip(out.iter()) {
                 *sign = x * speed.signum();
             }
