@@ -139,6 +139,17 @@ pub(crate) enum OnStack<T> {
     Declined,
 }
 
+impl<T> OnStack<T> {
+    /// The same outcome with what was reached mapped by `f`.
+    fn map<U>(self, f: impl FnOnce(T) -> U) -> OnStack<U> {
+        match self {
+            OnStack::Reached(t) => OnStack::Reached(f(t)),
+            OnStack::Unreached => OnStack::Unreached,
+            OnStack::Declined => OnStack::Declined,
+        }
+    }
+}
+
 /// The walk of [`follow_self_motion`] from `origin` along `±start` (unit) toward the unit task
 /// direction `target`, every accepted point inside `within`; `None` where neither sense gets
 /// there.
@@ -314,11 +325,8 @@ fn follow(
         within: &dyn Fn(&[f64]) -> bool,
     ) -> OnStack<Walked<DVector<f64>>> {
         let chain = FixedChain::<N>::new(robot);
-        match walk_on_stack(&chain, rows, q0, (start, target), tol, within) {
-            OnStack::Reached(w) => OnStack::Reached(w.map_end(|end| DVector::from_column_slice(&end.q))),
-            OnStack::Unreached => OnStack::Unreached,
-            OnStack::Declined => OnStack::Declined,
-        }
+        walk_on_stack(&chain, rows, q0, (start, target), tol, within)
+            .map(|w| w.map_end(|end| DVector::from_column_slice(&end.q)))
     }
     let map = TaskMap::new(robot, rows, q0)?;
     let start = start.normalize();
@@ -416,11 +424,7 @@ pub(crate) fn self_motion_sense<const N: usize>(
     for (x, s) in unit.iter_mut().zip(start) {
         *x = s / length;
     }
-    match walk_on_stack(chain, rows, q0, (&unit, target), tol, within) {
-        OnStack::Reached(w) => OnStack::Reached(w.sign),
-        OnStack::Unreached => OnStack::Unreached,
-        OnStack::Declined => OnStack::Declined,
-    }
+    walk_on_stack(chain, rows, q0, (&unit, target), tol, within).map(|w| w.sign)
 }
 
 /// [`walk`] on [`StackCurve`].
