@@ -473,6 +473,41 @@ def test_the_upright_ur5_has_a_cone_inside_a_half_space(ur5: singid.Robot) -> No
         cone.reach([1.0, 0.0])
 
 
+def test_the_upright_cone_verdicts_agree_with_a_dense_sampling(ur5: singid.Robot) -> None:
+    # An independent check of `reach` (THEORY.md §7): the second-order images Q(x) of 10⁶ unit
+    # null rates drawn uniformly on the sphere. Their largest cosine with a direction is a
+    # lower bound on the cone's: a direction called outside (cosine under 1 − 1e-5 for every
+    # null rate) must not be met closer by a sample; one called inside or undecided must be
+    # met within the samples' resolution. The directions are those of `bench_servo.py`: ±u_k
+    # and four combinations.
+    cone = ur5.analyze(UR5_UPRIGHT).cone
+    forms, lost = cone.forms, cone.lost_directions
+    p = forms.shape[1]
+    x = np.random.default_rng(11).normal(size=(1_000_000, p))
+    x /= np.linalg.norm(x, axis=1, keepdims=True)
+    images = np.einsum("np,kpq,nq->nk", x, forms, x)
+    sizes = np.linalg.norm(images, axis=1)
+    # Only images the cone test counts as reaching (1e-3 of the forms' scale).
+    substantial = sizes >= 1e-3 * np.sqrt((forms**2).sum())
+    spread = [lost[:, k] * s for k in range(3) for s in (1.0, -1.0)]
+    combinations = ([1, 1, 1], [1, -1, 1], [-1, 1, -1], [-1, -1, -1])
+    spread += [lost @ np.array(c, dtype=float) for c in combinations]
+    verdicts = []
+    for y in spread:
+        y = y / np.linalg.norm(y)
+        where, _ = cone.reach(y)
+        cosines = images[substantial] @ (lost.T @ y) / sizes[substantial]
+        sampled = cosines.max()
+        verdicts.append(where)
+        if where == "outside":
+            assert sampled < 1.0 - 1e-5, (y, sampled)
+        else:
+            # The samples lie within about 3e-3 rad of every null rate: their cosine within
+            # about 1e-5 of the cone's.
+            assert sampled > 1.0 - 1e-4, (where, y, sampled)
+    assert set(verdicts) == {"inside", "outside", "undecided"}
+
+
 def test_classify_bad_input(ur5: singid.Robot) -> None:
     q = np.zeros((5, 6))
     q[3, 2] = np.nan
