@@ -716,8 +716,8 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
 /// `κ = T₀ + 3 cᵀw₀` and `w₀` (first N entries) along the unit null direction `n` (see
 /// [`crate::ThirdOrder`]) for the lost direction `u` (first m entries) of the task `rows`:
 /// `c = Θ_sym n`, `T₀` of the task map (from the Jacobian's twists `tw`), and the
-/// minimum-norm `w₀ = −K⁺ Y_NN` from the QR `Kᵀ = H [R; 0]` (`H`'s unit-scaled reflectors
-/// `reflectors.0`, `H_c = I − w_c w_cᵀ`; `R[i][c]` read by `reflectors.1(i, c)`),
+/// minimum-norm `w₀ = −K⁺ Y_NN` from the QR `Kᵀ = H [R; 0]` given as `(reflectors, r_entry)`
+/// (`H`'s unit-scaled reflectors, `H_c = I − w_c w_cᵀ` in row c; `R[i][c]` as `r_entry(i, c)`),
 /// `Y_NN = Wᵀ D²f(n, n)` in the Householder basis `W` of `u⊥` that `K = Wᵀ J_t` is written in
 /// (`W`: the first m − 1 columns of `I − 2 h hᵀ/(hᵀh)`, `h = u + sign(u_last) e_last`).
 /// The batch kernel and the servo's stack step both read it.
