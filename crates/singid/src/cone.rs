@@ -34,6 +34,10 @@ const OUTSIDE_COSINE: f64 = 1.0 - 1e-5;
 /// comparable to the angular band between [`INSIDE_COSINE`] and [`OUTSIDE_COSINE`].
 const IMAGE_FLOOR: f64 = 1e-3;
 
+/// `|Q(x)|`, relative to the forms' scale, at or under which an image is rounding: its direction
+/// is not the image's, and the ascent does not count it.
+const IMAGE_ROUNDING: f64 = 1e-12;
+
 /// The reachable cone of one corank ≥ 2 configuration.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReachableCone {
@@ -238,9 +242,9 @@ impl ReachableCone {
     /// The largest cosine between `Q(x)` and the unit lost coordinates `y` over the unit `x`
     /// tried, and the largest over those whose image is substantial ([`IMAGE_FLOOR`]) with its
     /// `x`: Gauss–Newton on `Wᵀ Q(x) = 0` (`W` an orthonormal basis of `y⊥`) on the sphere,
-    /// which converges quadratically onto an exact solution, from the points that projected
-    /// gradient ascent of the cosine reaches from the top eigenvector of `Σ y_i A_i` and
-    /// deterministic random starts.
+    /// which converges quadratically onto an exact solution, from the points that a damped
+    /// Newton ascent of the cosine ([`ReachableCone::ascend`]) reaches from the top eigenvector
+    /// of `Σ y_i A_i` and deterministic random starts.
     fn best_cosine(&self, y: &DVector<f64>) -> BestCosine {
         let p = self.null_basis.ncols();
         let combined = self
@@ -266,14 +270,19 @@ impl ReachableCone {
             cosine: -2.0,
             reaching: None,
         };
-        // The ascent's vectors, allocated once for every start: it runs up to ITERATIONS steps
-        // per start, each a few forms applied to a few vectors.
+        // The ascent's vectors, allocated once for every start.
         let k = self.forms.len();
         let mut ascent = Ascent {
             image: vec![0.0; k],
-            weights: vec![0.0; k],
+            products: vec![0.0; k * p],
+            combined: vec![0.0; p * p],
+            grad_a: vec![0.0; p],
+            grad_b: vec![0.0; p],
             grad: vec![0.0; p],
-            product: vec![0.0; p],
+            normal: vec![0.0; p * p],
+            factor: vec![0.0; p * p],
+            rhs: vec![0.0; p],
+            delta: vec![0.0; p],
             trial: vec![0.0; p],
         };
         for start in starts {
@@ -301,57 +310,121 @@ impl ReachableCone {
         best
     }
 
-    /// Projected gradient ascent of the cosine between `Q(x)` and the unit lost coordinates `y`
-    /// on the unit sphere from `start`, its step doubled after a success and halved until one
-    /// (down to 1e-12), at most [`ITERATIONS`] steps; the point reached and its cosine.
+    /// The largest cosine between `Q(x)` and the unit lost coordinates `y` near `start` on the
+    /// unit sphere: Newton's method on `f(x) = yᵀQ(x)/|Q(x)|` (homogeneous of degree 0, so its
+    /// gradient lies in the sphere's tangent space and its Hessian there is the projected
+    /// Euclidean one), damped toward a gradient step (`(μ I − H) δ = ∇f`) until a step raises
+    /// `f`, at most [`ITERATIONS`] steps; the point reached and its cosine.
     fn ascend(&self, y: &[f64], start: DVector<f64>, work: &mut Ascent) -> (DVector<f64>, f64) {
+        let (k, p) = (self.forms.len(), start.len());
         let mut x = start;
-        let mut value = self.cosine_of(x.as_slice(), y, &mut work.image);
-        let mut rate = 0.5;
+        // Images at the rounding level of the forms point anywhere: they do not count.
+        let floor = IMAGE_ROUNDING * self.scale();
+        let mut value = self.cosine_of(x.as_slice(), y, floor, &mut work.image);
+        // C = Σ y_i A_i, the Hessian of yᵀQ(x) over 2.
+        work.combined.fill(0.0);
+        for (a, &yi) in self.forms.iter().zip(y) {
+            for (c, e) in work.combined.iter_mut().zip(a.as_slice()) {
+                *c += yi * e;
+            }
+        }
+        let mut damping = 1e-3;
         for _ in 0..ITERATIONS {
-            self.image_into(x.as_slice(), &mut work.image);
-            let norm = norm_of(&work.image);
-            if norm == 0.0 {
+            // Q_i = xᵀA_i x and A_i x.
+            for (i, a) in self.forms.iter().enumerate() {
+                form_times(a, x.as_slice(), &mut work.products[i * p..(i + 1) * p]);
+                work.image[i] = dot(&work.products[i * p..(i + 1) * p], x.as_slice());
+            }
+            let b = dot(&work.image, &work.image);
+            if !(b > 0.0 && b.is_finite()) {
                 break;
             }
-            // ∇cos = (2/|Q|) Σ_i (y_i − cos·Q_i/|Q|) A_i x, tangent to the sphere.
-            for ((w, &yi), &qi) in work.weights.iter_mut().zip(y).zip(&work.image) {
-                *w = (yi - qi * (value / norm)) / norm;
-            }
-            work.grad.fill(0.0);
-            for (a, &w) in self.forms.iter().zip(&work.weights) {
-                form_times(a, x.as_slice(), &mut work.product);
-                for (g, t) in work.grad.iter_mut().zip(&work.product) {
-                    *g += t * (2.0 * w);
+            let s = b.sqrt();
+            let num = dot(&work.image, y);
+            // ∇a = 2 C x, ∇b = 4 Σ Q_i A_i x.
+            form_times_slice(&work.combined, x.as_slice(), &mut work.grad_a);
+            work.grad_a.iter_mut().for_each(|g| *g *= 2.0);
+            work.grad_b.fill(0.0);
+            for i in 0..k {
+                for j in 0..p {
+                    work.grad_b[j] += 4.0 * work.image[i] * work.products[i * p + j];
                 }
             }
-            let along = dot(x.as_slice(), &work.grad);
+            // ∇f = ∇a/s − a ∇b/(2 s³); H = ∇²f, with ∇²a = 2C, ∇²b = Σ 8 (A_i x)(A_i x)ᵀ + 4 Q_i A_i.
+            let s3 = s * b;
+            for j in 0..p {
+                work.grad[j] = work.grad_a[j] / s - num * work.grad_b[j] / (2.0 * s3);
+            }
+            for r in 0..p {
+                for c in 0..p {
+                    let mut hb = 0.0;
+                    for (i, a) in self.forms.iter().enumerate() {
+                        let (vr, vc) = (work.products[i * p + r], work.products[i * p + c]);
+                        hb += 8.0 * vr * vc + 4.0 * work.image[i] * a[(r, c)];
+                    }
+                    let h = 2.0 * work.combined[c * p + r] / s
+                        - (work.grad_a[r] * work.grad_b[c] + work.grad_b[r] * work.grad_a[c]) / (2.0 * s3)
+                        - num * hb / (2.0 * s3)
+                        + 3.0 * num * work.grad_b[r] * work.grad_b[c] / (4.0 * s3 * b);
+                    // The system's matrix is −H, projected below.
+                    work.normal[r * p + c] = -h;
+                }
+            }
+            // Project onto the tangent space: P (−H) P and P ∇f, P = I − x xᵀ.
+            project(&mut work.normal, x.as_slice(), p, &mut work.rhs);
+            let along = dot(&work.grad, x.as_slice());
             for (g, xi) in work.grad.iter_mut().zip(x.iter()) {
-                *g -= xi * along;
+                *g -= along * xi;
             }
             if norm_of(&work.grad) < 1e-15 {
                 break;
             }
+            let scale = (0..p)
+                .map(|a| work.normal[a * p + a].abs())
+                .sum::<f64>()
+                .max(norm_of(&work.grad))
+                / p as f64;
+            if !(scale > 0.0 && scale.is_finite()) {
+                break;
+            }
             let mut improved = false;
-            while rate > 1e-12 {
-                for ((t, xi), g) in work.trial.iter_mut().zip(x.iter()).zip(&work.grad) {
-                    *t = xi + g * rate;
+            let mut converged = false;
+            for _ in 0..16 {
+                if !solve_damped(
+                    &work.normal,
+                    &work.grad,
+                    damping * scale,
+                    p,
+                    &mut work.factor,
+                    &mut work.delta,
+                ) {
+                    damping = (damping * 4.0).max(1e-6);
+                    continue;
+                }
+                // The step's predicted gain under the rounding of f: converged.
+                if dot(&work.grad, &work.delta) <= 4.0 * f64::EPSILON {
+                    converged = true;
+                    break;
+                }
+                for ((t, xi), d) in work.trial.iter_mut().zip(x.iter()).zip(&work.delta) {
+                    *t = xi + d;
                 }
                 let length = norm_of(&work.trial);
                 for t in &mut work.trial {
                     *t /= length;
                 }
-                let v = self.cosine_of(&work.trial, y, &mut work.image);
+                let v = self.cosine_of(&work.trial, y, floor, &mut work.image);
                 if v > value {
+                    let gain = v - value;
                     x.as_mut_slice().copy_from_slice(&work.trial);
                     value = v;
-                    rate *= 2.0;
-                    improved = true;
+                    damping = (damping / 3.0).max(1e-12);
+                    improved = gain > 1e-16;
                     break;
                 }
-                rate *= 0.5;
+                damping = (damping * 4.0).max(1e-6);
             }
-            if !improved || value >= 1.0 - 1e-15 {
+            if converged || !improved || value >= 1.0 - 1e-15 {
                 break;
             }
         }
@@ -365,12 +438,12 @@ impl ReachableCone {
         }
     }
 
-    /// The cosine between `Q(x)` and the unit `y`, −1 where `Q(x) = 0`; `image` is scratch
-    /// (length k).
-    fn cosine_of(&self, x: &[f64], y: &[f64], image: &mut [f64]) -> f64 {
+    /// The cosine between `Q(x)` and the unit `y`, −1 where `|Q(x)| ≤ floor`; `image` is
+    /// scratch (length k).
+    fn cosine_of(&self, x: &[f64], y: &[f64], floor: f64, image: &mut [f64]) -> f64 {
         self.image_into(x, image);
         let norm = norm_of(image);
-        if norm == 0.0 {
+        if norm <= floor {
             -1.0
         } else {
             dot(image, y) / norm
@@ -416,11 +489,81 @@ impl ReachableCone {
 
 /// The vectors of [`ReachableCone::ascend`].
 struct Ascent {
+    /// `Q(x)` (length k).
     image: Vec<f64>,
-    weights: Vec<f64>,
+    /// `A_i x`, k of length p.
+    products: Vec<f64>,
+    /// `C = Σ y_i A_i` (p × p, column-major).
+    combined: Vec<f64>,
+    grad_a: Vec<f64>,
+    grad_b: Vec<f64>,
     grad: Vec<f64>,
-    product: Vec<f64>,
+    /// `−∇²f`, projected (p × p).
+    normal: Vec<f64>,
+    factor: Vec<f64>,
+    rhs: Vec<f64>,
+    delta: Vec<f64>,
     trial: Vec<f64>,
+}
+
+/// `M ← P M P` for the symmetric p × p `m` and `P = I − x xᵀ` (`x` unit); `scratch` length p.
+fn project(m: &mut [f64], x: &[f64], p: usize, scratch: &mut [f64]) {
+    // M x, then M − (M x) xᵀ − x (M x)ᵀ + (xᵀM x) x xᵀ.
+    for r in 0..p {
+        scratch[r] = (0..p).map(|c| m[r * p + c] * x[c]).sum();
+    }
+    let xmx = dot(x, &scratch[..p]);
+    for r in 0..p {
+        for c in 0..p {
+            m[r * p + c] += -scratch[r] * x[c] - x[r] * scratch[c] + xmx * x[r] * x[c];
+        }
+    }
+}
+
+/// `A x` into `out` for the column-major p × p `a` and `x` (length p).
+fn form_times_slice(a: &[f64], x: &[f64], out: &mut [f64]) {
+    let p = x.len();
+    for (r, o) in out.iter_mut().enumerate() {
+        *o = (0..p).map(|j| a[j * p + r] * x[j]).sum();
+    }
+}
+
+/// Solves `(N + λ I) δ = b` (`N` p × p symmetric positive semidefinite, row-major) by Cholesky
+/// into `delta`, `factor` scratch; `false` where a pivot is not positive.
+fn solve_damped(
+    normal: &[f64],
+    b: &[f64],
+    lambda: f64,
+    p: usize,
+    factor: &mut [f64],
+    delta: &mut [f64],
+) -> bool {
+    for i in 0..p {
+        for j in 0..=i {
+            let mut s = normal[i * p + j] + if i == j { lambda } else { 0.0 };
+            for l in 0..j {
+                s -= factor[i * p + l] * factor[j * p + l];
+            }
+            if i == j {
+                // A pivot that is not positive (or NaN).
+                if s.is_nan() || s <= 0.0 {
+                    return false;
+                }
+                factor[i * p + i] = s.sqrt();
+            } else {
+                factor[i * p + j] = s / factor[j * p + j];
+            }
+        }
+    }
+    for i in 0..p {
+        let s: f64 = b[i] - (0..i).map(|l| factor[i * p + l] * delta[l]).sum::<f64>();
+        delta[i] = s / factor[i * p + i];
+    }
+    for i in (0..p).rev() {
+        let s: f64 = delta[i] - (i + 1..p).map(|l| factor[l * p + i] * delta[l]).sum::<f64>();
+        delta[i] = s / factor[i * p + i];
+    }
+    delta.iter().all(|d| d.is_finite())
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
