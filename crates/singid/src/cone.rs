@@ -205,7 +205,10 @@ impl ReachableCone {
             let norm = y.norm();
             if norm > 0.0 && norm.is_finite() && !self.is_degenerate() {
                 let y = y / norm;
-                if let Some(x) = self.solve_along(&y, &x0.normalize()) {
+                let mut work = Refine::new(self, p);
+                let forms = self.flat_forms();
+                if let Some(x) = self.solve_along(y.as_slice(), x0.normalize().as_slice(), &forms, &mut work)
+                {
                     let image = self.image(&x);
                     if self.substantial(&image) && image.dot(&y) > 0.0 {
                         return ConeReach::Inside {
@@ -285,13 +288,15 @@ impl ReachableCone {
             delta: vec![0.0; p],
             trial: vec![0.0; p],
         };
+        let forms = self.flat_forms();
+        let mut refine = Refine::new(self, p);
         for start in starts {
-            let (mut x, mut value) = self.ascend(y.as_slice(), start, &mut ascent);
+            let (mut x, mut value) = self.ascend(y.as_slice(), start, &forms, &mut ascent);
             best.cosine = best.cosine.max(value);
             // The ascent may end near a zero of Q (the cosine tends to 1 along a boundary ray),
             // where the image is not substantial; an exact solution from there may be.
             if let Some(refined) = self
-                .solve_along(y, &x)
+                .solve_along(y.as_slice(), x.as_slice(), &forms, &mut refine)
                 .filter(|r| self.substantial(&self.image(r)))
             {
                 let v = cosine(&refined);
@@ -315,23 +320,54 @@ impl ReachableCone {
     /// gradient lies in the sphere's tangent space and its Hessian there is the projected
     /// Euclidean one), damped toward a gradient step (`(μ I − H) δ = ∇f`) until a step raises
     /// `f`, at most [`ITERATIONS`] steps; the point reached and its cosine.
-    fn ascend(&self, y: &[f64], start: DVector<f64>, work: &mut Ascent) -> (DVector<f64>, f64) {
-        let (k, p) = (self.forms.len(), start.len());
+    fn ascend(
+        &self,
+        y: &[f64],
+        start: DVector<f64>,
+        forms: &[f64],
+        work: &mut Ascent,
+    ) -> (DVector<f64>, f64) {
+        match (self.forms.len(), start.len()) {
+            (2, 2) => self.ascend_of::<2, 2>(y, start, forms, work),
+            (2, 3) => self.ascend_of::<2, 3>(y, start, forms, work),
+            (3, 3) => self.ascend_of::<3, 3>(y, start, forms, work),
+            (3, 4) => self.ascend_of::<3, 4>(y, start, forms, work),
+            _ => self.ascend_of::<0, 0>(y, start, forms, work),
+        }
+    }
+
+    /// [`ReachableCone::ascend`] for `K` forms on `P` null coordinates, or any sizes where
+    /// `K = 0`, on the forms `forms` (column-major p × p each, one after the other): the same
+    /// operations with lengths the compiler knows.
+    #[inline]
+    fn ascend_of<const K: usize, const P: usize>(
+        &self,
+        y: &[f64],
+        start: DVector<f64>,
+        forms: &[f64],
+        work: &mut Ascent,
+    ) -> (DVector<f64>, f64) {
+        let (k, p) = if K == 0 {
+            (self.forms.len(), start.len())
+        } else {
+            (K, P)
+        };
+        let (forms, y) = (&forms[..k * p * p], &y[..k]);
         let mut x = start;
         // Images at the rounding level of the forms point anywhere: they do not count.
         let floor = IMAGE_ROUNDING * self.scale();
-        let mut value = self.cosine_of(x.as_slice(), y, floor, &mut work.image);
+        let mut value = cosine_of(forms, p, x.as_slice(), y, floor, &mut work.image[..k]);
         // C = Σ y_i A_i, the Hessian of yᵀQ(x) over 2.
         work.combined.fill(0.0);
-        for (a, &yi) in self.forms.iter().zip(y) {
-            for (c, e) in work.combined.iter_mut().zip(a.as_slice()) {
+        for (a, &yi) in forms.chunks_exact(p * p).zip(y) {
+            for (c, e) in work.combined.iter_mut().zip(a) {
                 *c += yi * e;
             }
         }
         let mut damping = 1e-3;
         for _ in 0..ITERATIONS {
             // Q_i = xᵀA_i x and A_i x.
-            for (i, a) in self.forms.iter().enumerate() {
+            for (i, a) in forms.chunks_exact(p * p).enumerate() {
                 form_times(a, x.as_slice(), &mut work.products[i * p..(i + 1) * p]);
                 work.image[i] = dot(&work.products[i * p..(i + 1) * p], x.as_slice());
             }
@@ -358,9 +394,9 @@ impl ReachableCone {
             for r in 0..p {
                 for c in 0..p {
                     let mut hb = 0.0;
-                    for (i, a) in self.forms.iter().enumerate() {
+                    for (i, a) in forms.chunks_exact(p * p).enumerate() {
                         let (vr, vc) = (work.products[i * p + r], work.products[i * p + c]);
-                        hb += 8.0 * vr * vc + 4.0 * work.image[i] * a[(r, c)];
+                        hb += 8.0 * vr * vc + 4.0 * work.image[i] * a[c * p + r];
                     }
                     let h = 2.0 * work.combined[c * p + r] / s
                         - (work.grad_a[r] * work.grad_b[c] + work.grad_b[r] * work.grad_a[c]) / (2.0 * s3)
@@ -413,7 +449,7 @@ impl ReachableCone {
                 for t in &mut work.trial {
                     *t /= length;
                 }
-                let v = self.cosine_of(&work.trial, y, floor, &mut work.image);
+                let v = cosine_of(forms, p, &work.trial, y, floor, &mut work.image[..k]);
                 if v > value {
                     let gain = v - value;
                     x.as_mut_slice().copy_from_slice(&work.trial);
@@ -431,60 +467,212 @@ impl ReachableCone {
         (x, value)
     }
 
-    /// `Q(x)` into `out` (length k) for the null coordinates `x` (length p).
-    fn image_into(&self, x: &[f64], out: &mut [f64]) {
-        for (o, a) in out.iter_mut().zip(&self.forms) {
-            *o = quadratic(a, x);
+    /// Gauss–Newton from the unit `start` on `Wᵀ Q(x) = 0`, `|x| = 1` (`W` an orthonormal
+    /// basis of `y⊥`; minimum-norm steps in the sphere's tangent space) on the forms `forms`
+    /// ([`ReachableCone::flat_forms`]), in the vectors of `work`; the converged unit `x`, or
+    /// `None`.
+    fn solve_along(
+        &self,
+        y: &[f64],
+        start: &[f64],
+        forms: &[f64],
+        work: &mut Refine,
+    ) -> Option<DVector<f64>> {
+        match (self.forms.len(), start.len()) {
+            (2, 2) => self.gauss_newton::<2, 2>(y, start, forms, work),
+            (2, 3) => self.gauss_newton::<2, 3>(y, start, forms, work),
+            (3, 3) => self.gauss_newton::<3, 3>(y, start, forms, work),
+            (3, 4) => self.gauss_newton::<3, 4>(y, start, forms, work),
+            _ => self.gauss_newton::<0, 0>(y, start, forms, work),
         }
     }
 
-    /// The cosine between `Q(x)` and the unit `y`, −1 where `|Q(x)| ≤ floor`; `image` is
-    /// scratch (length k).
-    fn cosine_of(&self, x: &[f64], y: &[f64], floor: f64, image: &mut [f64]) -> f64 {
-        self.image_into(x, image);
-        let norm = norm_of(image);
-        if norm <= floor {
-            -1.0
+    /// The forms column-major, p × p each, one after the other.
+    fn flat_forms(&self) -> Vec<f64> {
+        self.forms.iter().flat_map(|a| a.iter().copied()).collect()
+    }
+
+    /// [`ReachableCone::solve_along`] for `K` forms on `P` null coordinates, or any sizes where
+    /// `K = 0`: the same operations with lengths the compiler knows.
+    #[inline]
+    fn gauss_newton<const K: usize, const P: usize>(
+        &self,
+        y: &[f64],
+        start: &[f64],
+        forms: &[f64],
+        work: &mut Refine,
+    ) -> Option<DVector<f64>> {
+        let (k, p) = if K == 0 {
+            (self.forms.len(), start.len())
         } else {
-            dot(image, y) / norm
-        }
-    }
-
-    /// Gauss–Newton from the unit `x` on `Wᵀ Q(x) = 0`, `|x| = 1` (minimum-norm steps in the
-    /// sphere's tangent space); the converged unit `x`, or `None`.
-    fn solve_along(&self, y: &DVector<f64>, start: &DVector<f64>) -> Option<DVector<f64>> {
-        let k = self.forms.len();
-        let p = start.len();
-        // W: an orthonormal basis of y⊥ (the last k − 1 columns of a QR of [y, I]).
-        let mut frame = DMatrix::zeros(k, k + 1);
-        frame.set_column(0, y);
-        frame.columns_mut(1, k).copy_from(&DMatrix::identity(k, k));
-        let q = frame.qr().q();
-        let w = q.columns(1, k - 1).into_owned();
-        let scale = self.forms.iter().map(DMatrix::amax).fold(0.0, f64::max);
-        let mut x = start.clone();
+            (K, P)
+        };
+        let w = k.saturating_sub(1);
+        work.orthogonal_complement(&y[..k]);
+        let Refine {
+            scale,
+            frame,
+            x,
+            image,
+            products,
+            residual,
+            jacobian,
+            normal,
+            solution,
+        } = work;
+        let (forms, frame, x, image) = (&forms[..k * p * p], &frame[..k * w], &mut x[..p], &mut image[..k]);
+        let (products, residual) = (&mut products[..k * p], &mut residual[..w]);
+        let (jacobian, normal, solution) = (&mut jacobian[..w * p], &mut normal[..w * w], &mut solution[..w]);
+        x.copy_from_slice(&start[..p]);
         for _ in 0..60 {
-            let image = self.image(&x);
-            let f = w.transpose() * &image;
-            if f.amax() <= 1e-14 * scale {
-                return Some(x);
+            // A_i x and Q_i(x) = xᵀ A_i x.
+            for i in 0..k {
+                let a = &forms[i * p * p..(i + 1) * p * p];
+                let mut q = 0.0;
+                for r in 0..p {
+                    let mut s = 0.0;
+                    for c in 0..p {
+                        s += a[c * p + r] * x[c];
+                    }
+                    products[i * p + r] = s;
+                    q += s * x[r];
+                }
+                image[i] = q;
             }
-            // D(WᵀQ)(x) = 2 Wᵀ [A_i x]_i, restricted to the tangent space.
-            let mut rows = DMatrix::zeros(k, p);
-            for (i, a) in self.forms.iter().enumerate() {
-                rows.set_row(i, &(a * &x * 2.0).transpose());
+            // f = Wᵀ Q(x).
+            for j in 0..w {
+                residual[j] = (0..k).map(|i| frame[j * k + i] * image[i]).sum();
             }
-            let tangent = DMatrix::identity(p, p) - &x * x.transpose();
-            let d = w.transpose() * rows * tangent;
-            let normal = &d * d.transpose();
-            let step = d.transpose() * normal.lu().solve(&f)?;
-            x = (&x - step).normalize();
+            if residual.iter().fold(0.0_f64, |m, f| m.max(f.abs())) <= 1e-14 * *scale {
+                return Some(DVector::from_column_slice(x));
+            }
+            // D = Wᵀ · 2[A_i x]ᵀ · (I − x xᵀ); since [A_i x]ᵀ x = Q(x), the projection
+            // subtracts 2 f xᵀ.
+            for c in 0..p {
+                for j in 0..w {
+                    let g: f64 = (0..k).map(|i| frame[j * k + i] * products[i * p + c]).sum();
+                    jacobian[c * w + j] = 2.0 * (g - residual[j] * x[c]);
+                }
+            }
+            // (D Dᵀ) z = f, then the step Dᵀ z.
+            for r in 0..w {
+                for c in 0..w {
+                    normal[r * w + c] = (0..p).map(|l| jacobian[l * w + r] * jacobian[l * w + c]).sum();
+                }
+            }
+            if !solve_pivoted(normal, residual, w, solution) {
+                return None;
+            }
+            let mut length = 0.0;
+            for c in 0..p {
+                let step: f64 = (0..w).map(|j| jacobian[c * w + j] * solution[j]).sum();
+                x[c] -= step;
+                length += x[c] * x[c];
+            }
+            let length = length.sqrt();
+            for xc in x.iter_mut() {
+                *xc /= length;
+            }
             if !x.iter().all(|v| v.is_finite()) {
                 return None;
             }
         }
         None
     }
+}
+
+/// The vectors of [`ReachableCone::solve_along`] for k forms on p null coordinates.
+struct Refine {
+    /// The largest magnitude of an entry of the forms: the residual's scale.
+    scale: f64,
+    /// `W`: an orthonormal basis of `y⊥` (k × (k − 1), column-major).
+    frame: Vec<f64>,
+    /// The iterate (length p).
+    x: Vec<f64>,
+    /// `Q(x)` (length k).
+    image: Vec<f64>,
+    /// `A_i x`, k of length p.
+    products: Vec<f64>,
+    /// `Wᵀ Q(x)` (length k − 1).
+    residual: Vec<f64>,
+    /// The tangent Jacobian `D` of `Wᵀ Q` ((k − 1) × p, column-major).
+    jacobian: Vec<f64>,
+    /// `D Dᵀ` ((k − 1) × (k − 1)), then its elimination.
+    normal: Vec<f64>,
+    /// `(D Dᵀ)⁻¹ Wᵀ Q(x)` (length k − 1).
+    solution: Vec<f64>,
+}
+
+impl Refine {
+    /// The vectors for the forms of `cone` on p null coordinates.
+    fn new(cone: &ReachableCone, p: usize) -> Self {
+        let k = cone.forms.len();
+        let w = k.saturating_sub(1);
+        Self {
+            scale: cone.forms.iter().map(DMatrix::amax).fold(0.0, f64::max),
+            frame: vec![0.0; k * w],
+            x: vec![0.0; p],
+            image: vec![0.0; k],
+            products: vec![0.0; k * p],
+            residual: vec![0.0; w],
+            jacobian: vec![0.0; w * p],
+            normal: vec![0.0; w * w],
+            solution: vec![0.0; w],
+        }
+    }
+
+    /// `W`: columns 2 … k of the Householder reflection `I − 2 h hᵀ/(hᵀh)`, `h = y + sign(y₁) e₁`,
+    /// which maps `e₁` to `−sign(y₁) y`; its other columns are orthonormal and orthogonal to the
+    /// unit `y` (length k).
+    fn orthogonal_complement(&mut self, y: &[f64]) {
+        let k = y.len();
+        let sign = if y[0] < 0.0 { -1.0 } else { 1.0 };
+        let h0 = y[0] + sign;
+        let hh = h0 * h0 + y[1..].iter().map(|v| v * v).sum::<f64>();
+        let h = |i: usize| if i == 0 { h0 } else { y[i] };
+        for j in 1..k {
+            for i in 0..k {
+                let identity = if i == j { 1.0 } else { 0.0 };
+                self.frame[(j - 1) * k + i] = identity - 2.0 * h(i) * h(j) / hh;
+            }
+        }
+    }
+}
+
+/// Solves `a z = b` (`a` w × w row-major, overwritten) by Gaussian elimination with partial
+/// pivoting into `z`; `false` where a pivot is zero or a result not finite. Inlined into each
+/// size of [`ReachableCone::gauss_newton`], whose `w` is then a constant (an outlined call took a
+/// fifth of a corank-3 search).
+#[allow(clippy::inline_always)]
+#[inline(always)]
+fn solve_pivoted(a: &mut [f64], b: &[f64], w: usize, z: &mut [f64]) -> bool {
+    z[..w].copy_from_slice(&b[..w]);
+    for col in 0..w {
+        let pivot = (col..w)
+            .max_by(|&r, &s| a[r * w + col].abs().total_cmp(&a[s * w + col].abs()))
+            .unwrap_or(col);
+        if a[pivot * w + col] == 0.0 {
+            return false;
+        }
+        if pivot != col {
+            for c in 0..w {
+                a.swap(pivot * w + c, col * w + c);
+            }
+            z.swap(pivot, col);
+        }
+        for r in col + 1..w {
+            let factor = a[r * w + col] / a[col * w + col];
+            for c in col..w {
+                a[r * w + c] -= factor * a[col * w + c];
+            }
+            z[r] -= factor * z[col];
+        }
+    }
+    for col in (0..w).rev() {
+        let s: f64 = z[col] - (col + 1..w).map(|c| a[col * w + c] * z[c]).sum::<f64>();
+        z[col] = s / a[col * w + col];
+    }
+    z[..w].iter().all(|v| v.is_finite())
 }
 
 /// The vectors of [`ReachableCone::ascend`].
@@ -574,33 +762,48 @@ fn norm_of(a: &[f64]) -> f64 {
     dot(a, a).sqrt()
 }
 
-/// `A x` into `out` for the square `a` (p × p) and `x` (length p), summed over the columns in
-/// order.
-fn form_times(a: &DMatrix<f64>, x: &[f64], out: &mut [f64]) {
+/// `A x` into `out` for the column-major p × p `a` and `x` (length p), summed over the columns
+/// in order.
+#[inline]
+fn form_times(a: &[f64], x: &[f64], out: &mut [f64]) {
     let p = x.len();
-    let entries = a.as_slice();
     for (r, o) in out.iter_mut().enumerate() {
         let mut s = 0.0;
         for (j, xj) in x.iter().enumerate() {
-            s += entries[j * p + r] * xj;
+            s += a[j * p + r] * xj;
         }
         *o = s;
     }
 }
 
-/// `xᵀ A x` for the square `a` (p × p) and `x` (length p).
-fn quadratic(a: &DMatrix<f64>, x: &[f64]) -> f64 {
+/// `xᵀ A x` for the column-major p × p `a` and `x` (length p).
+#[inline]
+fn quadratic(a: &[f64], x: &[f64]) -> f64 {
     let p = x.len();
-    let entries = a.as_slice();
     let mut total = 0.0;
     for (r, xr) in x.iter().enumerate() {
         let mut s = 0.0;
         for (j, xj) in x.iter().enumerate() {
-            s += entries[j * p + r] * xj;
+            s += a[j * p + r] * xj;
         }
         total += xr * s;
     }
     total
+}
+
+/// The cosine between `Q(x)` and the unit `y` for the forms `forms` (column-major p × p each,
+/// one after the other), −1 where `|Q(x)| ≤ floor`; `image` is scratch (length k).
+#[inline]
+fn cosine_of(forms: &[f64], p: usize, x: &[f64], y: &[f64], floor: f64, image: &mut [f64]) -> f64 {
+    for (o, a) in image.iter_mut().zip(forms.chunks_exact(p * p)) {
+        *o = quadratic(a, x);
+    }
+    let norm = norm_of(image);
+    if norm <= floor {
+        -1.0
+    } else {
+        dot(image, y) / norm
+    }
 }
 
 /// What [`ReachableCone::best_cosine`] finds.
@@ -678,6 +881,62 @@ mod tests {
             assert!(matches!(c.reach(&y), ConeReach::Inside { .. }), "angle {angle}");
         }
         assert!((c.coverage(64) - 1.0).abs() < 1e-12);
+    }
+
+    /// The instances with constant sizes of the ascent and of Gauss–Newton do what the general
+    /// one does, bit for bit, and Gauss–Newton's solutions are exact: `Q(x)` along `±y`.
+    #[test]
+    fn size_instances_equal_the_general_search() {
+        let mut draws = Draws(0x5151);
+        for (k, p) in [(2, 2), (2, 3), (3, 3), (3, 4)] {
+            let forms = (0..k)
+                .map(|_| {
+                    let m = DMatrix::from_fn(p, p, |_, _| draws.next());
+                    (&m + m.transpose()) * 0.5
+                })
+                .collect();
+            let c = cone(forms);
+            let flat = c.flat_forms();
+            let mut solved = 0;
+            for _ in 0..20 {
+                let (y, start) = (draws.unit(k), draws.unit(p));
+                let ascent = || Ascent {
+                    image: vec![0.0; k],
+                    products: vec![0.0; k * p],
+                    combined: vec![0.0; p * p],
+                    grad_a: vec![0.0; p],
+                    grad_b: vec![0.0; p],
+                    grad: vec![0.0; p],
+                    normal: vec![0.0; p * p],
+                    factor: vec![0.0; p * p],
+                    rhs: vec![0.0; p],
+                    delta: vec![0.0; p],
+                    trial: vec![0.0; p],
+                };
+                let (instance, general) = (
+                    c.ascend(y.as_slice(), start.clone(), &flat, &mut ascent()),
+                    c.ascend_of::<0, 0>(y.as_slice(), start.clone(), &flat, &mut ascent()),
+                );
+                assert_eq!(instance.1.to_bits(), general.1.to_bits(), "ascent, k {k}, p {p}");
+                assert_eq!(instance.0, general.0, "ascent, k {k}, p {p}");
+                let (instance, general) = (
+                    c.solve_along(y.as_slice(), start.as_slice(), &flat, &mut Refine::new(&c, p)),
+                    c.gauss_newton::<0, 0>(y.as_slice(), start.as_slice(), &flat, &mut Refine::new(&c, p)),
+                );
+                assert_eq!(instance, general, "Gauss-Newton, k {k}, p {p}");
+                if let Some(x) = instance {
+                    solved += 1;
+                    let image = c.image(&x);
+                    let along = image.dot(&y);
+                    assert!((x.norm() - 1.0).abs() < 1e-14);
+                    assert!(
+                        (&image - &y * along).amax() <= 1e-13,
+                        "k {k}, p {p}: {image} against {y}"
+                    );
+                }
+            }
+            assert!(solved > 0, "k {k}, p {p}: Gauss-Newton never converged");
+        }
     }
 
     /// Q(x) = (x₁², x₂²) covers the closed first quadrant: a quarter of the directions.
