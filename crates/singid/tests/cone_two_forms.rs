@@ -14,8 +14,9 @@
 //! `xᵀBx = 0`). The rule checked:
 //! - `c*(y)` over 1e-2 of the forms' scale: `Inside`, with a null rate whose image has a cosine
 //!   to `y` of at least `1 − 1e-9`;
-//! - `c*` under −1e-3 of the scale at every direction within 0.05 rad of `y` (so no direction
-//!   of the cone comes closer than 0.05 rad, a cosine under `1 − 1e-3`): `Outside`;
+//! - `c*` under −1e-3 of the scale at 21 directions spread over the 0.05 rad on either side of
+//!   `y` (the cone is an angular sector, so none of it comes closer than 0.05 rad, a cosine
+//!   under `1 − 1e-3`, unless it is narrower than the 0.005 rad between them): `Outside`;
 //! - otherwise near the cone's boundary: not compared, counted.
 
 use nalgebra::{DMatrix, DVector};
