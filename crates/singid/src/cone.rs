@@ -275,19 +275,7 @@ impl ReachableCone {
         };
         // The ascent's vectors, allocated once for every start.
         let k = self.forms.len();
-        let mut ascent = Ascent {
-            image: vec![0.0; k],
-            products: vec![0.0; k * p],
-            combined: vec![0.0; p * p],
-            grad_a: vec![0.0; p],
-            grad_b: vec![0.0; p],
-            grad: vec![0.0; p],
-            normal: vec![0.0; p * p],
-            factor: vec![0.0; p * p],
-            rhs: vec![0.0; p],
-            delta: vec![0.0; p],
-            trial: vec![0.0; p],
-        };
+        let mut ascent = Ascent::new(k, p);
         let forms = self.flat_forms();
         let mut refine = Refine::new(self, p);
         for start in starts {
@@ -694,6 +682,25 @@ struct Ascent {
     trial: Vec<f64>,
 }
 
+impl Ascent {
+    /// The vectors for k forms on p null coordinates.
+    fn new(k: usize, p: usize) -> Self {
+        Self {
+            image: vec![0.0; k],
+            products: vec![0.0; k * p],
+            combined: vec![0.0; p * p],
+            grad_a: vec![0.0; p],
+            grad_b: vec![0.0; p],
+            grad: vec![0.0; p],
+            normal: vec![0.0; p * p],
+            factor: vec![0.0; p * p],
+            rhs: vec![0.0; p],
+            delta: vec![0.0; p],
+            trial: vec![0.0; p],
+        }
+    }
+}
+
 /// `M ← P M P` for the symmetric p × p `m` and `P = I − x xᵀ` (`x` unit); `scratch` length p.
 fn project(m: &mut [f64], x: &[f64], p: usize, scratch: &mut [f64]) {
     // M x, then M − (M x) xᵀ − x (M x)ᵀ + (xᵀM x) x xᵀ.
@@ -900,19 +907,7 @@ mod tests {
             let mut solved = 0;
             for _ in 0..20 {
                 let (y, start) = (draws.unit(k), draws.unit(p));
-                let ascent = || Ascent {
-                    image: vec![0.0; k],
-                    products: vec![0.0; k * p],
-                    combined: vec![0.0; p * p],
-                    grad_a: vec![0.0; p],
-                    grad_b: vec![0.0; p],
-                    grad: vec![0.0; p],
-                    normal: vec![0.0; p * p],
-                    factor: vec![0.0; p * p],
-                    rhs: vec![0.0; p],
-                    delta: vec![0.0; p],
-                    trial: vec![0.0; p],
-                };
+                let ascent = || Ascent::new(k, p);
                 let (instance, general) = (
                     c.ascend(y.as_slice(), start.clone(), &flat, &mut ascent()),
                     c.ascend_of::<0, 0>(y.as_slice(), start.clone(), &flat, &mut ascent()),
