@@ -3,10 +3,10 @@
 
 use nalgebra::{DMatrix, DVector, Dyn, Matrix6xX, SymmetricEigen};
 
-use crate::batch::self_motion::{analysis_verdict, FibreVerdict};
 use crate::classification::{beyond, definiteness, Classification, Definiteness, TwoSidedCause};
 use crate::cone::ReachableCone;
 use crate::error::{check_finite, Error, Result};
+use crate::fibre::{analysis_verdict, FibreVerdict};
 use crate::kinematics::Task;
 use crate::model::Robot;
 use crate::partition::{Partition, PartitionChoice};
@@ -443,7 +443,7 @@ fn singular_terms(
             Definiteness::Indefinite => Classification::TwoSided {
                 cause: TwoSidedCause::IndefiniteA,
             },
-            Definiteness::Semidefinite => vanishing_a(robot, analysis, &mut terms, &first_eigen, &u)?,
+            Definiteness::Semidefinite => vanishing_a(robot, analysis, &mut terms, &first_eigen, &u),
         }
     };
     Ok((terms, classification))
@@ -462,7 +462,7 @@ fn vanishing_a(
     terms: &mut SingularTerms,
     eig: &SymmetricEigen<f64, Dyn>,
     u: &DVector<f64>,
-) -> Result<Classification> {
+) -> Classification {
     let zero_tolerance = terms.zero_tolerance;
     let u_r = analysis.svd.u.columns(0, analysis.rank).into_owned();
     let mut kernel = Vec::new();
@@ -491,58 +491,24 @@ fn vanishing_a(
     let cusp = beyond(kappa.abs(), strongest.kappa_tolerance(zero_tolerance), 0.0) == Some(true);
     terms.third_order = Some(strongest);
     if cusp {
-        return Ok(Classification::TwoSided {
+        return Classification::TwoSided {
             cause: TwoSidedCause::Cusp { kappa },
-        });
+        };
     }
     let a_vanishes = kernel.len() == terms.null_basis.ncols();
     if a_vanishes {
-        let mut all = true;
-        for third in &kernel {
-            let sigma = (analysis.sigma_min(), analysis.svd.sigma_max());
-            let rounding = rounding_level(&analysis.derivatives.jacobian6);
-            let fixed = analysis_verdict(
-                robot,
-                &analysis.task_rows,
-                analysis.q.as_slice(),
-                u,
-                &u_r,
-                &terms.null_basis,
-                (&third.direction, &third.w0),
-                sigma,
-                zero_tolerance,
-                rounding,
-            );
-            match fixed {
-                FibreVerdict::SelfMotion => continue,
-                FibreVerdict::NotSelfMotion => {
-                    all = false;
-                    continue;
-                }
-                FibreVerdict::Uncertain => {}
-            }
-            let reading = crate::fibre::stays_singular(
-                robot,
-                &analysis.task_rows,
-                analysis.q.as_slice(),
-                u,
-                &u_r,
-                &terms.null_basis,
-                &third.direction,
-                &analysis.jacobian,
-                (analysis.sigma_min(), analysis.svd.sigma_max()),
-                zero_tolerance,
-                rounding_level(&analysis.derivatives.jacobian6),
-            )?;
-            all &= reading.stays_singular;
-        }
+        // With band 1 the verdict is never uncertain.
+        let all = kernel.iter().all(|third| {
+            analysis_verdict(robot, analysis, terms, u, (&third.direction, &third.w0))
+                == FibreVerdict::SelfMotion
+        });
         if all {
-            return Ok(Classification::SelfMotion {
+            return Classification::SelfMotion {
                 tangent: kernel[0].direction.clone(),
-            });
+            };
         }
     }
-    Ok(Classification::Degenerate {
+    Classification::Degenerate {
         vanishing: format!(
             "A (eigenvalues {:?}) and the cubic coefficient kappa ({kappa:.3e}) vanish along a null \
              direction (zero tolerance {zero_tolerance:.3e}){}",
@@ -553,5 +519,5 @@ fn vanishing_a(
                 ""
             }
         ),
-    })
+    }
 }

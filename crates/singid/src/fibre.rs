@@ -5,15 +5,18 @@
 //! `d = uᵀ f` takes. Both need `f` itself, not only its derivatives: [`TaskMap`] is the tool
 //! point's position and the rotation vector of `R(q) R(q₀)ᵀ`, restricted to the task rows, whose
 //! Jacobian at `q₀` is the geometric Jacobian's rows. [`Fibre`] finds its points by Newton's
-//! method; [`follow_self_motion`] walks a curve of configurations with one tool pose.
+//! method; `verdict` traces the fibre to tell a self-motion; [`follow_self_motion`] walks a
+//! curve of configurations with one tool pose.
 
 use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, Vector3};
 
 use crate::error::Result;
 use crate::model::Robot;
 
+pub(crate) mod verdict;
 mod walk;
 
+pub(crate) use verdict::{analysis_verdict, FibreVerdict};
 pub use walk::{follow_self_motion, Reconfiguration};
 pub(crate) use walk::{self_motion_sense, within_limits, OnStack};
 
@@ -193,67 +196,6 @@ impl<'a> Fibre<'a> {
 /// (joint units: radians, metres): the outer ones of the fibre checks of THEORY.md §6, where a
 /// higher-order term that is not a self-motion is largest against the tolerances.
 pub const SELF_MOTION_OFFSETS: [f64; 2] = [-2e-2, 2e-2];
-
-/// What the fibre of the regular rows does along one null direction at a singularity with
-/// `A = 0` and `κ = 0`.
-pub(crate) struct FibreReading {
-    /// Whether `d` and `σ_min` stayed at zero at every offset (a self-motion).
-    pub stays_singular: bool,
-}
-
-/// Traces the fibre of the regular rows `u_r` (m × r columns) through `q0` along the unit null
-/// direction `dir` (length n, inside the null basis `null_basis`, n × (n − r)) at
-/// [`SELF_MOTION_OFFSETS`], and reports whether `d = uᵀ f` stays at zero (within
-/// `zero_tolerance·s²` after its first-order slope `uᵀJ dir`, or the rounding level) and
-/// `σ_min` stays under `2 σ_min(q₀) + max(zero_tolerance·|s|, ρ)`.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn stays_singular(
-    robot: &Robot,
-    rows: &[usize],
-    q0: &[f64],
-    u: &DVector<f64>,
-    u_r: &DMatrix<f64>,
-    null_basis: &DMatrix<f64>,
-    dir: &DVector<f64>,
-    jacobian: &DMatrix<f64>,
-    sigma: (f64, f64),
-    zero_tolerance: f64,
-    rounding: f64,
-) -> Result<FibreReading> {
-    let (sigma_min, sigma_max) = sigma;
-    let map = TaskMap::new(robot, rows, q0)?;
-    let fibre = Fibre::new(map, u_r.transpose(), null_basis.clone(), q0, sigma_max);
-    let slope = (u.transpose() * jacobian * dir)[0];
-    let coordinates = null_basis.transpose() * dir;
-    // Outward on each side, each point's Newton started from the previous one.
-    let mut previous: Option<(f64, DVector<f64>)> = None;
-    for s in SELF_MOTION_OFFSETS {
-        let start = match &previous {
-            Some((p, q)) if p.signum() == s.signum() => Some(q + null_basis * (&coordinates * (s - p))),
-            _ => None,
-        };
-        let Some(q) = fibre.point_from(&(&coordinates * s), start) else {
-            return Ok(FibreReading {
-                stays_singular: false,
-            });
-        };
-        let state = robot.chain_state(q.as_slice())?;
-        let d = u.dot(&fibre.map().rows_of(&state.tool));
-        let j6 = crate::kinematics::base_jacobian(robot, &state);
-        let jac = DMatrix::from_fn(rows.len(), j6.ncols(), |i, c| j6[(rows[i], c)]);
-        let smallest = jac.singular_values().min();
-        let drift = (d - s * slope).abs();
-        let flat = drift <= (zero_tolerance * s * s).max(rounding);
-        let singular = smallest <= 2.0 * sigma_min + (zero_tolerance * s.abs()).max(rounding);
-        previous = Some((s, q));
-        if !(flat && singular) {
-            return Ok(FibreReading {
-                stays_singular: false,
-            });
-        }
-    }
-    Ok(FibreReading { stays_singular: true })
-}
 
 #[cfg(test)]
 mod tests {

@@ -685,6 +685,58 @@ fn vanishing_a_cases_are_self_motions_on_the_fibre() {
     }
 }
 
+/// A chain of more than 7 joints takes the fibre test in dynamic matrices. A UR5 with two more
+/// joints on its last axis (n = 8: no offset, no twist, so the tool pose is the UR5's at
+/// `(θ₁ … θ₅, θ₆ + θ₇ + θ₈)`) is singular at θ₅ = 0 with a three-dimensional null space on which
+/// `A` vanishes. The fibre of its regular rows is the UR5's, times the two motions of the joints
+/// that share the axis: a self-motion along every null direction exactly where the UR5 has one.
+#[test]
+fn an_eight_joint_wrist_is_a_self_motion_like_the_ur5s() {
+    let d = [0.089159, 0.0, 0.0, 0.10915, 0.09465, 0.0823, 0.0, 0.0];
+    let a = [0.0, -0.425, -0.39225, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let alpha = [FRAC_PI_2, 0.0, 0.0, FRAC_PI_2, -FRAC_PI_2, 0.0, 0.0, 0.0];
+    let rows: Vec<DhRow> = (0..8)
+        .map(|i| DhRow::revolute(a[i], alpha[i], d[i], 0.0))
+        .collect();
+    let robot = Robot::from_dh(
+        "ur5, two more joints on its last axis",
+        DhConvention::Standard,
+        &rows,
+    )
+    .expect("valid table");
+    let ur5 = catalog::ur5();
+    let mut rng = rng(31);
+    for _ in 0..4 {
+        let q6 = ur5_wrist_configuration(&mut rng);
+        let (t7, t8) = (rng.random_range(-PI..PI), rng.random_range(-PI..PI));
+        let mut q = q6.clone();
+        q[5] -= t7 + t8;
+        q.extend([t7, t8]);
+        let reference = analyze(&ur5, &q6);
+        let analysis = analyze(&robot, &q);
+        assert!(
+            (robot.fk(&q).unwrap().to_homogeneous() - ur5.fk(&q6).unwrap().to_homogeneous()).amax() < 1e-14,
+            "the chain is the UR5 at {q6:?}"
+        );
+        assert!(matches!(
+            reference.classification,
+            Classification::SelfMotion { .. }
+        ));
+        assert_eq!((analysis.rank, analysis.null_space.ncols()), (5, 3), "at {q:?}");
+        let t = terms(&analysis);
+        assert!(
+            t.a_eigenvalues[0].amax() <= t.zero_tolerance,
+            "at {q:?}: {}",
+            t.a_eigenvalues[0]
+        );
+        assert!(
+            matches!(analysis.classification, Classification::SelfMotion { .. }),
+            "at {q:?}: {}",
+            analysis.classification
+        );
+    }
+}
+
 /// `d'''` of the task map along `q₀ + s n + ½ s² w` is `T₀ + 3 cᵀw` (map's `T₀`, `c = Θ_sym n`)
 /// for every w and unit n, whatever rows the task holds; `κ` is its value at `w₀`, which holds
 /// the regular rows at second order.

@@ -1,29 +1,19 @@
-//! The self-motion test of THEORY.md §6 on stack arrays, for chains of up to 7 joints: the fibre
-//! of the held regular rows traced by Newton's method at
-//! [`SELF_MOTION_OFFSETS`](crate::fibre::SELF_MOTION_OFFSETS), with `d = uᵀ f` and `σ_min` read
-//! at each point. [`Robot::analyze`](crate::Robot::analyze) and the batch loop both call it; the
-//! general-size [`crate::fibre`] code decides only for longer chains and where this one is
-//! uncertain.
+//! The arithmetic of the self-motion test of THEORY.md §6 ([`crate::fibre::verdict`]) on stack
+//! arrays, for chains of up to 7 joints: Newton's method on the task map from one pass down the
+//! chain, `σ_min` bounded from the Gram matrix. The batch loop and
+//! [`Robot::analyze`](crate::Robot::analyze) both run it.
 // Index loops mirror the matrix formulas they implement.
 #![allow(clippy::needless_range_loop)]
 
-use nalgebra::{DMatrix, DVector, Matrix3, Rotation3, SMatrix, UnitQuaternion, Vector3};
+use nalgebra::{DVector, Matrix3, Rotation3, SMatrix, UnitQuaternion, Vector3};
 
 use super::chain::{ChainPose, FixedChain};
 use super::small::{back_transform, Extremes, Mat, MAX, ZERO};
-use crate::fibre::{inverse_left_jacobian, NEWTON_RTOL, NEWTON_STEPS, SELF_MOTION_OFFSETS};
+use crate::analysis::{rounding_level, Analysis, SingularTerms};
+pub(crate) use crate::fibre::verdict::FibreVerdict;
+use crate::fibre::verdict::{verdict, FibrePoint, FibrePoints, Thresholds};
+use crate::fibre::{inverse_left_jacobian, NEWTON_RTOL, NEWTON_STEPS};
 use crate::model::Robot;
-
-/// What the fibre does along one null direction.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum FibreVerdict {
-    /// `d` and `σ_min` stayed at zero at every offset: a self-motion.
-    SelfMotion,
-    /// They did not (or Newton's method did not converge): not a self-motion.
-    NotSelfMotion,
-    /// A reading fell inside the decision band: the general code decides.
-    Uncertain,
-}
 
 /// The singular configuration whose fibre is traced, in the frame of one task.
 #[derive(Debug, Clone, Copy)]
@@ -165,63 +155,129 @@ fn sigma_min_bounds<const N: usize, const M: usize>(
     upper.is_finite().then_some((lower, upper))
 }
 
-/// `value ≤ tolerance` judged with the band `band ≥ 1`: `Some` where `value` lies outside
-/// `(tolerance/band, tolerance·band]`, or where `band = 1`.
-fn within(value: f64, tolerance: f64, band: f64) -> Option<bool> {
-    if value <= tolerance / band {
-        Some(true)
-    } else if value > tolerance * band {
-        Some(false)
-    } else {
-        None
+impl<const N: usize> FibreProblem<'_, N> {
+    /// The verdict of [`crate::fibre::verdict`] on these stack arrays: along the unit null
+    /// direction `dir` with the fibre's curvature `curvature` there, with the band `band ≥ 1`.
+    pub fn verdict(&self, dir: &[f64; N], curvature: &[f64; N], band: f64) -> FibreVerdict {
+        let (reference, jac0) = self.chain.pose_and_jacobian(&self.q0);
+        if jac0[(0, 0)].is_nan() {
+            return FibreVerdict::Uncertain;
+        }
+        let thresholds = Thresholds {
+            sigma_min: self.sigma.0,
+            zero_tolerance: self.zero_tolerance,
+            rounding: self.rounding,
+        };
+        if self.rows.len() == 6 {
+            let fibre = StackFibre::<N, 6> {
+                problem: self,
+                reference,
+                jac0,
+            };
+            verdict(&fibre, dir, curvature, band, &thresholds)
+        } else {
+            let fibre = StackFibre::<N, 0> {
+                problem: self,
+                reference,
+                jac0,
+            };
+            verdict(&fibre, dir, curvature, band, &thresholds)
+        }
     }
 }
 
-impl<const N: usize> FibreProblem<'_, N> {
-    /// The fibre point with coordinates `offset` along `coordinates`, by Newton's method from
-    /// `start` (as [`crate::fibre::Fibre::point_from`]), with its pose and Jacobian; `None`
-    /// where it does not converge.
-    fn point<const M: usize>(
-        &self,
-        reference: &ChainPose,
-        offset: &[f64; MAX],
-        start: [f64; N],
-    ) -> Option<([f64; N], [f64; 6], SMatrix<f64, 6, N>)> {
-        let m = if M == 0 { self.rows.len() } else { M };
-        let r = self.held.len();
-        let ns = self.coordinates.len();
-        let floor = NEWTON_RTOL * self.sigma.1.max(f64::MIN_POSITIVE);
+/// A [`FibreProblem`] with the pose and Jacobian at `q₀`, for `M` task rows, or any number where
+/// `M = 0`: the same operations in the same order, with lengths the compiler knows.
+struct StackFibre<'a, const N: usize, const M: usize> {
+    problem: &'a FibreProblem<'a, N>,
+    reference: ChainPose,
+    jac0: SMatrix<f64, 6, N>,
+}
+
+impl<const N: usize, const M: usize> StackFibre<'_, N, M> {
+    fn rows(&self) -> usize {
+        if M == 0 {
+            self.problem.rows.len()
+        } else {
+            M
+        }
+    }
+}
+
+impl<const N: usize, const M: usize> FibrePoints for StackFibre<'_, N, M> {
+    type Q = [f64; N];
+
+    fn origin(&self) -> [f64; N] {
+        self.problem.q0
+    }
+
+    fn zeros(&self) -> [f64; N] {
+        [0.0; N]
+    }
+
+    fn coordinate_count(&self) -> usize {
+        self.problem.coordinates.len()
+    }
+
+    fn coordinate(&self, c: usize) -> &[f64] {
+        &self.problem.coordinates[c]
+    }
+
+    fn slope(&self, dir: &[f64]) -> f64 {
+        let problem = self.problem;
+        let mut slope = 0.0;
+        for i in 0..self.rows() {
+            slope += problem.u[i]
+                * (0..N)
+                    .map(|j| self.jac0[(problem.rows[i], j)] * dir[j])
+                    .sum::<f64>();
+        }
+        slope
+    }
+
+    /// Newton's method as [`crate::fibre::Fibre::point_from`], with `σ_min` bounded from the
+    /// Gram matrix ([`sigma_min_bounds`]).
+    fn point(&self, offset: &[f64], start: [f64; N]) -> Option<FibrePoint<[f64; N]>> {
+        let problem = self.problem;
+        let m = self.rows();
+        let r = problem.held.len();
+        let ns = problem.coordinates.len();
+        let floor = NEWTON_RTOL * problem.sigma.1.max(f64::MIN_POSITIVE);
         let mut previous = f64::INFINITY;
         let mut q = start;
         let mut system: Mat = ZERO;
         for c in 0..ns {
-            system[r + c][..N].copy_from_slice(&self.coordinates[c]);
+            system[r + c][..N].copy_from_slice(&problem.coordinates[c]);
         }
         for _ in 0..NEWTON_STEPS {
-            let (pose, jac) = self.chain.pose_and_jacobian(&q);
+            let (pose, jac) = problem.chain.pose_and_jacobian(&q);
             if jac[(0, 0)].is_nan() {
                 return None;
             }
-            let (full, phi) = task_map(&pose, reference);
+            let (full, phi) = task_map(&pose, &self.reference);
             let mut residual = [0.0; MAX];
             for c in 0..r {
-                residual[c] = (0..m).map(|i| self.held[c][i] * full[self.rows[i]]).sum();
+                residual[c] = (0..m).map(|i| problem.held[c][i] * full[problem.rows[i]]).sum();
             }
             for c in 0..ns {
-                let along: f64 = (0..N).map(|j| self.coordinates[c][j] * (q[j] - self.q0[j])).sum();
+                let along: f64 = (0..N)
+                    .map(|j| problem.coordinates[c][j] * (q[j] - problem.q0[j]))
+                    .sum();
                 residual[r + c] = along - offset[c];
             }
             let size = residual[..N].iter().fold(0.0_f64, |a, x| a.max(x.abs()));
             // Quadratic convergence stalls at rounding: accept a residual that stopped falling
             // within a hundred times the floor.
             if size <= floor || (size >= previous && size <= 100.0 * floor) {
-                return Some((q, full, jac));
+                let d: f64 = (0..m).map(|i| problem.u[i] * full[problem.rows[i]]).sum();
+                let sigma_min = sigma_min_bounds::<N, M>(&jac, problem.rows)?;
+                return Some(FibrePoint { q, d, sigma_min });
             }
             previous = size;
             let df = map_jacobian(&jac, &phi);
             for c in 0..r {
                 for j in 0..N {
-                    system[c][j] = (0..m).map(|i| self.held[c][i] * df[self.rows[i]][j]).sum();
+                    system[c][j] = (0..m).map(|i| problem.held[c][i] * df[problem.rows[i]][j]).sum();
                 }
             }
             let step = solve::<N>(system, residual)?;
@@ -234,129 +290,27 @@ impl<const N: usize> FibreProblem<'_, N> {
         }
         None
     }
-
-    /// Traces the fibre along the unit null direction `dir` at the self-motion offsets and
-    /// reads whether `d` stays within `zero_tolerance·s²` of its first-order slope `uᵀJ dir`
-    /// (or the rounding level) and `σ_min` under `2 σ_min(q₀) + max(zero_tolerance·|s|, ρ)`, as
-    /// the general test does. `band ≥ 1` widens each comparison into an uncertain band
-    /// (`analyze` passes 1, the batch loop more, so that it defers to `analyze` where rounding
-    /// could tell them apart); with `band > 1` a Newton failure is uncertain too. `curvature` is
-    /// the fibre's second-order term `w₀` along `dir` ([`crate::ThirdOrder::w0`], orthogonal to
-    /// the null space; zeros where unknown): each point's Newton iteration starts from the
-    /// fibre's Taylor polynomial `q₀ + s dir + ½ s² w₀`, stepped from the previous point on its
-    /// side.
-    pub fn verdict(&self, dir: &[f64; N], curvature: &[f64; N], band: f64) -> FibreVerdict {
-        if self.rows.len() == 6 {
-            self.verdict_of::<6>(dir, curvature, band)
-        } else {
-            self.verdict_of::<0>(dir, curvature, band)
-        }
-    }
-
-    /// [`FibreProblem::verdict`] for `M` task rows, or any number where `M = 0`: the same
-    /// operations in the same order, with lengths the compiler knows.
-    #[inline]
-    fn verdict_of<const M: usize>(&self, dir: &[f64; N], curvature: &[f64; N], band: f64) -> FibreVerdict {
-        let m = if M == 0 { self.rows.len() } else { M };
-        let (reference, jac0) = self.chain.pose_and_jacobian(&self.q0);
-        if jac0[(0, 0)].is_nan() {
-            return FibreVerdict::Uncertain;
-        }
-        let mut slope = 0.0;
-        for i in 0..m {
-            slope += self.u[i] * (0..N).map(|j| jac0[(self.rows[i], j)] * dir[j]).sum::<f64>();
-        }
-        let ns = self.coordinates.len();
-        let mut along = [0.0; MAX];
-        for c in 0..ns {
-            along[c] = (0..N).map(|j| self.coordinates[c][j] * dir[j]).sum();
-        }
-        let failed = if band > 1.0 {
-            FibreVerdict::Uncertain
-        } else {
-            FibreVerdict::NotSelfMotion
-        };
-        let mut previous: Option<(f64, [f64; N])> = None;
-        for s in SELF_MOTION_OFFSETS {
-            // Outward on each side, each point's Newton started from the previous one.
-            let (base, p) = match previous {
-                Some((p, q)) if p.signum() == s.signum() => (q, p),
-                _ => (self.q0, 0.0),
-            };
-            let mut start = base;
-            for j in 0..N {
-                start[j] += 0.5 * (s * s - p * p) * curvature[j];
-            }
-            for c in 0..ns {
-                for j in 0..N {
-                    start[j] += self.coordinates[c][j] * (along[c] * (s - p));
-                }
-            }
-            let mut offset = [0.0; MAX];
-            for c in 0..ns {
-                offset[c] = along[c] * s;
-            }
-            let Some((q, full, jac)) = self.point::<M>(&reference, &offset, start) else {
-                return failed;
-            };
-            let d: f64 = (0..m).map(|i| self.u[i] * full[self.rows[i]]).sum();
-            let Some((lower, upper)) = sigma_min_bounds::<N, M>(&jac, self.rows) else {
-                return failed;
-            };
-            let flat = within(
-                (d - s * slope).abs(),
-                (self.zero_tolerance * s * s).max(self.rounding),
-                band,
-            );
-            let limit = 2.0 * self.sigma.0 + (self.zero_tolerance * s.abs()).max(self.rounding);
-            let singular = match (within(upper, limit, band), within(lower, limit, band)) {
-                (Some(true), _) => Some(true),
-                (_, Some(false)) => Some(false),
-                _ => None,
-            };
-            match (flat, singular) {
-                (Some(false), _) | (_, Some(false)) => return FibreVerdict::NotSelfMotion,
-                (Some(true), Some(true)) => previous = Some((s, q)),
-                _ => return FibreVerdict::Uncertain,
-            }
-        }
-        FibreVerdict::SelfMotion
-    }
 }
 
-/// The verdict of [`FibreProblem::verdict`] (band 1) for `analyze`'s terms: `u` (length m),
-/// the held directions `u_r` (m × r), the null basis (n × (n − r)) and `(dir, w0)`, the unit
-/// null direction and the fibre's curvature along it ([`crate::ThirdOrder`]);
-/// [`FibreVerdict::Uncertain`] for chains of more than 7 joints.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn analysis_verdict(
+/// The stack problem of [`crate::fibre::analysis_verdict`] and its verdict (band 1); `None` for
+/// chains of more than 7 joints.
+pub(crate) fn analysis_problem(
     robot: &Robot,
-    rows: &[usize],
-    q0: &[f64],
+    analysis: &Analysis,
+    terms: &SingularTerms,
     u: &DVector<f64>,
-    u_r: &DMatrix<f64>,
-    null_basis: &DMatrix<f64>,
     (dir, w0): (&DVector<f64>, &DVector<f64>),
-    sigma: (f64, f64),
-    zero_tolerance: f64,
-    rounding: f64,
-) -> FibreVerdict {
-    type Terms<'a> = (
-        &'a DVector<f64>,
-        &'a DMatrix<f64>,
-        &'a DMatrix<f64>,
-        &'a DVector<f64>,
-        &'a DVector<f64>,
-    );
+) -> Option<FibreVerdict> {
     fn sized<const N: usize>(
         robot: &Robot,
-        rows: &[usize],
-        q0: &[f64],
-        terms: Terms<'_>,
-        sigma: (f64, f64),
-        tolerances: (f64, f64),
+        analysis: &Analysis,
+        terms: &SingularTerms,
+        u: &DVector<f64>,
+        (dir, w0): (&DVector<f64>, &DVector<f64>),
     ) -> FibreVerdict {
-        let (u, u_r, null_basis, dir, w0) = terms;
+        let rows = &analysis.task_rows;
+        let u_r = analysis.svd.u.columns(0, analysis.rank);
+        let null_basis = &terms.null_basis;
         let chain = FixedChain::<N>::new(robot);
         let mut held = [[0.0; MAX]; MAX];
         for (c, row) in held.iter_mut().enumerate().take(u_r.ncols()) {
@@ -373,7 +327,7 @@ pub(crate) fn analysis_verdict(
         let mut uu = [0.0; MAX];
         uu[..rows.len()].copy_from_slice(u.as_slice());
         let mut q = [0.0; N];
-        q.copy_from_slice(q0);
+        q.copy_from_slice(analysis.q.as_slice());
         let mut d = [0.0; N];
         d.copy_from_slice(dir.as_slice());
         let mut curvature = [0.0; N];
@@ -385,39 +339,38 @@ pub(crate) fn analysis_verdict(
             u: uu,
             held: &held[..u_r.ncols()],
             coordinates: &coordinates[..null_basis.ncols()],
-            sigma,
-            zero_tolerance: tolerances.0,
-            rounding: tolerances.1,
+            sigma: (analysis.sigma_min(), analysis.svd.sigma_max()),
+            zero_tolerance: terms.zero_tolerance,
+            rounding: rounding_level(&analysis.derivatives.jacobian6),
         }
         .verdict(&d, &curvature, 1.0)
     }
-    let terms = (u, u_r, null_basis, dir, w0);
-    let tolerances = (zero_tolerance, rounding);
-    match robot.dof() {
-        1 => sized::<1>(robot, rows, q0, terms, sigma, tolerances),
-        2 => sized::<2>(robot, rows, q0, terms, sigma, tolerances),
-        3 => sized::<3>(robot, rows, q0, terms, sigma, tolerances),
-        4 => sized::<4>(robot, rows, q0, terms, sigma, tolerances),
-        5 => sized::<5>(robot, rows, q0, terms, sigma, tolerances),
-        6 => sized::<6>(robot, rows, q0, terms, sigma, tolerances),
-        7 => sized::<7>(robot, rows, q0, terms, sigma, tolerances),
-        _ => FibreVerdict::Uncertain,
-    }
+    let terms = (analysis, terms, u, (dir, w0));
+    Some(match robot.dof() {
+        1 => sized::<1>(robot, terms.0, terms.1, terms.2, terms.3),
+        2 => sized::<2>(robot, terms.0, terms.1, terms.2, terms.3),
+        3 => sized::<3>(robot, terms.0, terms.1, terms.2, terms.3),
+        4 => sized::<4>(robot, terms.0, terms.1, terms.2, terms.3),
+        5 => sized::<5>(robot, terms.0, terms.1, terms.2, terms.3),
+        6 => sized::<6>(robot, terms.0, terms.1, terms.2, terms.3),
+        7 => sized::<7>(robot, terms.0, terms.1, terms.2, terms.3),
+        _ => return None,
+    })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::rounding_level;
     use crate::catalog;
     use crate::classification::Classification;
+    use crate::fibre::verdict::general_verdict;
     use crate::AnalysisOptions;
 
     /// Wrist configurations (the wrist joint `wrist` at zero) of catalog arms: wherever `analyze`
-    /// calls them self-motions, the general-size test, an independent implementation (dynamic
-    /// matrices, the SVD's `σ_min`, another rotation-vector code), agrees along the tangent.
+    /// calls them self-motions, the dynamic-matrix arithmetic (the SVD's `σ_min`, another
+    /// rotation-vector code, nalgebra's LU) agrees along the tangent.
     #[test]
-    fn stack_test_agrees_with_the_general_one() {
+    fn stack_arithmetic_agrees_with_the_dynamic_one() {
         let mut compared = 0;
         for (robot, wrist) in [
             (catalog::ur5(), 4),
@@ -436,37 +389,11 @@ mod tests {
                 };
                 let terms = analysis.singular.as_ref().unwrap();
                 let u = analysis.singular_directions.column(0).into_owned();
-                let u_r = analysis.svd.u.columns(0, analysis.rank).into_owned();
-                let sigma = (analysis.sigma_min(), analysis.svd.sigma_max());
-                let rounding = rounding_level(&analysis.derivatives.jacobian6);
-                let fixed = analysis_verdict(
-                    &robot,
-                    &analysis.task_rows,
-                    &q,
-                    &u,
-                    &u_r,
-                    &terms.null_basis,
-                    (tangent, &terms.third_order.as_ref().unwrap().w0),
-                    sigma,
-                    terms.zero_tolerance,
-                    rounding,
-                );
-                let general = crate::fibre::stays_singular(
-                    &robot,
-                    &analysis.task_rows,
-                    &q,
-                    &u,
-                    &u_r,
-                    &terms.null_basis,
-                    tangent,
-                    &analysis.jacobian,
-                    sigma,
-                    terms.zero_tolerance,
-                    rounding,
-                )
-                .unwrap();
-                assert_eq!(fixed, FibreVerdict::SelfMotion, "{} at {q:?}", robot.name());
-                assert!(general.stays_singular, "{} at {q:?}", robot.name());
+                let along = (tangent, &terms.third_order.as_ref().unwrap().w0);
+                let stack = analysis_problem(&robot, &analysis, terms, &u, along);
+                let dynamic = general_verdict(&robot, &analysis, terms, &u, along);
+                assert_eq!(stack, Some(FibreVerdict::SelfMotion), "{} at {q:?}", robot.name());
+                assert_eq!(dynamic, FibreVerdict::SelfMotion, "{} at {q:?}", robot.name());
                 compared += 1;
             }
         }
@@ -474,7 +401,7 @@ mod tests {
     }
 
     /// A direction that leaves the fibre's singular set (the UR5's elbow fold, traced along a
-    /// null direction) is not a self-motion for either test.
+    /// null direction) is not a self-motion in either arithmetic.
     #[test]
     fn a_fold_is_not_a_self_motion() {
         let robot = catalog::ur5();
@@ -483,20 +410,11 @@ mod tests {
         assert_eq!(analysis.classification.name(), "fold");
         let terms = analysis.singular.as_ref().unwrap();
         let u = analysis.singular_directions.column(0).into_owned();
-        let u_r = analysis.svd.u.columns(0, analysis.rank).into_owned();
         let dir = terms.null_basis.column(0).into_owned();
-        let verdict = analysis_verdict(
-            &robot,
-            &analysis.task_rows,
-            &q,
-            &u,
-            &u_r,
-            &terms.null_basis,
-            (&dir, &DVector::zeros(dir.len())),
-            (analysis.sigma_min(), analysis.svd.sigma_max()),
-            terms.zero_tolerance,
-            rounding_level(&analysis.derivatives.jacobian6),
-        );
-        assert_eq!(verdict, FibreVerdict::NotSelfMotion);
+        let flat = DVector::zeros(dir.len());
+        let stack = analysis_problem(&robot, &analysis, terms, &u, (&dir, &flat));
+        assert_eq!(stack, Some(FibreVerdict::NotSelfMotion));
+        let dynamic = general_verdict(&robot, &analysis, terms, &u, (&dir, &flat));
+        assert_eq!(dynamic, FibreVerdict::NotSelfMotion);
     }
 }
