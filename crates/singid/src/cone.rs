@@ -20,6 +20,10 @@ const ITERATIONS: usize = 400;
 const INSIDE_COSINE: f64 = 1.0 - 1e-9;
 const OUTSIDE_COSINE: f64 = 1.0 - 1e-5;
 
+/// Distance between two unit null coordinates under which the refinement counts them as one
+/// start.
+const SAME_POINT: f64 = 1e-6;
+
 /// Smallest `|Q(x)|`, relative to the forms' scale ([`ReachableCone::scale`]), of a unit null
 /// rate that counts as reaching a direction.
 ///
@@ -247,7 +251,9 @@ impl ReachableCone {
     /// `x`: Gauss–Newton on `Wᵀ Q(x) = 0` (`W` an orthonormal basis of `y⊥`) on the sphere,
     /// which converges quadratically onto an exact solution, from the points that a damped
     /// Newton ascent of the cosine ([`ReachableCone::ascend`]) reaches from the top eigenvector
-    /// of `Σ y_i A_i` and deterministic random starts.
+    /// of `Σ y_i A_i` and deterministic random starts: once from each point (the ascents of
+    /// many starts end on one maximum), and not from a local maximum of the cosine under
+    /// [`OUTSIDE_COSINE`], where no solution is near.
     fn best_cosine(&self, y: &DVector<f64>) -> BestCosine {
         let p = self.null_basis.ncols();
         let combined = self
@@ -278,13 +284,29 @@ impl ReachableCone {
         let mut ascent = Ascent::new(k, p);
         let forms = self.flat_forms();
         let mut refine = Refine::new(self, p);
+        let mut refined_from: Vec<DVector<f64>> = Vec::new();
         for start in starts {
-            let (mut x, mut value) = self.ascend(y.as_slice(), start, &forms, &mut ascent);
+            let ascended = self.ascend(y.as_slice(), start, &forms, &mut ascent);
+            let (mut x, mut value) = (ascended.x, ascended.value);
             best.cosine = best.cosine.max(value);
             // The ascent may end near a zero of Q (the cosine tends to 1 along a boundary ray),
-            // where the image is not substantial; an exact solution from there may be.
-            if let Some(refined) = self
-                .solve_along(y.as_slice(), x.as_slice(), &forms, &mut refine)
+            // where the image is not substantial; an exact solution from there may be. A local
+            // maximum of the cosine under OUTSIDE_COSINE has none near it: the refinement, a
+            // local method, is not run from there.
+            let local_maximum =
+                ascended.stationary && value < OUTSIDE_COSINE && self.substantial(&self.image(&x));
+            // Nor again from a point it already ran from (`±x` have one image).
+            let repeated = refined_from.iter().any(|r: &DVector<f64>| {
+                let (minus, plus) = (r - &x, r + &x);
+                minus.norm().min(plus.norm()) <= SAME_POINT
+            });
+            let refine_here = !(local_maximum || repeated);
+            if refine_here {
+                refined_from.push(x.clone());
+            }
+            if let Some(refined) = refine_here
+                .then(|| self.solve_along(y.as_slice(), x.as_slice(), &forms, &mut refine))
+                .flatten()
                 .filter(|r| self.substantial(&self.image(r)))
             {
                 let v = cosine(&refined);
@@ -308,13 +330,7 @@ impl ReachableCone {
     /// gradient lies in the sphere's tangent space and its Hessian there is the projected
     /// Euclidean one), damped toward a gradient step (`(μ I − H) δ = ∇f`) until a step raises
     /// `f`, at most [`ITERATIONS`] steps; the point reached and its cosine.
-    fn ascend(
-        &self,
-        y: &[f64],
-        start: DVector<f64>,
-        forms: &[f64],
-        work: &mut Ascent,
-    ) -> (DVector<f64>, f64) {
+    fn ascend(&self, y: &[f64], start: DVector<f64>, forms: &[f64], work: &mut Ascent) -> Ascended {
         match (self.forms.len(), start.len()) {
             (2, 2) => self.ascend_of::<2, 2>(y, start, forms, work),
             (2, 3) => self.ascend_of::<2, 3>(y, start, forms, work),
@@ -334,7 +350,7 @@ impl ReachableCone {
         start: DVector<f64>,
         forms: &[f64],
         work: &mut Ascent,
-    ) -> (DVector<f64>, f64) {
+    ) -> Ascended {
         let (k, p) = if K == 0 {
             (self.forms.len(), start.len())
         } else {
@@ -353,6 +369,7 @@ impl ReachableCone {
             }
         }
         let mut damping = 1e-3;
+        let mut stationary = false;
         for _ in 0..ITERATIONS {
             // Q_i = xᵀA_i x and A_i x.
             for (i, a) in forms.chunks_exact(p * p).enumerate() {
@@ -401,6 +418,7 @@ impl ReachableCone {
                 *g -= along * xi;
             }
             if norm_of(&work.grad) < 1e-15 {
+                stationary = true;
                 break;
             }
             let scale = (0..p)
@@ -449,10 +467,11 @@ impl ReachableCone {
                 damping = (damping * 4.0).max(1e-6);
             }
             if converged || !improved || value >= 1.0 - 1e-15 {
+                stationary = converged;
                 break;
             }
         }
-        (x, value)
+        Ascended { x, value, stationary }
     }
 
     /// Gauss–Newton from the unit `start` on `Wᵀ Q(x) = 0`, `|x| = 1` (`W` an orthonormal
@@ -567,6 +586,18 @@ impl ReachableCone {
         }
         None
     }
+}
+
+/// Where an ascent of the cosine ended.
+struct Ascended {
+    /// The unit null coordinates reached.
+    x: DVector<f64>,
+    /// The cosine there.
+    value: f64,
+    /// Whether it stopped at a stationary point (the gradient, or the step's predicted gain,
+    /// at rounding) rather than at a step that failed to raise the cosine or at its iteration
+    /// limit.
+    stationary: bool,
 }
 
 /// The vectors of [`ReachableCone::solve_along`] for k forms on p null coordinates.
@@ -912,8 +943,13 @@ mod tests {
                     c.ascend(y.as_slice(), start.clone(), &flat, &mut ascent()),
                     c.ascend_of::<0, 0>(y.as_slice(), start.clone(), &flat, &mut ascent()),
                 );
-                assert_eq!(instance.1.to_bits(), general.1.to_bits(), "ascent, k {k}, p {p}");
-                assert_eq!(instance.0, general.0, "ascent, k {k}, p {p}");
+                assert_eq!(
+                    instance.value.to_bits(),
+                    general.value.to_bits(),
+                    "ascent, k {k}, p {p}"
+                );
+                assert_eq!(instance.x, general.x, "ascent, k {k}, p {p}");
+                assert_eq!(instance.stationary, general.stationary, "ascent, k {k}, p {p}");
                 let (instance, general) = (
                     c.solve_along(y.as_slice(), start.as_slice(), &flat, &mut Refine::new(&c, p)),
                     c.gauss_newton::<0, 0>(y.as_slice(), start.as_slice(), &flat, &mut Refine::new(&c, p)),
