@@ -6,7 +6,7 @@ use nalgebra::{DMatrix, DVector, Dyn, Matrix6xX, SymmetricEigen};
 use crate::classification::{beyond, definiteness, Classification, Definiteness, TwoSidedCause};
 use crate::cone::ReachableCone;
 use crate::error::{check_finite, Error, Result};
-use crate::fibre::{analysis_verdict, FibreVerdict};
+use crate::fibre::{analysis_verdict, AnalysisDirection, FibreVerdict};
 use crate::kinematics::Task;
 use crate::model::Robot;
 use crate::partition::{Partition, PartitionChoice};
@@ -499,8 +499,15 @@ fn vanishing_a(
     if a_vanishes {
         // With band 1 the verdict is never uncertain.
         let all = kernel.iter().all(|third| {
-            analysis_verdict(robot, analysis, terms, u, (&third.direction, &third.w0))
-                == FibreVerdict::SelfMotion
+            let along = AnalysisDirection {
+                robot,
+                analysis,
+                terms,
+                u,
+                dir: &third.direction,
+                w0: &third.w0,
+            };
+            analysis_verdict(&along) == FibreVerdict::SelfMotion
         });
         if all {
             return Classification::SelfMotion {

@@ -16,7 +16,7 @@ use crate::model::Robot;
 pub(crate) mod verdict;
 mod walk;
 
-pub(crate) use verdict::{analysis_verdict, FibreVerdict};
+pub(crate) use verdict::{analysis_verdict, AnalysisDirection, FibreVerdict};
 pub use walk::{follow_self_motion, Reconfiguration};
 pub(crate) use walk::{self_motion_sense, within_limits, OnStack};
 

@@ -5,15 +5,14 @@
 // Index loops mirror the matrix formulas they implement.
 #![allow(clippy::needless_range_loop)]
 
-use nalgebra::{DVector, Matrix3, Rotation3, SMatrix, UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, Rotation3, SMatrix, UnitQuaternion, Vector3};
 
 use super::chain::{ChainPose, FixedChain};
 use super::small::{back_transform, Extremes, Mat, MAX, ZERO};
-use crate::analysis::{rounding_level, Analysis, SingularTerms};
+use crate::analysis::rounding_level;
 pub(crate) use crate::fibre::verdict::FibreVerdict;
-use crate::fibre::verdict::{verdict, FibrePoint, FibrePoints, Thresholds};
+use crate::fibre::verdict::{verdict, AnalysisDirection, FibrePoint, FibrePoints, Thresholds};
 use crate::fibre::{inverse_left_jacobian, NEWTON_RTOL, NEWTON_STEPS};
-use crate::model::Robot;
 
 /// The singular configuration whose fibre is traced, in the frame of one task.
 #[derive(Debug, Clone, Copy)]
@@ -294,20 +293,16 @@ impl<const N: usize, const M: usize> FibrePoints for StackFibre<'_, N, M> {
 
 /// The stack problem of [`crate::fibre::analysis_verdict`] and its verdict (band 1); `None` for
 /// chains of more than 7 joints.
-pub(crate) fn analysis_problem(
-    robot: &Robot,
-    analysis: &Analysis,
-    terms: &SingularTerms,
-    u: &DVector<f64>,
-    (dir, w0): (&DVector<f64>, &DVector<f64>),
-) -> Option<FibreVerdict> {
-    fn sized<const N: usize>(
-        robot: &Robot,
-        analysis: &Analysis,
-        terms: &SingularTerms,
-        u: &DVector<f64>,
-        (dir, w0): (&DVector<f64>, &DVector<f64>),
-    ) -> FibreVerdict {
+pub(crate) fn analysis_problem(along: &AnalysisDirection<'_>) -> Option<FibreVerdict> {
+    fn sized<const N: usize>(along: &AnalysisDirection<'_>) -> FibreVerdict {
+        let AnalysisDirection {
+            robot,
+            analysis,
+            terms,
+            u,
+            dir,
+            w0,
+        } = *along;
         let rows = &analysis.task_rows;
         let u_r = analysis.svd.u.columns(0, analysis.rank);
         let null_basis = &terms.null_basis;
@@ -345,15 +340,14 @@ pub(crate) fn analysis_problem(
         }
         .verdict(&d, &curvature, 1.0)
     }
-    let terms = (analysis, terms, u, (dir, w0));
-    Some(match robot.dof() {
-        1 => sized::<1>(robot, terms.0, terms.1, terms.2, terms.3),
-        2 => sized::<2>(robot, terms.0, terms.1, terms.2, terms.3),
-        3 => sized::<3>(robot, terms.0, terms.1, terms.2, terms.3),
-        4 => sized::<4>(robot, terms.0, terms.1, terms.2, terms.3),
-        5 => sized::<5>(robot, terms.0, terms.1, terms.2, terms.3),
-        6 => sized::<6>(robot, terms.0, terms.1, terms.2, terms.3),
-        7 => sized::<7>(robot, terms.0, terms.1, terms.2, terms.3),
+    Some(match along.robot.dof() {
+        1 => sized::<1>(along),
+        2 => sized::<2>(along),
+        3 => sized::<3>(along),
+        4 => sized::<4>(along),
+        5 => sized::<5>(along),
+        6 => sized::<6>(along),
+        7 => sized::<7>(along),
         _ => return None,
     })
 }
@@ -389,9 +383,16 @@ mod tests {
                 };
                 let terms = analysis.singular.as_ref().unwrap();
                 let u = analysis.singular_directions.column(0).into_owned();
-                let along = (tangent, &terms.third_order.as_ref().unwrap().w0);
-                let stack = analysis_problem(&robot, &analysis, terms, &u, along);
-                let dynamic = general_verdict(&robot, &analysis, terms, &u, along);
+                let along = AnalysisDirection {
+                    robot: &robot,
+                    analysis: &analysis,
+                    terms,
+                    u: &u,
+                    dir: tangent,
+                    w0: &terms.third_order.as_ref().unwrap().w0,
+                };
+                let stack = analysis_problem(&along);
+                let dynamic = general_verdict(&along);
                 assert_eq!(stack, Some(FibreVerdict::SelfMotion), "{} at {q:?}", robot.name());
                 assert_eq!(dynamic, FibreVerdict::SelfMotion, "{} at {q:?}", robot.name());
                 compared += 1;
@@ -411,10 +412,17 @@ mod tests {
         let terms = analysis.singular.as_ref().unwrap();
         let u = analysis.singular_directions.column(0).into_owned();
         let dir = terms.null_basis.column(0).into_owned();
-        let flat = DVector::zeros(dir.len());
-        let stack = analysis_problem(&robot, &analysis, terms, &u, (&dir, &flat));
-        assert_eq!(stack, Some(FibreVerdict::NotSelfMotion));
-        let dynamic = general_verdict(&robot, &analysis, terms, &u, (&dir, &flat));
+        let flat = nalgebra::DVector::zeros(dir.len());
+        let along = AnalysisDirection {
+            robot: &robot,
+            analysis: &analysis,
+            terms,
+            u: &u,
+            dir: &dir,
+            w0: &flat,
+        };
+        assert_eq!(analysis_problem(&along), Some(FibreVerdict::NotSelfMotion));
+        let dynamic = general_verdict(&along);
         assert_eq!(dynamic, FibreVerdict::NotSelfMotion);
     }
 }

@@ -202,29 +202,32 @@ impl FibrePoints for GeneralFibre<'_> {
     }
 }
 
-/// [`verdict`] (band 1) at `analyze`'s singular configuration `analysis` with its terms `terms`
-/// (the null basis, the zero tolerance), along the unit null direction `dir` with the fibre's
-/// curvature `w0` there ([`crate::ThirdOrder`]) and the lost direction `u`: on stack arrays
-/// for chains of up to 7 joints, in dynamic matrices beyond.
-pub(crate) fn analysis_verdict(
-    robot: &Robot,
-    analysis: &Analysis,
-    terms: &SingularTerms,
-    u: &DVector<f64>,
-    (dir, w0): (&DVector<f64>, &DVector<f64>),
-) -> FibreVerdict {
-    analysis_problem(robot, analysis, terms, u, (dir, w0))
-        .unwrap_or_else(|| general_verdict(robot, analysis, terms, u, (dir, w0)))
+/// A unit null direction of `analyze`'s singular configuration, with what the test reads of it.
+#[derive(Clone, Copy)]
+pub(crate) struct AnalysisDirection<'a> {
+    /// The robot analysed.
+    pub robot: &'a Robot,
+    /// The analysis (Jacobian, SVD, rank, task rows, rounding level).
+    pub analysis: &'a Analysis,
+    /// Its singular terms (the null basis, the zero tolerance).
+    pub terms: &'a SingularTerms,
+    /// The lost direction `u` (length m).
+    pub u: &'a DVector<f64>,
+    /// The unit null direction (length n).
+    pub dir: &'a DVector<f64>,
+    /// The fibre's curvature `w₀` along it ([`crate::ThirdOrder`]).
+    pub w0: &'a DVector<f64>,
+}
+
+/// [`verdict`] (band 1) along `along`: on stack arrays for chains of up to 7 joints, in dynamic
+/// matrices beyond.
+pub(crate) fn analysis_verdict(along: &AnalysisDirection<'_>) -> FibreVerdict {
+    analysis_problem(along).unwrap_or_else(|| general_verdict(along))
 }
 
 /// [`analysis_verdict`] in dynamic matrices, whatever the chain's length.
-pub(crate) fn general_verdict(
-    robot: &Robot,
-    analysis: &Analysis,
-    terms: &SingularTerms,
-    u: &DVector<f64>,
-    (dir, w0): (&DVector<f64>, &DVector<f64>),
-) -> FibreVerdict {
+pub(crate) fn general_verdict(along: &AnalysisDirection<'_>) -> FibreVerdict {
+    let (robot, analysis, terms) = (along.robot, along.analysis, along.terms);
     let thresholds = Thresholds {
         sigma_min: analysis.sigma_min(),
         zero_tolerance: terms.zero_tolerance,
@@ -244,8 +247,14 @@ pub(crate) fn general_verdict(
             analysis.q.as_slice(),
             analysis.svd.sigma_max(),
         ),
-        u,
+        u: along.u,
         jacobian: &analysis.jacobian,
     };
-    verdict(&fibre, dir.as_slice(), w0.as_slice(), 1.0, &thresholds)
+    verdict(
+        &fibre,
+        along.dir.as_slice(),
+        along.w0.as_slice(),
+        1.0,
+        &thresholds,
+    )
 }
