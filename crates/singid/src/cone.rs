@@ -24,6 +24,32 @@ const OUTSIDE_COSINE: f64 = 1.0 - 1e-5;
 /// start.
 const SAME_POINT: f64 = 1e-6;
 
+/// Whether the unit null coordinates `a` and `b` are one point to the refinement: within
+/// [`SAME_POINT`] of each other up to sign (`±x` have one image).
+fn same_point(a: &[f64], b: &[f64]) -> bool {
+    let (mut minus, mut plus) = (0.0, 0.0);
+    for (x, y) in a.iter().zip(b) {
+        minus += (x - y) * (x - y);
+        plus += (x + y) * (x + y);
+    }
+    minus.min(plus) <= SAME_POINT * SAME_POINT
+}
+
+/// `$cone.$method::<K, P>(args)` for the `K` forms of `$cone` on `$p` null coordinates: the
+/// instances of constant sizes (2–3 forms on 2–4 coordinates), or the general `<0, 0>`. The
+/// one list of the sizes that the ascent and the refinement are compiled for.
+macro_rules! by_size {
+    ($cone:expr, $p:expr, $method:ident($($arg:expr),*)) => {
+        match ($cone.forms.len(), $p) {
+            (2, 2) => $cone.$method::<2, 2>($($arg),*),
+            (2, 3) => $cone.$method::<2, 3>($($arg),*),
+            (3, 3) => $cone.$method::<3, 3>($($arg),*),
+            (3, 4) => $cone.$method::<3, 4>($($arg),*),
+            _ => $cone.$method::<0, 0>($($arg),*),
+        }
+    };
+}
+
 /// Smallest `|Q(x)|`, relative to the forms' scale ([`ReachableCone::scale`]), of a unit null
 /// rate that counts as reaching a direction.
 ///
@@ -293,13 +319,12 @@ impl ReachableCone {
             // where the image is not substantial; an exact solution from there may be. A local
             // maximum of the cosine under OUTSIDE_COSINE has none near it: the refinement, a
             // local method, is not run from there.
-            let local_maximum =
-                ascended.stationary && value < OUTSIDE_COSINE && self.substantial(&self.image(&x));
-            // Nor again from a point it already ran from (`±x` have one image).
-            let repeated = refined_from.iter().any(|r: &DVector<f64>| {
-                let (minus, plus) = (r - &x, r + &x);
-                minus.norm().min(plus.norm()) <= SAME_POINT
-            });
+            let mut substantial = self.substantial(&self.image(&x));
+            let local_maximum = ascended.stationary && value < OUTSIDE_COSINE && substantial;
+            // Nor again from a point it already ran from.
+            let repeated = refined_from
+                .iter()
+                .any(|r| same_point(r.as_slice(), x.as_slice()));
             let refine_here = !(local_maximum || repeated);
             if refine_here {
                 refined_from.push(x.clone());
@@ -311,11 +336,11 @@ impl ReachableCone {
             {
                 let v = cosine(&refined);
                 best.cosine = best.cosine.max(v);
-                if v > value || !self.substantial(&self.image(&x)) {
-                    (x, value) = (refined, v);
+                if v > value || !substantial {
+                    (x, value, substantial) = (refined, v, true);
                 }
             }
-            if self.substantial(&self.image(&x)) && best.reaching.as_ref().is_none_or(|(c, _)| value > *c) {
+            if substantial && best.reaching.as_ref().is_none_or(|(c, _)| value > *c) {
                 best.reaching = Some((value, x));
             }
             if best.reaching.as_ref().is_some_and(|(c, _)| *c >= 1.0 - 1e-14) {
@@ -331,13 +356,8 @@ impl ReachableCone {
     /// Euclidean one), damped toward a gradient step (`(μ I − H) δ = ∇f`) until a step raises
     /// `f`, at most [`ITERATIONS`] steps; the point reached and its cosine.
     fn ascend(&self, y: &[f64], start: DVector<f64>, forms: &[f64], work: &mut Ascent) -> Ascended {
-        match (self.forms.len(), start.len()) {
-            (2, 2) => self.ascend_of::<2, 2>(y, start, forms, work),
-            (2, 3) => self.ascend_of::<2, 3>(y, start, forms, work),
-            (3, 3) => self.ascend_of::<3, 3>(y, start, forms, work),
-            (3, 4) => self.ascend_of::<3, 4>(y, start, forms, work),
-            _ => self.ascend_of::<0, 0>(y, start, forms, work),
-        }
+        let p = start.len();
+        by_size!(self, p, ascend_of(y, start, forms, work))
     }
 
     /// [`ReachableCone::ascend`] for `K` forms on `P` null coordinates, or any sizes where
@@ -485,13 +505,7 @@ impl ReachableCone {
         forms: &[f64],
         work: &mut Refine,
     ) -> Option<DVector<f64>> {
-        match (self.forms.len(), start.len()) {
-            (2, 2) => self.gauss_newton::<2, 2>(y, start, forms, work),
-            (2, 3) => self.gauss_newton::<2, 3>(y, start, forms, work),
-            (3, 3) => self.gauss_newton::<3, 3>(y, start, forms, work),
-            (3, 4) => self.gauss_newton::<3, 4>(y, start, forms, work),
-            _ => self.gauss_newton::<0, 0>(y, start, forms, work),
-        }
+        by_size!(self, start.len(), gauss_newton(y, start, forms, work))
     }
 
     /// The forms column-major, p × p each, one after the other.

@@ -35,13 +35,14 @@ use nalgebra::SMatrix;
 
 use super::chain::FixedChain;
 use super::lanes::{self, LaneDiag, LaneMat, Level, LANES};
-use super::self_motion::{FibreProblem, FibreVerdict};
+use super::self_motion::FibreProblem;
 use super::small::{self, back_transform, jacobi_eigen, row_volume, Extremes, Mat, MAX, ZERO};
 use super::theta::{theta_and_scale, Twists};
 use super::{ConfigResult, Measures};
 use crate::analysis::{condition_number, Tolerances, ROUNDING_RTOL};
 use crate::classification::{beyond, definiteness, ClassCode, Definiteness};
 use crate::directional;
+use crate::fibre::FibreVerdict;
 use crate::second_order::{kappa_tolerance, MAX_MAGNITUDE};
 use crate::svd::canonical_sign;
 

@@ -10,8 +10,7 @@ use nalgebra::{Matrix3, Rotation3, SMatrix, UnitQuaternion, Vector3};
 use super::chain::{ChainPose, FixedChain};
 use super::small::{back_transform, Extremes, Mat, MAX, ZERO};
 use crate::analysis::rounding_level;
-pub(crate) use crate::fibre::verdict::FibreVerdict;
-use crate::fibre::verdict::{verdict, AnalysisDirection, FibrePoint, FibrePoints, Thresholds};
+use crate::fibre::verdict::{verdict, AnalysisDirection, FibrePoint, FibrePoints, FibreVerdict, Thresholds};
 use crate::fibre::{inverse_left_jacobian, NEWTON_RTOL, NEWTON_STEPS};
 
 /// The singular configuration whose fibre is traced, in the frame of one task.
