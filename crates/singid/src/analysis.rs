@@ -1,7 +1,7 @@
 //! The identification algorithm for one configuration: SVD and rank, the rotated task, the
 //! partition, `A` and the classification (THEORY.md §2–§7).
 
-use nalgebra::{DMatrix, DVector, Dyn, Matrix6xX, SymmetricEigen};
+use nalgebra::{DMatrix, DVector, Dyn, SymmetricEigen};
 
 use crate::classification::{beyond, definiteness, Classification, Definiteness, TwoSidedCause};
 use crate::cone::ReachableCone;
@@ -29,8 +29,9 @@ use crate::svd::{canonical_sign, Svd};
 ///   scale ([`Derivatives::hessian_scale`]): the term `10 σ_min/σ_1` absorbs the error of
 ///   evaluating them a little off the singular set.
 ///
-/// The floor `ρ = ROUNDING_RTOL · ‖J₆‖_F` is the rounding level of the kinematics, from the
-/// Frobenius norm of the full six-row Jacobian ([`rounding_level`]). Where the task rows or the
+/// The floor `ρ = ROUNDING_RTOL · max(‖J₆‖_F, ℓ)` is the rounding level of the kinematics, from
+/// the Frobenius norm of the full six-row Jacobian and the extent `ℓ` of the chain's positions
+/// ([`rounding_level`]). Where the task rows or the
 /// Hessian vanish identically they are rounding noise, whose own scale (`σ_1`, `h`) says nothing:
 /// an angular-velocity row perpendicular to every joint axis, a tool point on the axis of the
 /// only joint that could move it.
@@ -55,15 +56,29 @@ impl Default for Tolerances {
     }
 }
 
-/// Rounding level of the kinematics relative to the Frobenius norm of the full six-row Jacobian
-/// (see [`Tolerances`]).
+/// Rounding level of the kinematics relative to its scale (see [`rounding_level`]).
 pub const ROUNDING_RTOL: f64 = 64.0 * f64::EPSILON;
 
-/// The floor `ρ = ROUNDING_RTOL · ‖J₆‖_F` of every tolerance, from the full six-row Jacobian
-/// `jacobian6` at the tool point (all rows, whatever the task).
+/// The floor `ρ = ROUNDING_RTOL · max(‖J₆‖_F, ℓ)` of every tolerance, from the Frobenius norm
+/// `jacobian6_norm` of the full six-row Jacobian at the tool point (all rows, whatever the task)
+/// and the extent `ℓ` of the chain ([`ChainState::extent`], metres).
+///
+/// A revolute column `z_j × (p − o_j)` and the Hessian built from it carry the rounding of the
+/// base-frame positions `p` and `o_j`, about `ε ℓ` however small their difference: a tool point
+/// tens of metres from the base, on the axis of the only joint that could move it, has a zero
+/// column computed to `1e-14`, not to `ε ‖J₆‖_F`.
+///
+/// NaN where `jacobian6_norm` is NaN.
+///
+/// [`ChainState::extent`]: crate::ChainState::extent
 #[must_use]
-pub fn rounding_level(jacobian6: &Matrix6xX<f64>) -> f64 {
-    ROUNDING_RTOL * jacobian6.norm()
+pub fn rounding_level(jacobian6_norm: f64, extent: f64) -> f64 {
+    ROUNDING_RTOL
+        * if extent > jacobian6_norm {
+            extent
+        } else {
+            jacobian6_norm
+        }
 }
 
 impl Tolerances {
@@ -318,7 +333,7 @@ impl Robot {
         let svd = Svd::new(&jacobian)?;
         let tol = options.tolerances;
         let sigma1 = svd.sigma_max();
-        let rounding = rounding_level(&derivatives.jacobian6);
+        let rounding = derivatives.rounding_level();
         let rank_tolerance = tol.rank_tolerance(sigma1, rounding);
         let near_singular_threshold = tol.near_singular_threshold(sigma1, rounding);
         let rank = svd.rank(rank_tolerance);
@@ -379,7 +394,7 @@ fn singular_terms(
         analysis.derivatives.hessian_scale(),
         analysis.sigma_min(),
         analysis.svd.sigma_max(),
-        rounding_level(&analysis.derivatives.jacobian6),
+        analysis.derivatives.rounding_level(),
     );
     let lost = m - r;
     let mut theta = Vec::with_capacity(lost);

@@ -133,9 +133,22 @@ pub struct ChainState {
     pub tool: Isometry3<f64>,
 }
 
+impl ChainState {
+    /// The chain's extent `ℓ`: the largest distance from the base origin of a joint origin or
+    /// of the tool point (metres). Positions are computed to about `ε ℓ`.
+    #[must_use]
+    pub fn extent(&self) -> f64 {
+        let tool = self.tool.translation.vector.norm_squared();
+        self.origins
+            .iter()
+            .fold(tool, |m, o| m.max(o.norm_squared()))
+            .sqrt()
+    }
+}
+
 /// [`check_finite`] on values computed from valid input, where a non-finite entry means that
 /// finite lengths or joint values overflowed f64.
-fn check_overflow(what: &str, values: &[f64]) -> Result<()> {
+pub(crate) fn check_overflow(what: &str, values: &[f64]) -> Result<()> {
     if values.iter().all(|v| v.is_finite()) {
         return Ok(());
     }

@@ -33,6 +33,10 @@ pub struct Derivatives {
     pub jacobian6: Matrix6xX<f64>,
     /// Full Hessian, `hessian6[k] = ∂J/∂q_k` (6 × n each).
     pub hessian6: Vec<Matrix6xX<f64>>,
+    /// The chain's extent `ℓ` (metres, [`ChainState::extent`]).
+    ///
+    /// [`ChainState::extent`]: crate::ChainState::extent
+    pub extent: f64,
 }
 
 impl Derivatives {
@@ -70,7 +74,14 @@ impl Derivatives {
             rows,
             jacobian6,
             hessian6,
+            extent: state.extent(),
         })
+    }
+
+    /// The rounding level `ρ` of the kinematics here ([`crate::analysis::rounding_level`]).
+    #[must_use]
+    pub fn rounding_level(&self) -> f64 {
+        crate::analysis::rounding_level(self.jacobian6.norm(), self.extent)
     }
 
     /// The task Jacobian (m × n).

@@ -429,7 +429,7 @@ impl Prober<'_> {
         let sigma = jacobian.clone().singular_values();
         let sigma_max = sigma.max();
         let sigma_min = if self.rows.len() > n { 0.0 } else { sigma.min() };
-        let rounding = rounding_level(&jacobian6);
+        let rounding = rounding_level(jacobian6.norm(), state.extent());
         let tolerances = &self.options.analysis.tolerances;
         let rank_tolerance = tolerances.rank_tolerance(sigma_max, rounding);
         let on_exact_set = sigma_min <= (ON_SET_RTOL * sigma_max).max(rounding);

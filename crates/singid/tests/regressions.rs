@@ -613,3 +613,79 @@ fn batch_leaves_third_order_decisions_in_wide_null_spaces_to_analyze() {
     assert_eq!(corank, 1);
     assert!((sigma - analysis.sigma_min()).abs() <= 1e-12 * analysis.svd.sigma[0]);
 }
+
+/// Fuzzing (`analyze`): a prismatic–prismatic–revolute chain whose tool point lies on the
+/// revolute axis, 80 m out along it, with joint origins tens of metres from the base; position
+/// task, every relative tolerance 0.1. Turning the revolute joint leaves the tool point where it
+/// is, so the regular rows' fibre holds that circle: a self-motion. Its Jacobian column and
+/// Hessian are zero, computed to the rounding of the positions (`ε · 80 m`), and `A_unit` came
+/// out as 1.2e-14 at `q` and −3.1e-14 at `q + 1e-13`, against a floor `64 ε ‖J₆‖_F = 2.5e-14`
+/// that knew nothing of the positions: `analyze` called the second a fold, the batch loop
+/// (2.0e-15) a self-motion. The floor now scales with the chain's extent too.
+#[test]
+fn zero_columns_far_from_the_base_are_rounding_at_the_scale_of_the_positions() {
+    let pose = |[x, y, z, w]: [f64; 4], [tx, ty, tz]: [f64; 3]| {
+        Isometry3::from_parts(
+            nalgebra::Translation3::new(tx, ty, tz),
+            nalgebra::UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(w, x, y, z)),
+        )
+    };
+    let limits = Some(singid::Limits::new(-80.89601082993717, -80.89601082993717).unwrap());
+    let joint = |name: &str, kind, origin, limits| Joint {
+        name: name.into(),
+        kind,
+        origin,
+        axis: Vector3::z_axis(),
+        limits,
+    };
+    let turn = [
+        0.35355339059327645,
+        0.14644660940672893,
+        0.35355339059327645,
+        0.8535533905932711,
+    ];
+    let offset = [-57.20211782878852, -57.2021178287894, -80.89601082993717];
+    let joints = vec![
+        joint(
+            "joint1",
+            JointKind::Prismatic,
+            pose(
+                [-0.3826834323650933, 0.0, 0.0, -0.9238795325112853],
+                [-80.89601082993717, 0.0, 0.0],
+            ),
+            limits,
+        ),
+        joint("joint2", JointKind::Prismatic, pose(turn, offset), limits),
+        joint("joint3", JointKind::Revolute, pose(turn, offset), None),
+    ];
+    // The tool 80.9 m along joint 3's axis (local z).
+    let flange = pose(
+        [0.0, 0.0, -0.3826834323650933, -0.9238795325112853],
+        [0.0, 0.0, -80.89601082993717],
+    );
+    let robot = Robot::new("far", joints, flange).unwrap();
+    let options = AnalysisOptions {
+        task: Some(singid::Task::Position),
+        tolerances: singid::Tolerances {
+            rank_rtol: 0.1,
+            near_singular_rtol: 0.1,
+            zero_rtol: 0.1,
+        },
+        ..AnalysisOptions::default()
+    };
+    let rows = [
+        [-4.042236328125, 5.91845703125, -0.13720703125],
+        [-4.042236328125095, 5.918457031250058, -0.1372070312499164],
+    ];
+    for q in rows {
+        // The premise, from the chain itself: the tool point is on joint 3's axis to rounding.
+        let state = robot.chain_state(&q).unwrap();
+        let arm = state.tool.translation.vector - state.origins[2];
+        assert!(arm.norm() > 80.0);
+        assert!(arm.cross(&state.axes[2]).norm() < 1e-12, "{arm}");
+        let analysis = robot.analyze(&q, &options).unwrap();
+        assert_eq!(analysis.classification.name(), "self_motion", "{q:?}");
+        let (class, ..) = batch_one(&robot, &q, &options).unwrap();
+        assert_eq!(class, analysis.classification.code(), "{q:?}");
+    }
+}

@@ -47,6 +47,8 @@ pub struct ChainPose {
     pub rotation: [[f64; 3]; 3],
     /// The tool point.
     pub position: [f64; 3],
+    /// The chain's extent `ℓ` ([`crate::ChainState::extent`]).
+    pub extent: f64,
 }
 
 /// The chain of a robot with `N` joints.
@@ -124,6 +126,7 @@ impl<const N: usize> FixedChain<N> {
         let pose = ChainPose {
             rotation: chain.rotation.map(|c| c.map(|x| x[0])),
             position: chain.position.map(|x| x[0]),
+            extent: chain.extent2[0].sqrt(),
         };
         if chain.bounded[0] {
             let columns = chain.columns.map(|c| c.map(|x| x[0]));
@@ -237,6 +240,15 @@ impl<const N: usize> FixedChain<N> {
             }
         }
         within(&tool, &mut bounded);
+        // ℓ², in `ChainState::extent`'s order: the tool's, then each origin's.
+        let norm2 = |v: &[[f64; L]; 3], l: usize| v[0][l] * v[0][l] + v[1][l] * v[1][l] + v[2][l] * v[2][l];
+        let mut extent2 = [0.0; L];
+        for l in 0..L {
+            extent2[l] = norm2(&tool, l);
+            for o in &origins {
+                extent2[l] = extent2[l].max(norm2(o, l));
+            }
+        }
         let mut columns = [[zero; 6]; N];
         for j in 0..N {
             let z = axes[j];
@@ -259,6 +271,7 @@ impl<const N: usize> FixedChain<N> {
             columns,
             rotation: r,
             position: tool,
+            extent2,
             bounded,
         }
     }
@@ -273,6 +286,8 @@ pub struct LaneChain<const N: usize, const L: usize> {
     pub rotation: [[[f64; L]; 3]; 3],
     /// The tool point.
     pub position: [[f64; L]; 3],
+    /// The square of the chain's extent `ℓ` ([`crate::ChainState::extent`]).
+    pub extent2: [f64; L],
     /// Whether every position along the chain is within [`MAX_MAGNITUDE`].
     pub bounded: [bool; L],
 }

@@ -39,7 +39,7 @@ use super::self_motion::FibreProblem;
 use super::small::{self, back_transform, jacobi_eigen, row_volume, Extremes, Mat, MAX, ZERO};
 use super::theta::{theta_and_scale, Twists};
 use super::{ConfigResult, Measures};
-use crate::analysis::{condition_number, Tolerances, ROUNDING_RTOL};
+use crate::analysis::{condition_number, rounding_level, Tolerances};
 use crate::classification::{beyond, definiteness, ClassCode, Definiteness};
 use crate::directional;
 use crate::fibre::FibreVerdict;
@@ -78,7 +78,7 @@ struct FibreInput<'a> {
 struct Screen {
     /// `trace(J_t J_tᵀ)`.
     trace: f64,
-    /// `ρ` of [`Tolerances`]: `ROUNDING_RTOL · ‖J₆‖_F`.
+    /// `ρ` of [`Tolerances`] ([`rounding_level`]).
     rounding: f64,
     /// The smallest and the largest eigenvalue of `G`.
     lo: f64,
@@ -305,8 +305,8 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         let mut regular = [false; L];
         for l in 0..L {
             let trace = traces[l];
-            // ρ of `Tolerances`, ROUNDING_RTOL · ‖J₆‖_F.
-            let rounding = ROUNDING_RTOL * norm2[l].sqrt();
+            // ρ of `Tolerances`.
+            let rounding = rounding_level(norm2[l].sqrt(), chain.extent2[l].sqrt());
             let sigma_est = (lo[l].max(0.0) * trace).sqrt();
             let hi_bound = upper[l].min(1.0);
             let near_bound = self

@@ -9,7 +9,6 @@ use nalgebra::{Matrix3, Rotation3, SMatrix, UnitQuaternion, Vector3};
 
 use super::chain::{ChainPose, FixedChain};
 use super::small::{back_transform, Extremes, Mat, MAX, ZERO};
-use crate::analysis::rounding_level;
 use crate::fibre::verdict::{verdict, AnalysisDirection, FibrePoint, FibrePoints, FibreVerdict, Thresholds};
 use crate::fibre::{inverse_left_jacobian, NEWTON_RTOL, NEWTON_STEPS};
 
@@ -335,7 +334,7 @@ pub(crate) fn analysis_problem(along: &AnalysisDirection<'_>) -> Option<FibreVer
             coordinates: &coordinates[..null_basis.ncols()],
             sigma: (analysis.sigma_min(), analysis.svd.sigma_max()),
             zero_tolerance: terms.zero_tolerance,
-            rounding: rounding_level(&analysis.derivatives.jacobian6),
+            rounding: analysis.derivatives.rounding_level(),
         }
         .verdict(&d, &curvature, 1.0)
     }

@@ -7,7 +7,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::{Fibre, TaskMap, SELF_MOTION_OFFSETS};
-use crate::analysis::{rounding_level, Analysis, SingularTerms};
+use crate::analysis::{Analysis, SingularTerms};
 use crate::batch::self_motion::analysis_problem;
 use crate::model::Robot;
 
@@ -231,7 +231,7 @@ pub(crate) fn general_verdict(along: &AnalysisDirection<'_>) -> FibreVerdict {
     let thresholds = Thresholds {
         sigma_min: analysis.sigma_min(),
         zero_tolerance: terms.zero_tolerance,
-        rounding: rounding_level(&analysis.derivatives.jacobian6),
+        rounding: analysis.derivatives.rounding_level(),
     };
     let Ok(map) = TaskMap::new(robot, &analysis.task_rows, analysis.q.as_slice()) else {
         return FibreVerdict::NotSelfMotion;

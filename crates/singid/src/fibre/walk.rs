@@ -795,12 +795,11 @@ mod tests {
         }
     }
 
-    /// A prismatic joint at 1.8e127 m: a step of 0.02 along the self-motion rounds back to the
+    /// A prismatic joint at 1.8e127 m: a step of 0.02 along the fibre rounds back to the
     /// same configuration. The walk used to step in place forever; it now ends, found or not.
     #[test]
     fn a_walk_that_rounding_absorbs_ends() {
         use crate::analysis::AnalysisOptions;
-        use crate::classification::Classification;
         use crate::model::{Joint, JointKind};
         use nalgebra::{Quaternion, Translation3, UnitQuaternion};
         let pose = |t: [f64; 3], [x, y, z, w]: [f64; 4]| {
@@ -867,12 +866,16 @@ mod tests {
             task: Some(crate::kinematics::Task::Rows(rows.clone())),
             ..AnalysisOptions::default()
         };
+        // The revolute column's vx (1.2e111) is the rounding of positions 1.8e127 m out: the
+        // analysis reads both task rows as rounding (rank 0, no self-motion to follow). The
+        // walk is asked to follow the prismatic joint, whose task column is exactly zero, as
+        // it was when that entry counted.
         let analysis = robot.analyze(&q0, &options).unwrap();
-        let Classification::SelfMotion { tangent } = &analysis.classification else {
-            panic!("expected a self-motion, got {:?}", analysis.classification);
-        };
+        assert_eq!(analysis.rank, 0, "{:?}", analysis.classification);
+        let jacobian = robot.jacobian(&q0, crate::kinematics::Frame::Base).unwrap();
+        assert!(rows.iter().all(|&i| jacobian[(i, 1)] == 0.0));
+        let tangent = DVector::from_row_slice(&[0.0, 1.0]);
         let (tx, rx) = std::sync::mpsc::channel();
-        let tangent = tangent.clone();
         std::thread::spawn(move || {
             for target in [[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0], [0.6, 0.8]] {
                 let target = DVector::from_row_slice(&target);

@@ -26,7 +26,7 @@ use std::fmt;
 use std::sync::Arc;
 
 use super::cusp::Cubic;
-use crate::analysis::{Tolerances, ROUNDING_RTOL};
+use crate::analysis::{rounding_level, Tolerances};
 use crate::batch::{
     back_transform, cubic_coefficient, theta_and_scale, Extremes, FixedChain, Lq, Mat, Twists, MAX, ZERO,
 };
@@ -261,10 +261,9 @@ impl<const N: usize> FixedStep for TaskChain<N> {
 
     fn step(&self, q: &[f64], twist: &[f64], band: f64, qdot: &mut [f64]) -> Fixed {
         let m = self.m;
-        let jac = self.chain.jacobian(q);
-        // ρ = ROUNDING_RTOL · ‖J₆‖_F, the floor of the band (`rounding_level`); NaN where the
-        // chain declined the configuration.
-        let rounding = ROUNDING_RTOL * jac.norm();
+        let (pose, jac) = self.chain.pose_and_jacobian(q);
+        // ρ, the floor of the band; NaN where the chain declined the configuration.
+        let rounding = rounding_level(jac.norm(), pose.extent);
         let mut jt: Mat = ZERO;
         for i in 0..m {
             for j in 0..N {

@@ -41,7 +41,7 @@ use crate::analysis::{rounding_level, symmetric_eigen, Tolerances};
 use crate::cone::{ConeReach, ReachableCone};
 use crate::error::{check_positive, check_task_vector, Error, Result};
 use crate::fibre::{follow_self_motion, within_limits, OnStack};
-use crate::kinematics::Task;
+use crate::kinematics::{base_jacobian, check_overflow, Task};
 use crate::model::Robot;
 use crate::second_order::{symmetric_part, Derivatives};
 use crate::svd::{canonical_sign, Svd};
@@ -676,10 +676,13 @@ impl Servo {
                 )?
             }
             fixed::Fixed::General => {
-                let jacobian6 = self.robot.jacobian(q, crate::Frame::Base)?;
+                let state = self.robot.chain_state(q)?;
+                let jacobian6 = base_jacobian(&self.robot, &state);
+                check_overflow("Jacobian", jacobian6.as_slice())?;
                 let jacobian = DMatrix::from_fn(m, n, |i, j| jacobian6[(self.rows[i], j)]);
                 let svd = Svd::new(&jacobian)?;
-                self.resolve(q, &jacobian6, &svd, &DVector::from_column_slice(twist), qdot)?
+                let rounding = rounding_level(jacobian6.norm(), state.extent());
+                self.resolve(q, rounding, &svd, &DVector::from_column_slice(twist), qdot)?
             }
         };
         let (scale, limit) = self.limit(q, qdot, dt);
@@ -703,14 +706,13 @@ impl Servo {
     fn resolve(
         &mut self,
         q: &[f64],
-        jacobian6: &nalgebra::Matrix6xX<f64>,
+        rounding: f64,
         svd: &Svd,
         v: &DVector<f64>,
         out: &mut [f64],
     ) -> Result<ServoStatus> {
         let (m, n) = (self.rows.len(), self.robot.dof());
         let sigma1 = svd.sigma_max();
-        let rounding = rounding_level(jacobian6);
         let band = (self.options.band * sigma1).max(rounding);
         let lost = svd.sigma.iter().filter(|&&s| s <= band).count();
         let mut regular = DVector::zeros(n);
