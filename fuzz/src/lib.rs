@@ -11,7 +11,6 @@ use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
 use arbitrary::{Result, Unstructured};
 use nalgebra::{DMatrix, DVector, Isometry3, Vector3};
-use singid::analysis::rounding_level;
 use singid::batch::{self, BatchResults};
 use singid::{
     catalog, AccelerationRoots, Analysis, AnalysisOptions, ClassCode, Classification, DhConvention, DhRow,
@@ -666,7 +665,7 @@ fn exercise_batch(
                 // Both are exact to the rounding of the Jacobian's entries (ρ of `Tolerances`),
                 // which is all there is of a row that nearly vanishes.
                 let scale = a.svd.sigma_max();
-                let rounding = rounding_level(&a.derivatives.jacobian6);
+                let rounding = a.derivatives.rounding_level();
                 assert!(
                     (sigma - a.sigma_min()).abs() <= 1e-8 * scale + 1e-6 * a.sigma_min() + 10.0 * rounding,
                     "batch sigma_min {sigma} against analyze {} (sigma_1 {scale}, rounding {rounding})",
