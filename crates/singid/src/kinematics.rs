@@ -134,15 +134,13 @@ pub struct ChainState {
 }
 
 impl ChainState {
-    /// The chain's extent `ℓ`: the largest distance from the base origin of a joint origin or
-    /// of the tool point (metres). Positions are computed to about `ε ℓ`.
+    /// The chain's extent `ℓ`: the largest absolute coordinate of a joint origin or of the tool
+    /// point in the base frame (metres; finite for finite positions). Positions are computed to
+    /// about `ε ℓ`.
     #[must_use]
     pub fn extent(&self) -> f64 {
-        let tool = self.tool.translation.vector.norm_squared();
-        self.origins
-            .iter()
-            .fold(tool, |m, o| m.max(o.norm_squared()))
-            .sqrt()
+        let tool = self.tool.translation.vector.amax();
+        self.origins.iter().fold(tool, |m, o| m.max(o.amax()))
     }
 }
 

@@ -126,7 +126,7 @@ impl<const N: usize> FixedChain<N> {
         let pose = ChainPose {
             rotation: chain.rotation.map(|c| c.map(|x| x[0])),
             position: chain.position.map(|x| x[0]),
-            extent: chain.extent2[0].sqrt(),
+            extent: chain.extent[0],
         };
         if chain.bounded[0] {
             let columns = chain.columns.map(|c| c.map(|x| x[0]));
@@ -240,13 +240,13 @@ impl<const N: usize> FixedChain<N> {
             }
         }
         within(&tool, &mut bounded);
-        // ℓ², in `ChainState::extent`'s order: the tool's, then each origin's.
-        let norm2 = |v: &[[f64; L]; 3], l: usize| v[0][l] * v[0][l] + v[1][l] * v[1][l] + v[2][l] * v[2][l];
-        let mut extent2 = [0.0; L];
-        for l in 0..L {
-            extent2[l] = norm2(&tool, l);
-            for o in &origins {
-                extent2[l] = extent2[l].max(norm2(o, l));
+        // ℓ, the largest absolute coordinate of the tool point and of the joint origins.
+        let mut extent = [0.0_f64; L];
+        for point in std::iter::once(&tool).chain(&origins) {
+            for x in point {
+                for l in 0..L {
+                    extent[l] = extent[l].max(x[l].abs());
+                }
             }
         }
         let mut columns = [[zero; 6]; N];
@@ -271,7 +271,7 @@ impl<const N: usize> FixedChain<N> {
             columns,
             rotation: r,
             position: tool,
-            extent2,
+            extent,
             bounded,
         }
     }
@@ -286,8 +286,8 @@ pub struct LaneChain<const N: usize, const L: usize> {
     pub rotation: [[[f64; L]; 3]; 3],
     /// The tool point.
     pub position: [[f64; L]; 3],
-    /// The square of the chain's extent `ℓ` ([`crate::ChainState::extent`]).
-    pub extent2: [f64; L],
+    /// The chain's extent `ℓ` ([`crate::ChainState::extent`]).
+    pub extent: [f64; L],
     /// Whether every position along the chain is within [`MAX_MAGNITUDE`].
     pub bounded: [bool; L],
 }

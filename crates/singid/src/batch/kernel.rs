@@ -306,7 +306,7 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         for l in 0..L {
             let trace = traces[l];
             // ρ of `Tolerances`.
-            let rounding = rounding_level(norm2[l].sqrt(), chain.extent2[l].sqrt());
+            let rounding = rounding_level(norm2[l].sqrt(), chain.extent[l]);
             let sigma_est = (lo[l].max(0.0) * trace).sqrt();
             let hi_bound = upper[l].min(1.0);
             let near_bound = self
