@@ -30,6 +30,8 @@ pub struct TaskMap<'a> {
     robot: &'a Robot,
     rows: Vec<usize>,
     reference: Isometry3<f64>,
+    /// The chain's extent `ℓ` at `q₀` ([`crate::ChainState::extent`]).
+    extent: f64,
 }
 
 /// `[a]×`, the cross-product matrix.
@@ -57,11 +59,18 @@ impl<'a> TaskMap<'a> {
     /// # Errors
     /// The errors of [`Robot::fk`] for a bad `q0`.
     pub fn new(robot: &'a Robot, rows: &[usize], q0: &[f64]) -> Result<Self> {
+        let state = robot.chain_state(q0)?;
         Ok(Self {
             robot,
             rows: rows.to_vec(),
-            reference: robot.fk(q0)?,
+            reference: state.tool,
+            extent: state.extent(),
         })
+    }
+
+    /// The chain's extent `ℓ` at `q₀` (metres, [`crate::ChainState::extent`]).
+    pub(crate) fn extent(&self) -> f64 {
+        self.extent
     }
 
     /// Six rows `[p(q) − p(q₀); φ(q)]` and the rotation vector `φ` for the tool pose `pose`.
@@ -107,6 +116,16 @@ impl<'a> TaskMap<'a> {
 /// stop.
 pub(crate) const NEWTON_STEPS: usize = 30;
 pub(crate) const NEWTON_RTOL: f64 = 1e-14;
+
+/// Newton's residual floor for a chain of extent `ℓ`, relative to `ℓ`: the positions, and so
+/// the task map's differences, carry a rounding of a few `ε ℓ` ([`crate::analysis::rounding_level`]).
+pub(crate) const NEWTON_POSITION_RTOL: f64 = 16.0 * f64::EPSILON;
+
+/// The residual at which Newton's method on a fibre stops: `NEWTON_RTOL σ₁`, or the rounding of
+/// the positions `NEWTON_POSITION_RTOL ℓ` where the chain lies far from the base origin.
+pub(crate) fn newton_floor(sigma_max: f64, extent: f64) -> f64 {
+    (NEWTON_RTOL * sigma_max.max(f64::MIN_POSITIVE)).max(NEWTON_POSITION_RTOL * extent)
+}
 
 /// The fibre `{q : H f(q) = 0}` of the held rows `H f` (`H`: r × m, orthonormal rows) through
 /// `q₀`, parametrised by the coordinates `Cᵀ(q − q₀)` along `p = n − r` orthonormal columns `C`
@@ -163,7 +182,7 @@ impl<'a> Fibre<'a> {
         let mut q = start.unwrap_or_else(|| &self.q0 + &self.coordinates * offset);
         let mut system = DMatrix::zeros(n, n);
         system.rows_mut(r, n - r).copy_from(&self.coordinates.transpose());
-        let floor = NEWTON_RTOL * self.scale.max(f64::MIN_POSITIVE);
+        let floor = newton_floor(self.scale, self.map.extent);
         let mut previous = f64::INFINITY;
         for _ in 0..NEWTON_STEPS {
             let (value, jac) = self.map.value_and_jacobian(q.as_slice()).ok()?;

@@ -129,6 +129,57 @@ fn every_catalog_robot_batch_equals_analyze() {
     }
 }
 
+/// A robot's classes do not depend on where its base stands. The UR5's elbow (θ₃ = 0, folds)
+/// and wrist (θ₅ = 0, self-motions) configurations, its random ones and the PUMA 560's and
+/// Panda's, with the base moved 10 km and 100 km from the base frame's origin (and turned):
+/// the batch loop and `analyze` give the classes of the robot at the origin. The positions are
+/// computed to about `ε · 1e5 m = 2e-11 m` there; the tolerances and Newton's residual on the
+/// fibre follow that rounding.
+#[test]
+fn classes_do_not_depend_on_where_the_base_stands() {
+    let mut rng = StdRng::seed_from_u64(3);
+    let options = AnalysisOptions::default();
+    for robot in [catalog::ur5(), catalog::puma560(), catalog::panda()] {
+        let n = robot.dof();
+        let qs = configurations(&robot, &[2, 4], &mut rng);
+        let classes = |robot: &Robot| {
+            let mut out = BatchResults::new(qs.len() / n, 6);
+            batch::classify(robot, &qs, &options, out.view()).unwrap();
+            let analyzed: Vec<u8> = qs
+                .chunks(n)
+                .map(|q| robot.analyze(q, &options).unwrap().classification.code())
+                .collect();
+            (out.class, analyzed)
+        };
+        let (batch_here, here) = classes(&robot);
+        assert_eq!(batch_here, here, "{}", robot.name());
+        let mut seen = [0usize; Classification::NAMES.len()];
+        for &c in &here {
+            seen[usize::from(c)] += 1;
+        }
+        for distance in [1e4, 1e5] {
+            let placement = nalgebra::Isometry3::new(
+                nalgebra::Vector3::new(distance, -0.6 * distance, 0.3 * distance),
+                nalgebra::Vector3::new(0.3, -0.2, 0.1),
+            );
+            let far = robot.clone().with_base(placement * robot.base()).unwrap();
+            let (batch_there, there) = classes(&far);
+            for (i, q) in qs.chunks(n).enumerate() {
+                assert_eq!(
+                    (batch_there[i], there[i]),
+                    (here[i], here[i]),
+                    "{} at {distance} m, {q:?}",
+                    robot.name()
+                );
+            }
+        }
+        if robot.name() == "ur5" {
+            let count = |name: &str| seen[Classification::NAMES.iter().position(|&c| c == name).unwrap()];
+            assert!(count("fold") >= 50 && count("self_motion") >= 50, "{seen:?}");
+        }
+    }
+}
+
 /// 400 random configurations of `robot` with joint `joint` at zero: at least 390 of them of the
 /// class `class`, at most 4 handed to `analyze`, and every one as `analyze` says.
 fn decided_in_the_loop(robot: &Robot, joint: usize, class: &str, seed: u64) {

@@ -10,7 +10,7 @@ use nalgebra::{Matrix3, Rotation3, SMatrix, UnitQuaternion, Vector3};
 use super::chain::{ChainPose, FixedChain};
 use super::small::{back_transform, Extremes, Mat, MAX, ZERO};
 use crate::fibre::verdict::{verdict, AnalysisDirection, FibrePoint, FibrePoints, FibreVerdict, Thresholds};
-use crate::fibre::{inverse_left_jacobian, NEWTON_RTOL, NEWTON_STEPS};
+use crate::fibre::{inverse_left_jacobian, newton_floor, NEWTON_STEPS};
 
 /// The singular configuration whose fibre is traced, in the frame of one task.
 #[derive(Debug, Clone, Copy)]
@@ -239,7 +239,7 @@ impl<const N: usize, const M: usize> FibrePoints for StackFibre<'_, N, M> {
         let m = self.rows();
         let r = problem.held.len();
         let ns = problem.coordinates.len();
-        let floor = NEWTON_RTOL * problem.sigma.1.max(f64::MIN_POSITIVE);
+        let floor = newton_floor(problem.sigma.1, self.reference.extent);
         let mut previous = f64::INFINITY;
         let mut q = start;
         let mut system: Mat = ZERO;

@@ -12,7 +12,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::{TaskMap, NEWTON_RTOL, NEWTON_STEPS};
+use super::{newton_floor, TaskMap, NEWTON_STEPS};
 use crate::analysis::Tolerances;
 use crate::batch::self_motion::{map_jacobian, task_map};
 use crate::batch::{ChainPose, FixedChain, Lq, Mat, ZERO};
@@ -460,7 +460,7 @@ fn walk_on_stack<const N: usize>(
     let Some((origin, sigma_max, _)) = curve.point(q, &map_jacobian(&jac, &phi), None) else {
         return OnStack::Declined;
     };
-    curve.floor = NEWTON_RTOL * sigma_max.max(f64::MIN_POSITIVE);
+    curve.floor = newton_floor(sigma_max, reference.extent);
     walk(&curve, &origin, start, target, within).map_or(OnStack::Unreached, OnStack::Reached)
 }
 
@@ -484,7 +484,7 @@ struct StackCurve<'a, const N: usize> {
     rows: [usize; 6],
     m: usize,
     reference: ChainPose,
-    /// Newton's residual floor, `NEWTON_RTOL σ₁(q₀)`.
+    /// Newton's residual floor ([`newton_floor`] at `q₀`).
     floor: f64,
     tol: &'a Tolerances,
 }
@@ -611,7 +611,7 @@ fn walk_on_dynamic(
     let start_v = DVector::from_column_slice(start);
     let origin = WalkPoint::new(DVector::from_column_slice(q0), &svd0, (&start_v, &lost0));
     let curve = DynamicCurve {
-        floor: NEWTON_RTOL * svd0.sigma_max().max(f64::MIN_POSITIVE),
+        floor: newton_floor(svd0.sigma_max(), map.extent()),
         map,
         tol,
     };
