@@ -30,6 +30,19 @@ fn batch_one(
     ))
 }
 
+/// The position task with every relative tolerance at 0.1, as two fuzz inputs had them.
+fn position_task_coarse_tolerances() -> AnalysisOptions {
+    AnalysisOptions {
+        task: Some(singid::Task::Position),
+        tolerances: singid::Tolerances {
+            rank_rtol: 0.1,
+            near_singular_rtol: 0.1,
+            zero_rtol: 0.1,
+        },
+        ..AnalysisOptions::default()
+    }
+}
+
 /// The UR5 at its elbow singularity (θ₃ = 0): a fold.
 const UR5_ELBOW: [f64; 6] = [0.3, -1.0, 0.0, 0.4, 1.1, 0.2];
 
@@ -486,15 +499,7 @@ fn batch_refuses_what_analyze_refuses_when_huge_terms_cancel() {
         [0.0, 0.0, -0.000244140625],
     );
     let robot = Robot::new("far", joints, flange).unwrap();
-    let options = AnalysisOptions {
-        task: Some(singid::Task::Position),
-        tolerances: singid::Tolerances {
-            rank_rtol: 0.1,
-            near_singular_rtol: 0.1,
-            zero_rtol: 0.1,
-        },
-        ..AnalysisOptions::default()
-    };
+    let options = position_task_coarse_tolerances();
     let q = [std::f64::consts::TAU, -f64::MAX, -7.01806640625, -0.000244140625];
     let e = robot.analyze(&q, &options).unwrap_err();
     assert!(e.to_string().contains("tool position"), "{e}");
@@ -664,15 +669,7 @@ fn zero_columns_far_from_the_base_are_rounding_at_the_scale_of_the_positions() {
         [0.0, 0.0, -80.89601082993717],
     );
     let robot = Robot::new("far", joints, flange).unwrap();
-    let options = AnalysisOptions {
-        task: Some(singid::Task::Position),
-        tolerances: singid::Tolerances {
-            rank_rtol: 0.1,
-            near_singular_rtol: 0.1,
-            zero_rtol: 0.1,
-        },
-        ..AnalysisOptions::default()
-    };
+    let options = position_task_coarse_tolerances();
     let rows = [
         [-4.042236328125, 5.91845703125, -0.13720703125],
         [-4.042236328125095, 5.918457031250058, -0.1372070312499164],
