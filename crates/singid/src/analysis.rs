@@ -31,10 +31,9 @@ use crate::svd::{canonical_sign, Svd};
 ///
 /// The floor `ρ = ROUNDING_RTOL · max(‖J₆‖_F, ℓ)` is the rounding level of the kinematics, from
 /// the Frobenius norm of the full six-row Jacobian and the extent `ℓ` of the chain's positions
-/// ([`rounding_level`]). Where the task rows or the
-/// Hessian vanish identically they are rounding noise, whose own scale (`σ_1`, `h`) says nothing:
-/// an angular-velocity row perpendicular to every joint axis, a tool point on the axis of the
-/// only joint that could move it.
+/// ([`rounding_level`]). Where the task rows or the Hessian vanish identically they are rounding
+/// noise, whose own scale (`σ_1`, `h`) says nothing: an angular-velocity row perpendicular to
+/// every joint axis, a tool point on the axis of the only joint that could move it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Tolerances {
     /// Relative rank tolerance, in `(0, 1)`; default `1e-4`.
