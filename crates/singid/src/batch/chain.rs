@@ -240,12 +240,15 @@ impl<const N: usize> FixedChain<N> {
             }
         }
         within(&tool, &mut bounded);
-        // ℓ, the largest absolute coordinate of the tool point and of the joint origins.
+        // ℓ, the largest absolute coordinate of the tool point and of the joint origins (a
+        // comparison, one instruction, where `f64::max` also orders NaN: NaN positions are
+        // out of `bounded`).
         let mut extent = [0.0_f64; L];
         for point in std::iter::once(&tool).chain(&origins) {
             for x in point {
                 for l in 0..L {
-                    extent[l] = extent[l].max(x[l].abs());
+                    let a = x[l].abs();
+                    extent[l] = if a > extent[l] { a } else { extent[l] };
                 }
             }
         }
