@@ -62,6 +62,15 @@ fn group(c: &mut Criterion, name: &str, robot: &Robot, set: &[Vec<f64>], singula
     });
     if singular {
         let options = AnalysisOptions::default();
+        // One configuration at a time, as `analyze` is called: the loop prepared once.
+        let classifier = batch::Classifier::new(robot, &options).expect("valid options");
+        g.bench_function("singid_classifier_one_at_a_time", |b| {
+            b.iter(|| {
+                set.iter()
+                    .map(|q| u64::from(classifier.classify(black_box(q)).expect("valid").class))
+                    .sum::<u64>()
+            });
+        });
         g.bench_function("singid_analyze", |b| {
             b.iter(|| {
                 set.iter()

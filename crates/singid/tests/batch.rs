@@ -47,8 +47,35 @@ fn compare(robot: &Robot, qs: &[f64]) {
         out.sigma_min.iter().map(|s| s.to_bits()).collect::<Vec<_>>(),
         par.sigma_min.iter().map(|s| s.to_bits()).collect::<Vec<_>>()
     );
+    let classifier = batch::Classifier::new(robot, &options).unwrap();
     let mut seen = [0usize; Classification::NAMES.len()];
     for (i, q) in qs.chunks(n).enumerate() {
+        // One at a time, the same bits as in the batch.
+        let one = classifier.classify(q).unwrap();
+        assert_eq!(
+            (
+                one.class,
+                one.corank,
+                one.sigma_min.to_bits(),
+                one.a_unit.to_bits()
+            ),
+            (
+                out.class[i],
+                out.corank[i],
+                out.sigma_min[i].to_bits(),
+                out.a_unit[i].to_bits()
+            ),
+            "{} at {q:?}",
+            robot.name()
+        );
+        assert_eq!(one.manipulability.to_bits(), out.manipulability[i].to_bits());
+        assert_eq!(one.condition_number.to_bits(), out.condition_number[i].to_bits());
+        for r in 0..m {
+            assert_eq!(
+                one.feasible_direction[r].to_bits(),
+                out.feasible_direction[i * m + r].to_bits()
+            );
+        }
         let analysis = robot.analyze(q, &options).unwrap();
         let expected = ConfigResult::from_analysis(&analysis);
         let sigma1 = analysis.svd.sigma_max();
@@ -233,6 +260,24 @@ fn bad_rows_and_lengths_are_errors() {
     )
     .unwrap_err();
     assert!(matches!(err, singid::Error::InvalidParameter { .. }), "{err}");
+    // One at a time: the same checks.
+    let options = AnalysisOptions::default();
+    let classifier = batch::Classifier::new(&robot, &options).unwrap();
+    let err = classifier.classify(&qs[6..]).unwrap_err();
+    assert!(matches!(err, singid::Error::NonFinite { .. }), "{err}");
+    let err = classifier.classify(&qs[..5]).unwrap_err();
+    assert!(matches!(err, singid::Error::Shape { .. }), "{err}");
+    let bad = AnalysisOptions {
+        tolerances: singid::Tolerances {
+            rank_rtol: 2.0,
+            ..singid::Tolerances::default()
+        },
+        ..AnalysisOptions::default()
+    };
+    assert!(matches!(
+        batch::Classifier::new(&robot, &bad),
+        Err(singid::Error::InvalidParameter { .. })
+    ));
 }
 
 /// `within_limits` and `limit_violations` agree with the limits read joint by joint.

@@ -365,6 +365,57 @@ impl<'a> Prepared<'a> {
     }
 }
 
+/// The batch loop prepared once for one robot and its options, for configurations that come one
+/// at a time (a planner's states, a controller's cycles): each gets what [`classify`] would
+/// write for it, the same bits, without the preparation per call or `analyze`'s matrices.
+///
+/// ```
+/// use singid::{batch::Classifier, catalog, AnalysisOptions};
+/// let robot = catalog::ur5();
+/// let options = AnalysisOptions::default();
+/// let classifier = Classifier::new(&robot, &options)?;
+/// let elbow = classifier.classify(&[0.3, -1.0, 0.0, 0.4, 1.1, 0.2])?;
+/// assert_eq!(elbow.class, 2); // fold
+/// assert_eq!(classifier.classify(&[0.1, -1.2, 1.3, 0.3, 0.9, -0.4])?.class, 0); // regular
+/// # Ok::<(), singid::Error>(())
+/// ```
+pub struct Classifier<'a> {
+    prepared: Prepared<'a>,
+}
+
+impl<'a> Classifier<'a> {
+    /// The loop for `robot` under `options`.
+    ///
+    /// # Errors
+    /// The errors of [`Robot::analyze`] for bad options.
+    pub fn new(robot: &'a Robot, options: &'a AnalysisOptions) -> Result<Self> {
+        Ok(Self {
+            prepared: Prepared::new(robot, options)?,
+        })
+    }
+
+    /// The result for the configuration `q` (length n), as [`classify`] gives it; its
+    /// `feasible_direction` holds the task's m entries first.
+    ///
+    /// # Errors
+    /// [`Error::Shape`] or [`Error::NonFinite`] for a bad `q`, and the errors of
+    /// [`Robot::analyze`] where the general analysis decides.
+    pub fn classify(&self, q: &[f64]) -> Result<ConfigResult> {
+        self.prepared.robot.check_q(q)?;
+        Ok(self.prepared.classify(q)?.0)
+    }
+
+    /// [`classify`] of the rows of `qs` with this preparation.
+    ///
+    /// # Errors
+    /// As [`classify`].
+    pub fn classify_into(&self, qs: &[f64], out: BatchOutput<'_>) -> Result<BatchSummary> {
+        check_lengths(self.prepared.robot, self.prepared.m, qs, &out)?;
+        let mut out = out;
+        self.prepared.run(qs, 0, &mut out)
+    }
+}
+
 fn check_lengths(robot: &Robot, m: usize, qs: &[f64], out: &BatchOutput<'_>) -> Result<usize> {
     let n = robot.dof();
     if qs.len() % n != 0 {
@@ -426,10 +477,7 @@ pub fn classify(
     options: &AnalysisOptions,
     out: BatchOutput<'_>,
 ) -> Result<BatchSummary> {
-    let prepared = Prepared::new(robot, options)?;
-    check_lengths(robot, prepared.m, qs, &out)?;
-    let mut out = out;
-    prepared.run(qs, 0, &mut out)
+    Classifier::new(robot, options)?.classify_into(qs, out)
 }
 
 /// [`classify`] with the groups run at `level` instead of the widest level the machine has
