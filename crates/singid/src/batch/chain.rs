@@ -47,8 +47,6 @@ pub struct ChainPose {
     pub rotation: [[f64; 3]; 3],
     /// The tool point.
     pub position: [f64; 3],
-    /// The chain's extent `ℓ` ([`crate::ChainState::extent`]).
-    pub extent: f64,
 }
 
 /// The chain of a robot with `N` joints.
@@ -121,12 +119,31 @@ impl<const N: usize> FixedChain<N> {
     /// constant factor on the right: `R(q) R(q₀)ᵀ` is the tool's.
     #[inline(always)]
     pub fn pose_and_jacobian(&self, q: &[f64]) -> (ChainPose, SMatrix<f64, 6, N>) {
+        Self::pose_of(&self.one(q))
+    }
+
+    /// [`Self::pose_and_jacobian`] and the chain's extent `ℓ` at `q`
+    /// ([`crate::ChainState::extent`]), for the rounding level there.
+    #[inline(always)]
+    pub fn pose_jacobian_and_extent(&self, q: &[f64]) -> (ChainPose, SMatrix<f64, 6, N>, f64) {
+        let chain = self.one(q);
+        let (pose, jac) = Self::pose_of(&chain);
+        (pose, jac, chain.extent()[0])
+    }
+
+    /// The one-lane chain at `q`.
+    #[inline(always)]
+    fn one(&self, q: &[f64]) -> LaneChain<N, 1> {
         let angles: [[f64; 1]; N] = std::array::from_fn(|j| [q[j]]);
-        let chain = self.lanes(&angles);
+        self.lanes(&angles)
+    }
+
+    /// The pose and the Jacobian (all NaN unless bounded) of a one-lane chain.
+    #[inline(always)]
+    fn pose_of(chain: &LaneChain<N, 1>) -> (ChainPose, SMatrix<f64, 6, N>) {
         let pose = ChainPose {
             rotation: chain.rotation.map(|c| c.map(|x| x[0])),
             position: chain.position.map(|x| x[0]),
-            extent: chain.extent[0],
         };
         if chain.bounded[0] {
             let columns = chain.columns.map(|c| c.map(|x| x[0]));
@@ -240,18 +257,6 @@ impl<const N: usize> FixedChain<N> {
             }
         }
         within(&tool, &mut bounded);
-        // ℓ, the largest absolute coordinate of the tool point and of the joint origins (a
-        // comparison, one instruction, where `f64::max` also orders NaN: NaN positions are
-        // out of `bounded`).
-        let mut extent = [0.0_f64; L];
-        for point in std::iter::once(&tool).chain(&origins) {
-            for x in point {
-                for l in 0..L {
-                    let a = x[l].abs();
-                    extent[l] = if a > extent[l] { a } else { extent[l] };
-                }
-            }
-        }
         let mut columns = [[zero; 6]; N];
         for j in 0..N {
             let z = axes[j];
@@ -274,7 +279,7 @@ impl<const N: usize> FixedChain<N> {
             columns,
             rotation: r,
             position: tool,
-            extent,
+            origins,
             bounded,
         }
     }
@@ -289,10 +294,29 @@ pub struct LaneChain<const N: usize, const L: usize> {
     pub rotation: [[[f64; L]; 3]; 3],
     /// The tool point.
     pub position: [[f64; L]; 3],
-    /// The chain's extent `ℓ` ([`crate::ChainState::extent`]).
-    pub extent: [f64; L],
+    /// The joint origins `o_j` (base frame): `origins[j][coordinate][lane]`.
+    pub origins: [[[f64; L]; 3]; N],
     /// Whether every position along the chain is within [`MAX_MAGNITUDE`].
     pub bounded: [bool; L],
+}
+
+impl<const N: usize, const L: usize> LaneChain<N, L> {
+    /// The chain's extent `ℓ` ([`crate::ChainState::extent`]): the largest absolute coordinate
+    /// of the tool point and of the joint origins, lane by lane. A comparison, one instruction,
+    /// where `f64::max` also orders NaN: NaN positions are out of `bounded`.
+    #[inline(always)]
+    pub fn extent(&self) -> [f64; L] {
+        let mut extent = [0.0_f64; L];
+        for point in std::iter::once(&self.position).chain(&self.origins) {
+            for x in point {
+                for l in 0..L {
+                    let a = x[l].abs();
+                    extent[l] = if a > extent[l] { a } else { extent[l] };
+                }
+            }
+        }
+        extent
+    }
 }
 
 #[cfg(test)]

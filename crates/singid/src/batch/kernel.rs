@@ -303,10 +303,11 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
         // them at σ_1.
         let mut screens = [Screen::default(); L];
         let mut regular = [false; L];
+        let extent = chain.extent();
         for l in 0..L {
             let trace = traces[l];
             // ρ of `Tolerances`.
-            let rounding = rounding_level(norm2[l].sqrt(), chain.extent[l]);
+            let rounding = rounding_level(norm2[l].sqrt(), extent[l]);
             let sigma_est = (lo[l].max(0.0) * trace).sqrt();
             let hi_bound = upper[l].min(1.0);
             let near_bound = self

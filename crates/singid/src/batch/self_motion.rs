@@ -156,7 +156,7 @@ impl<const N: usize> FibreProblem<'_, N> {
     /// The verdict of [`crate::fibre::verdict`] on these stack arrays: along the unit null
     /// direction `dir` with the fibre's curvature `curvature` there, with the band `band ≥ 1`.
     pub fn verdict(&self, dir: &[f64; N], curvature: &[f64; N], band: f64) -> FibreVerdict {
-        let (reference, jac0) = self.chain.pose_and_jacobian(&self.q0);
+        let (reference, jac0, extent) = self.chain.pose_jacobian_and_extent(&self.q0);
         if jac0[(0, 0)].is_nan() {
             return FibreVerdict::Uncertain;
         }
@@ -170,6 +170,7 @@ impl<const N: usize> FibreProblem<'_, N> {
                 problem: self,
                 reference,
                 jac0,
+                extent,
             };
             verdict(&fibre, dir, curvature, band, &thresholds)
         } else {
@@ -177,6 +178,7 @@ impl<const N: usize> FibreProblem<'_, N> {
                 problem: self,
                 reference,
                 jac0,
+                extent,
             };
             verdict(&fibre, dir, curvature, band, &thresholds)
         }
@@ -189,6 +191,8 @@ struct StackFibre<'a, const N: usize, const M: usize> {
     problem: &'a FibreProblem<'a, N>,
     reference: ChainPose,
     jac0: SMatrix<f64, 6, N>,
+    /// The chain's extent `ℓ` at `q₀`, for Newton's residual floor.
+    extent: f64,
 }
 
 impl<const N: usize, const M: usize> StackFibre<'_, N, M> {
@@ -239,7 +243,7 @@ impl<const N: usize, const M: usize> FibrePoints for StackFibre<'_, N, M> {
         let m = self.rows();
         let r = problem.held.len();
         let ns = problem.coordinates.len();
-        let floor = newton_floor(problem.sigma.1, self.reference.extent);
+        let floor = newton_floor(problem.sigma.1, self.extent);
         let mut previous = f64::INFINITY;
         let mut q = start;
         let mut system: Mat = ZERO;

@@ -442,7 +442,7 @@ fn walk_on_stack<const N: usize>(
     }
     let mut q = [0.0; N];
     q.copy_from_slice(q0);
-    let (reference, jac) = chain.pose_and_jacobian(&q);
+    let (reference, jac, extent) = chain.pose_jacobian_and_extent(&q);
     if jac[(0, 0)].is_nan() {
         return OnStack::Declined;
     }
@@ -460,7 +460,7 @@ fn walk_on_stack<const N: usize>(
     let Some((origin, sigma_max, _)) = curve.point(q, &map_jacobian(&jac, &phi), None) else {
         return OnStack::Declined;
     };
-    curve.floor = newton_floor(sigma_max, reference.extent);
+    curve.floor = newton_floor(sigma_max, extent);
     walk(&curve, &origin, start, target, within).map_or(OnStack::Unreached, OnStack::Reached)
 }
 

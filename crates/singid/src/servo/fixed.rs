@@ -261,9 +261,9 @@ impl<const N: usize> FixedStep for TaskChain<N> {
 
     fn step(&self, q: &[f64], twist: &[f64], band: f64, qdot: &mut [f64]) -> Fixed {
         let m = self.m;
-        let (pose, jac) = self.chain.pose_and_jacobian(q);
+        let (_, jac, extent) = self.chain.pose_jacobian_and_extent(q);
         // ρ, the floor of the band; NaN where the chain declined the configuration.
-        let rounding = rounding_level(jac.norm(), pose.extent);
+        let rounding = rounding_level(jac.norm(), extent);
         let mut jt: Mat = ZERO;
         for i in 0..m {
             for j in 0..N {
