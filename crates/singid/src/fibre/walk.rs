@@ -150,9 +150,27 @@ impl<T> OnStack<T> {
     }
 }
 
+/// One sense of a walk under way: its last accepted point, the arc walked to it, the next
+/// step's length, the largest map residual met and the alignment at the start.
+struct Leg<P> {
+    sign: f64,
+    point: P,
+    walked: f64,
+    h: f64,
+    drift: f64,
+    initial: f64,
+    /// Whether the sense has ended: its sign change found, or its step shrunk past the least.
+    ended: bool,
+}
+
 /// The walk of [`follow_self_motion`] from `origin` along `±start` (unit) toward the unit task
 /// direction `target`, every accepted point inside `within`; `None` where neither sense gets
 /// there.
+///
+/// The two senses advance in turn, the one that has walked less first, and a sense stops once
+/// it has walked as far as the other's sign change: the cost is about twice the shorter walk.
+/// Each sense's steps do not depend on the other's, so the result is that of walking one sense
+/// after the other (`+start` kept on equal arcs).
 fn walk<C: Curve>(
     curve: &C,
     origin: &C::Point,
@@ -161,62 +179,96 @@ fn walk<C: Curve>(
     within: &dyn Fn(&[f64]) -> bool,
 ) -> Option<Walked<C::Point>> {
     let alignment = |p: &C::Point| dot(C::parts(p).2, target);
+    let mut legs = [1.0, -1.0].map(|sign| {
+        let point = C::with_tangent(origin, start, sign);
+        Leg {
+            sign,
+            initial: alignment(&point),
+            point,
+            walked: 0.0,
+            h: WALK_STEP,
+            drift: 0.0,
+            ended: false,
+        }
+    });
     let mut best: Option<Walked<C::Point>> = None;
-    for sign in [1.0, -1.0] {
-        let mut point = C::with_tangent(origin, start, sign);
-        let mut drift = 0.0_f64;
-        let mut walked = 0.0;
-        let mut h = WALK_STEP;
-        let initial = alignment(&point);
-        // The second sense only matters while it could still give the shorter walk.
-        while walked < WALK_LENGTH && best.as_ref().is_none_or(|b| walked < b.arc_length) {
-            // A step is taken inside the joint limits, turning by at most WALK_TURN.
-            let next = curve
-                .step(&point, h)
-                .filter(|(p, _)| within(C::parts(p).0))
-                // A step of length h that moved under h/2 was absorbed by rounding (joint
-                // values so large that q + h·t rounds back to q): it fails like any other, so
-                // a walk that cannot progress ends instead of stepping in place.
-                .filter(|(p, _)| arc_between::<C>(&point, p) >= 0.5 * h)
-                .map(|next| {
-                    let ((_, t1, l1), (_, t0, l0)) = (C::parts(&next.0), C::parts(&point));
-                    let turn = angle(t1, t0).max(angle(l1, l0));
-                    (next, turn)
+    loop {
+        // A sense only goes on while it could still give the shorter walk.
+        let open = |leg: &Leg<C::Point>, best: &Option<Walked<C::Point>>| {
+            !leg.ended && leg.walked < WALK_LENGTH && best.as_ref().is_none_or(|b| leg.walked < b.arc_length)
+        };
+        let k = match (open(&legs[0], &best), open(&legs[1], &best)) {
+            (false, false) => break,
+            (true, false) => 0,
+            (false, true) => 1,
+            (true, true) => usize::from(legs[1].walked < legs[0].walked),
+        };
+        if let Some(found) = advance(curve, &mut legs[k], &alignment, within) {
+            // On equal arcs the sense of `+start`.
+            let shorter = best
+                .as_ref()
+                .is_none_or(|b| match found.arc_length.partial_cmp(&b.arc_length) {
+                    Some(std::cmp::Ordering::Less) => true,
+                    Some(std::cmp::Ordering::Equal) => found.sign > 0.0,
+                    _ => false,
                 });
-            let (next, turn) = match next {
-                Some((next, turn)) if turn <= WALK_TURN => (next, turn),
-                failed => {
-                    // The turn grows with the step: aim at 80 % of the largest, at least halving.
-                    h *= failed.map_or(0.5, |(_, turn)| (0.8 * WALK_TURN / turn).min(0.5));
-                    if h < WALK_STEP / 8.0 {
-                        break;
-                    }
-                    continue;
-                }
-            };
-            drift = drift.max(next.1);
-            let g = alignment(&next.0);
-            if g * initial <= 0.0 {
-                let (found, d) = sign_change(curve, &point, (next.0, h), (alignment(&point), g), &alignment);
-                drift = drift.max(d);
-                let arc = walked + arc_between::<C>(&point, &found);
-                if best.as_ref().is_none_or(|b| arc < b.arc_length) {
-                    best = Some(Walked {
-                        end: found,
-                        arc_length: arc,
-                        drift,
-                        sign,
-                    });
-                }
-                break;
+            if shorter {
+                best = Some(found);
             }
-            walked += arc_between::<C>(&point, &next.0);
-            point = next.0;
-            // Toward 80 % of the largest turn, at most doubling.
-            h = (h * (0.8 * WALK_TURN / turn.max(f64::MIN_POSITIVE)).min(2.0)).min(WALK_STEP_MAX);
         }
     }
     best
+}
+
+/// One try of a step of `leg`: accepted (the leg moves on), refused (its step shortened, or the
+/// leg ended where it would fall under the least), or across the sign change of the alignment,
+/// which ends the leg and is returned, located within the step.
+fn advance<C: Curve>(
+    curve: &C,
+    leg: &mut Leg<C::Point>,
+    alignment: &dyn Fn(&C::Point) -> f64,
+    within: &dyn Fn(&[f64]) -> bool,
+) -> Option<Walked<C::Point>> {
+    let (point, h) = (&leg.point, leg.h);
+    // A step is taken inside the joint limits, turning by at most WALK_TURN.
+    let next = curve
+        .step(point, h)
+        .filter(|(p, _)| within(C::parts(p).0))
+        // A step of length h that moved under h/2 was absorbed by rounding (joint values so
+        // large that q + h·t rounds back to q): it fails like any other, so a walk that cannot
+        // progress ends instead of stepping in place.
+        .filter(|(p, _)| arc_between::<C>(point, p) >= 0.5 * h)
+        .map(|next| {
+            let ((_, t1, l1), (_, t0, l0)) = (C::parts(&next.0), C::parts(point));
+            let turn = angle(t1, t0).max(angle(l1, l0));
+            (next, turn)
+        });
+    let (next, turn) = match next {
+        Some((next, turn)) if turn <= WALK_TURN => (next, turn),
+        failed => {
+            // The turn grows with the step: aim at 80 % of the largest, at least halving.
+            leg.h *= failed.map_or(0.5, |(_, turn)| (0.8 * WALK_TURN / turn).min(0.5));
+            leg.ended = leg.h < WALK_STEP / 8.0;
+            return None;
+        }
+    };
+    leg.drift = leg.drift.max(next.1);
+    let g = alignment(&next.0);
+    if g * leg.initial <= 0.0 {
+        leg.ended = true;
+        let (found, d) = sign_change(curve, point, (next.0, h), (alignment(point), g), alignment);
+        return Some(Walked {
+            arc_length: leg.walked + arc_between::<C>(point, &found),
+            end: found,
+            drift: leg.drift.max(d),
+            sign: leg.sign,
+        });
+    }
+    leg.walked += arc_between::<C>(point, &next.0);
+    leg.point = next.0;
+    // Toward 80 % of the largest turn, at most doubling.
+    leg.h = (h * (0.8 * WALK_TURN / turn.max(f64::MIN_POSITIVE)).min(2.0)).min(WALK_STEP_MAX);
+    None
 }
 
 /// The point within the step `(end, h)` of length `h` from `point` at which the alignment
@@ -793,6 +845,51 @@ mod tests {
             );
             assert!(walk.residual_alignment < 1e-12, "{}", walk.residual_alignment);
         }
+    }
+
+    /// The two senses of a walk are the same walks whichever one `start` points along: started
+    /// from `−start`, the walk ends at the same configuration, bit for bit, after the same arc,
+    /// begun along the same tangent. On wrist self-motions of the UR5 and the PUMA 560 (θ₅ = 0),
+    /// toward the lost direction and a direction half-way off it, on stack arrays and on
+    /// dynamic matrices.
+    #[test]
+    fn the_walk_does_not_depend_on_the_sense_it_is_given() {
+        use crate::classification::Classification;
+        let rows: Vec<usize> = (0..6).collect();
+        let w = DVector::from_vec(vec![0.3, -0.2, 0.5, 0.1, 0.7, -0.4]).normalize();
+        let cases = [
+            (catalog::ur5(), [0.3, -1.0, 0.7, 0.4, 0.0, 0.2]),
+            (catalog::ur5(), [0.1, -0.6, 1.2, -0.8, 0.0, 1.0]),
+            (catalog::ur5(), [1.0, -2.0, -1.0, 2.0, 0.0, -0.5]),
+            (catalog::puma560(), [0.2, -0.5, 0.4, 0.9, 0.0, -0.3]),
+        ];
+        let mut walks = 0;
+        for (robot, q0) in &cases {
+            let analysis = robot.analyze(q0, &crate::AnalysisOptions::default()).unwrap();
+            let Classification::SelfMotion { tangent } = &analysis.classification else {
+                panic!("{q0:?}: not a self-motion: {}", analysis.classification);
+            };
+            let u = analysis.singular_directions.column(0).into_owned();
+            for target in [u.clone(), (&u + &w * 0.5).normalize()] {
+                for on_stack in [true, false] {
+                    let walk = |start: &DVector<f64>| {
+                        follow(
+                            robot,
+                            &rows,
+                            q0,
+                            (start, &target),
+                            &Tolerances::default(),
+                            on_stack,
+                        )
+                        .unwrap()
+                    };
+                    let (ahead, back) = (walk(tangent), walk(&-tangent));
+                    assert_eq!(ahead, back, "{q0:?}, stack {on_stack}");
+                    walks += usize::from(ahead.is_some());
+                }
+            }
+        }
+        assert!(walks >= 12, "only {walks} of 16 walks reached their target");
     }
 
     /// A prismatic joint at 1.8e127 m: a step of 0.02 along the fibre rounds back to the
