@@ -9,14 +9,17 @@
 //! null motion's sign and plan kept, or at corank 3 starting the cone's search from the
 //! previous cycle's null rate), the cost a control loop pays every cycle.
 //!
+//! Group `reconfiguration` times the walk planned on entering a self-motion.
+//!
 //! `cargo bench -p singid-bench --bench servo`; read the ratios within one group.
 
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use nalgebra::{DMatrix, DVector};
+use singid::fibre::follow_self_motion;
 use singid::servo::{Servo, ServoOptions};
-use singid::{catalog, AnalysisOptions, Classification, Frame, Robot};
+use singid::{catalog, AnalysisOptions, Classification, Frame, Robot, Tolerances};
 
 const DT: f64 = 0.002;
 
@@ -93,5 +96,29 @@ fn servo(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, servo);
+/// The walk a servo plans on entering a self-motion (`fibre::follow_self_motion`, which explores
+/// both senses of the null direction and keeps the shorter): UR5 wrist configurations
+/// (θ₅ = 0), toward the lost direction `u`, started along either sense of the null direction.
+fn reconfiguration(c: &mut Criterion) {
+    let robot = catalog::ur5();
+    let rows: Vec<usize> = (0..6).collect();
+    let tol = Tolerances::default();
+    let mut g = c.benchmark_group("reconfiguration");
+    g.throughput(Throughput::Elements(1));
+    for q in [[0.3, -1.0, 0.7, 0.4, 0.0, 0.2], [1.0, -2.0, -1.0, 2.0, 0.0, -0.5]] {
+        let analysis = robot.analyze(&q, &AnalysisOptions::default()).expect("valid q");
+        let Classification::SelfMotion { tangent } = &analysis.classification else {
+            panic!("{q:?} is not a self-motion");
+        };
+        let u = analysis.singular_directions.column(0).into_owned();
+        for (sense, start) in [("+", tangent.clone()), ("-", -tangent)] {
+            g.bench_function(format!("follow_self_motion, {q:?}, start {sense}"), |b| {
+                b.iter(|| black_box(follow_self_motion(&robot, &rows, black_box(&q), &start, &u, &tol)));
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, servo, reconfiguration);
 criterion_main!(benches);
