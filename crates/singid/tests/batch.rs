@@ -280,6 +280,54 @@ fn bad_rows_and_lengths_are_errors() {
     ));
 }
 
+/// The bits of a result, NaN included.
+fn bits(r: &ConfigResult) -> (u8, u8, [u64; 10]) {
+    let mut values = [0; 10];
+    values[0] = r.sigma_min.to_bits();
+    values[1] = r.a_unit.to_bits();
+    values[2] = r.manipulability.to_bits();
+    values[3] = r.condition_number.to_bits();
+    for (v, x) in values[4..].iter_mut().zip(r.feasible_direction) {
+        *v = x.to_bits();
+    }
+    (r.class, r.corank, values)
+}
+
+/// A classifier on its own copies of the robot and options, moved to another thread (which
+/// takes only `'static` values), gives the borrowing classifier's results bit for bit (UR5 and
+/// Panda, random and singular configurations, the full and the position task).
+#[test]
+fn an_owned_classifier_gives_the_borrowing_ones_bits_on_another_thread() {
+    let mut rng = StdRng::seed_from_u64(9);
+    for (robot, joints) in [(catalog::ur5(), vec![2, 4]), (catalog::panda(), vec![3, 5])] {
+        let qs = configurations(&robot, &joints, &mut rng);
+        for task in [None, Some(singid::Task::Position)] {
+            let options = AnalysisOptions {
+                task,
+                ..AnalysisOptions::default()
+            };
+            let borrowed = batch::Classifier::new(&robot, &options).unwrap();
+            let expected: Vec<_> = qs
+                .chunks(robot.dof())
+                .map(|q| bits(&borrowed.classify(q).unwrap()))
+                .collect();
+            let owned = batch::Classifier::owned(robot.clone(), options.clone()).unwrap();
+            assert_eq!(owned.robot(), &robot);
+            assert_eq!(owned.options(), &options);
+            let n = robot.dof();
+            let qs = qs.clone();
+            let got = std::thread::spawn(move || {
+                qs.chunks(n)
+                    .map(|q| bits(&owned.classify(q).unwrap()))
+                    .collect::<Vec<_>>()
+            })
+            .join()
+            .unwrap();
+            assert_eq!(got, expected, "{}", robot.name());
+        }
+    }
+}
+
 /// `within_limits` and `limit_violations` agree with the limits read joint by joint.
 #[test]
 fn limits_are_checked_row_by_row() {

@@ -19,6 +19,8 @@ mod small;
 pub(crate) mod theta;
 mod trig;
 
+use std::borrow::Cow;
+
 use rayon::prelude::*;
 
 use crate::analysis::{Analysis, AnalysisOptions, Tolerances};
@@ -258,8 +260,9 @@ fn fixed_kernel(robot: &Robot, rows: &[usize], tol: Tolerances) -> Option<Box<dy
 }
 
 struct Prepared<'a> {
-    robot: &'a Robot,
-    options: &'a AnalysisOptions,
+    /// Borrowed for one call, owned by an owning [`Classifier`].
+    robot: Cow<'a, Robot>,
+    options: Cow<'a, AnalysisOptions>,
     m: usize,
     kernel: Option<Box<dyn Classify>>,
     /// The instruction set the groups run on.
@@ -267,7 +270,7 @@ struct Prepared<'a> {
 }
 
 impl<'a> Prepared<'a> {
-    fn new(robot: &'a Robot, options: &'a AnalysisOptions) -> Result<Self> {
+    fn new(robot: Cow<'a, Robot>, options: Cow<'a, AnalysisOptions>) -> Result<Self> {
         options.tolerances.validate()?;
         let rows = options.task.as_ref().unwrap_or(robot.task()).rows()?;
         let m = rows.len();
@@ -282,7 +285,7 @@ impl<'a> Prepared<'a> {
         }
         // A forced partition goes to the general analysis, which checks it.
         let kernel = if matches!(options.partition, PartitionChoice::Auto) {
-            fixed_kernel(robot, &rows, options.tolerances)
+            fixed_kernel(&robot, &rows, options.tolerances)
         } else {
             None
         };
@@ -310,7 +313,7 @@ impl<'a> Prepared<'a> {
         match outcome {
             Outcome::Done(result) => Ok((result, false)),
             Outcome::Fallback => {
-                let analysis = self.robot.analyze(q, self.options)?;
+                let analysis = self.robot.analyze(q, &self.options)?;
                 Ok((ConfigResult::from_analysis(&analysis), true))
             }
         }
@@ -379,8 +382,23 @@ impl<'a> Prepared<'a> {
 /// assert_eq!(classifier.classify(&[0.1, -1.2, 1.3, 0.3, 0.9, -0.4])?.class, 0); // regular
 /// # Ok::<(), singid::Error>(())
 /// ```
+///
+/// [`Classifier::owned`] keeps its own copies, for a classifier that outlives the robot it was
+/// built from (`Classifier<'static>`: stored in a struct, sent to another thread).
 pub struct Classifier<'a> {
     prepared: Prepared<'a>,
+}
+
+impl Classifier<'static> {
+    /// [`Classifier::new`] on its own copies of `robot` and `options`.
+    ///
+    /// # Errors
+    /// As [`Classifier::new`].
+    pub fn owned(robot: Robot, options: AnalysisOptions) -> Result<Self> {
+        Ok(Self {
+            prepared: Prepared::new(Cow::Owned(robot), Cow::Owned(options))?,
+        })
+    }
 }
 
 impl<'a> Classifier<'a> {
@@ -390,8 +408,20 @@ impl<'a> Classifier<'a> {
     /// The errors of [`Robot::analyze`] for bad options.
     pub fn new(robot: &'a Robot, options: &'a AnalysisOptions) -> Result<Self> {
         Ok(Self {
-            prepared: Prepared::new(robot, options)?,
+            prepared: Prepared::new(Cow::Borrowed(robot), Cow::Borrowed(options))?,
         })
+    }
+
+    /// The robot it classifies for.
+    #[must_use]
+    pub fn robot(&self) -> &Robot {
+        &self.prepared.robot
+    }
+
+    /// The options it classifies under.
+    #[must_use]
+    pub fn options(&self) -> &AnalysisOptions {
+        &self.prepared.options
     }
 
     /// The result for the configuration `q` (length n), as [`classify`] gives it; its
@@ -410,7 +440,7 @@ impl<'a> Classifier<'a> {
     /// # Errors
     /// As [`classify`].
     pub fn classify_into(&self, qs: &[f64], out: BatchOutput<'_>) -> Result<BatchSummary> {
-        check_lengths(self.prepared.robot, self.prepared.m, qs, &out)?;
+        check_lengths(&self.prepared.robot, self.prepared.m, qs, &out)?;
         let mut out = out;
         self.prepared.run(qs, 0, &mut out)
     }
@@ -493,7 +523,7 @@ pub fn classify_at(
     options: &AnalysisOptions,
     out: BatchOutput<'_>,
 ) -> Result<BatchSummary> {
-    let mut prepared = Prepared::new(robot, options)?;
+    let mut prepared = Prepared::new(Cow::Borrowed(robot), Cow::Borrowed(options))?;
     prepared.level = level;
     check_lengths(robot, prepared.m, qs, &out)?;
     let mut out = out;
@@ -516,7 +546,7 @@ pub fn classify_parallel(
     out: BatchOutput<'_>,
     threads: Option<usize>,
 ) -> Result<BatchSummary> {
-    let prepared = Prepared::new(robot, options)?;
+    let prepared = Prepared::new(Cow::Borrowed(robot), Cow::Borrowed(options))?;
     let m = prepared.m;
     check_lengths(robot, m, qs, &out)?;
     let n = robot.dof();
