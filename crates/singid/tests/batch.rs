@@ -328,6 +328,43 @@ fn an_owned_classifier_gives_the_borrowing_ones_bits_on_another_thread() {
     }
 }
 
+/// Work items of 2048 rows on 2 threads and on the global pool, and one thread or a single
+/// item in the calling thread, write the bits of the sequential loop (5000 UR5 rows, a
+/// quarter on or near the elbow and wrist sets; and the first 1500 of them).
+#[test]
+fn parallel_runs_write_the_sequential_bits() {
+    let robot = catalog::ur5();
+    let mut rng = StdRng::seed_from_u64(12);
+    let mut qs = Vec::new();
+    while qs.len() < 5000 * 6 {
+        qs.extend(configurations(&robot, &[2, 4], &mut rng));
+    }
+    qs.truncate(5000 * 6);
+    let options = AnalysisOptions::default();
+    for rows in [5000, 1500] {
+        let qs = &qs[..rows * 6];
+        let mut sequential = BatchResults::new(rows, 6);
+        batch::classify(&robot, qs, &options, sequential.view()).unwrap();
+        for threads in [None, Some(1), Some(2), Some(3)] {
+            let mut out = BatchResults::new(rows, 6);
+            let summary = batch::classify_parallel(&robot, qs, &options, out.view(), threads).unwrap();
+            assert_eq!(summary.configurations, rows);
+            assert_eq!(out.class, sequential.class, "{threads:?}");
+            assert_eq!(out.corank, sequential.corank, "{threads:?}");
+            for (a, b) in [
+                (&out.sigma_min, &sequential.sigma_min),
+                (&out.feasible_direction, &sequential.feasible_direction),
+                (&out.a_unit, &sequential.a_unit),
+                (&out.manipulability, &sequential.manipulability),
+                (&out.condition_number, &sequential.condition_number),
+            ] {
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(a), bits(b), "{threads:?}");
+            }
+        }
+    }
+}
+
 /// `within_limits` and `limit_violations` agree with the limits read joint by joint.
 #[test]
 fn limits_are_checked_row_by_row() {

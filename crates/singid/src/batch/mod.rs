@@ -534,7 +534,9 @@ pub fn classify_at(
 const CHUNK: usize = 2048;
 
 /// [`classify`] on rayon's thread pool: `threads = None` uses the global pool, `Some(t)` a pool
-/// of `t` threads built for this call.
+/// of `t` threads built for this call. One thread, or rows for one work item (2048), run in
+/// the calling thread without a pool, as [`classify`] (building a pool costs tens of
+/// microseconds). The results are the same bits however many threads run.
 ///
 /// # Errors
 /// As [`classify`], and [`Error::InvalidParameter`] for `threads = Some(0)` or a pool that
@@ -548,8 +550,18 @@ pub fn classify_parallel(
 ) -> Result<BatchSummary> {
     let prepared = Prepared::new(Cow::Borrowed(robot), Cow::Borrowed(options))?;
     let m = prepared.m;
-    check_lengths(robot, m, qs, &out)?;
+    let count = check_lengths(robot, m, qs, &out)?;
     let n = robot.dof();
+    if threads == Some(0) {
+        return Err(Error::InvalidParameter {
+            name: "threads".into(),
+            reason: "must be at least 1".into(),
+        });
+    }
+    if threads == Some(1) || count <= CHUNK {
+        let mut out = out;
+        return prepared.run(qs, 0, &mut out);
+    }
     let work = || -> Result<BatchSummary> {
         let BatchOutput {
             class,
@@ -598,10 +610,6 @@ pub fn classify_parallel(
     };
     match threads {
         None => work(),
-        Some(0) => Err(Error::InvalidParameter {
-            name: "threads".into(),
-            reason: "must be at least 1".into(),
-        }),
         Some(t) => rayon::ThreadPoolBuilder::new()
             .num_threads(t)
             .build()
