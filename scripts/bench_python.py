@@ -2,9 +2,10 @@
 
 The baseline is Pinocchio's frame Jacobian per configuration (a Python loop over
 ``computeFrameJacobian``) followed by one vectorised ``numpy.linalg.svd`` over the stacked
-Jacobians; Robotics Toolbox's ``jacob0`` is timed too when ``roboticstoolbox`` imports. All
-paths run on the same configurations of the UR5 URDF shipped with ``example-robot-data``, and
-every ratio is read from one run.
+Jacobians; Robotics Toolbox's ``jacob0`` is timed too when ``roboticstoolbox`` imports. Then one
+configuration per call: ``Classifier.classify`` against ``Robot.classify`` of a one-row batch and
+``Robot.analyze``. All paths run on the same configurations of the UR5 URDF shipped with
+``example-robot-data``, and every ratio is read from one run.
 
 Run: ``.venv/bin/python scripts/bench_python.py [--count N] [--repeat R]``.
 """
@@ -98,6 +99,20 @@ def main() -> None:
         per = seconds / len(q)
         print(f"{name:40s} {per * 1e9:12.1f} {1 / per:14.3e} {base / seconds:22.1f}")
     print(f"max |sigma_min(singid) - sigma_min(pinocchio+numpy)| = {max_diff:.3e}")
+
+    # One configuration per call, as a planner or a control loop asks.
+    single = q[: min(len(q), 2000)]
+    classifier = singid.Classifier(robot)
+    one_at_a_time = {
+        "Classifier.classify": lambda: [classifier.classify(qi) for qi in single],
+        "Robot.classify of one row": lambda: [robot.classify(qi[None], threads=1) for qi in single],
+        "Robot.analyze": lambda: [robot.analyze(qi) for qi in single],
+    }
+    print(f"\none configuration per call ({len(single)} calls), best of {args.repeat}")
+    print(f"{'path':40s} {'us/call':>12s} {'speed-up vs analyze':>22s}")
+    times = {name: best_of(args.repeat, call) / len(single) for name, call in one_at_a_time.items()}
+    for name, per in times.items():
+        print(f"{name:40s} {per * 1e6:12.2f} {times['Robot.analyze'] / per:22.1f}")
 
 
 if __name__ == "__main__":

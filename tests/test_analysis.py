@@ -523,6 +523,55 @@ def test_classify_bad_input(ur5: singid.Robot) -> None:
     assert empty["class"].shape == (0,)
 
 
+@pytest.mark.parametrize(
+    ("name", "task"), [("ur5", None), ("ur5", "position"), ("panda", None), ("iiwa14", None)]
+)
+def test_classifier_gives_the_rows_of_classify(name: str, task: str | None) -> None:
+    robot = singid.Robot.catalog(name)
+    if name == "ur5":
+        q = np.vstack([configurations(robot, 300, 5), [UR5_WRIST, UR5_UPRIGHT, UR5_ELBOW]])
+    else:
+        rng = np.random.default_rng(5)
+        limits = np.clip(robot.limits, -np.pi, np.pi)
+        q = rng.uniform(limits[:, 0], limits[:, 1], size=(300, robot.dof))
+        q[::3, 3] = 0.0  # the stretched elbow of both redundant arms
+    batch = robot.classify(q, task=task, threads=1)
+    classifier = singid.Classifier(robot, task=task)
+    assert classifier.robot == robot
+    assert classifier.task_rows == ([0, 1, 2] if task == "position" else list(range(6)))
+    m = len(classifier.task_rows)
+    classes = set()
+    for i, row in enumerate(q):
+        one = classifier.classify(row)
+        assert set(one) == set(batch)
+        assert isinstance(one["class"], int)
+        assert isinstance(one["corank"], int)
+        assert one["feasible_direction"].shape == (m,)
+        for key, value in batch.items():
+            # The same bits, NaN included.
+            np.testing.assert_array_equal(np.asarray(one[key]), value[i], err_msg=f"{key}, row {i}")
+        classes.add(singid.CLASS_NAMES[one["class"]])
+    assert "regular" in classes
+    assert len(classes) >= 2, classes
+
+
+def test_classifier_bad_input(ur5: singid.Robot) -> None:
+    classifier = singid.Classifier(ur5)
+    with pytest.raises(singid.ShapeError, match="q"):
+        classifier.classify(np.zeros(5))
+    with pytest.raises(singid.ShapeError):
+        classifier.classify(np.zeros((2, 6)))
+    with pytest.raises(singid.NonFiniteError):
+        classifier.classify([0.0, 0.0, np.nan, 0.0, 0.0, 0.0])
+    with pytest.raises(singid.InvalidParameterError):
+        singid.Classifier(ur5, rank_rtol=2.0)
+    with pytest.raises(singid.InvalidParameterError):
+        singid.Classifier(ur5, threshold=-1.0)
+    with pytest.raises(singid.SingidError):
+        singid.Classifier(ur5, task=[0, 7])
+    assert "Classifier(robot=" in repr(classifier)
+
+
 def test_paper_reproduction_script_agrees_with_the_closed_forms() -> None:
     import subprocess
     import sys

@@ -14,6 +14,7 @@ __all__ = [
     "AccelerationRoots",
     "AmbiguousTipError",
     "Analysis",
+    "Classifier",
     "Escape",
     "Family",
     "InvalidParameterError",
@@ -337,6 +338,73 @@ class ReachableCone:
     def coverage(self, samples: int = 400) -> float:
         """Fraction of the lost directions (uniform on the unit sphere of the lost subspace)
         inside the cone, from ``samples`` deterministic draws; 0 for a degenerate cone."""
+
+@final
+class Classifier:
+    """The batch classification prepared once, for configurations that come one at a time (a
+    planner's states, a controller's cycles).
+
+    :meth:`classify` gives for one configuration what :meth:`Robot.classify` gives for its row,
+    the same bits, without preparing the classification on each call or building
+    :meth:`Robot.analyze`'s matrices. For many configurations at once, :meth:`Robot.classify` is
+    faster still.
+
+    Parameters
+    ----------
+    robot : Robot
+    task, threshold, rank_rtol
+        As :meth:`Robot.analyze`.
+
+    Raises
+    ------
+    InvalidParameterError
+        For options out of range.
+
+    Examples
+    --------
+    >>> import singid
+    >>> classifier = singid.Classifier(singid.Robot.catalog("ur5"))
+    >>> result = classifier.classify([0.3, -1.0, 0.0, 0.4, 1.1, 0.2])
+    >>> code, direction = result.get("class"), result.get("feasible_direction")
+    >>> singid.CLASS_NAMES[code], direction.shape
+    ('fold', (6,))
+    """
+
+    def __new__(
+        cls,
+        robot: Robot,
+        *,
+        task: _Task = None,
+        threshold: float | None = None,
+        rank_rtol: float | None = None,
+    ) -> Classifier: ...
+    @property
+    def robot(self) -> Robot:
+        """The robot."""
+    @property
+    def task_rows(self) -> list[int]:
+        """The rows of ``[vx, vy, vz, wx, wy, wz]`` it classifies for."""
+    def classify(self, q: npt.ArrayLike) -> dict[str, Any]:
+        """Classify one configuration, with the GIL released.
+
+        Parameters
+        ----------
+        q : array_like, shape (n,)
+            The configuration.
+
+        Returns
+        -------
+        dict
+            The entries of :meth:`Robot.classify` for one row: ``"class"`` (int, index into
+            :data:`CLASS_NAMES`), ``"sigma_min"`` (float), ``"corank"`` (int),
+            ``"feasible_direction"`` ((m,) float64, zeros unless fold), ``"a_unit"``,
+            ``"manipulability"`` and ``"condition_number"`` (float).
+
+        Raises
+        ------
+        ShapeError, NonFiniteError
+            For a bad ``q``.
+        """
 
 @final
 class Servo:

@@ -5,6 +5,7 @@
 
 mod analysis;
 mod arrays;
+mod classifier;
 mod errors;
 mod pickle;
 mod robot;
@@ -39,6 +40,7 @@ fn _singid(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<analysis::PyAccelerationRoots>()?;
     m.add_class::<analysis::PyLimitViolation>()?;
     m.add_class::<search::PyFamily>()?;
+    m.add_class::<classifier::PyClassifier>()?;
     m.add_class::<servo::PyServo>()?;
     m.add_class::<servo::PyServoStep>()?;
     m.add_class::<trajectory::PyTrajectoryReport>()?;
