@@ -163,6 +163,73 @@ struct Leg<P> {
     ended: bool,
 }
 
+/// Whether a walk locates the sign change it ends at, or only decides which sense is shorter.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Locate {
+    /// To the rounding of the step (regula falsi): the end point and the arc.
+    Exactly,
+    /// Only where the other sense's change falls within the same range of arc: the sense.
+    WhereNeeded,
+}
+
+/// A sign change of the alignment within the step from `from` (reached after the arc
+/// `walked`) to `to`, of length `h`, with the alignment `g` at both ends.
+struct Crossing<P> {
+    from: P,
+    to: P,
+    h: f64,
+    g: (f64, f64),
+    walked: f64,
+    drift: f64,
+    sign: f64,
+}
+
+/// The sign change a sense ended at: located, or bracketed by its step.
+enum Found<P> {
+    Located(Walked<P>),
+    Bracketed(Crossing<P>),
+}
+
+impl<P: Clone> Found<P> {
+    /// The least and the greatest arc the change can be at.
+    fn bounds<C: Curve<Point = P>>(&self) -> (f64, f64) {
+        match self {
+            Found::Located(w) => (w.arc_length, w.arc_length),
+            Found::Bracketed(c) => (c.walked, c.walked + arc_between::<C>(&c.from, &c.to)),
+        }
+    }
+
+    /// The change located within its step.
+    fn located<C: Curve<Point = P>>(self, curve: &C, alignment: &dyn Fn(&P) -> f64) -> Walked<P> {
+        match self {
+            Found::Located(w) => w,
+            Found::Bracketed(c) => {
+                let (found, d) = sign_change(curve, &c.from, (c.to, c.h), c.g, alignment);
+                Walked {
+                    arc_length: c.walked + arc_between::<C>(&c.from, &found),
+                    end: found,
+                    drift: c.drift.max(d),
+                    sign: c.sign,
+                }
+            }
+        }
+    }
+
+    /// The walk to the end of the step past the change, its arc the greatest bound.
+    fn bracket_end<C: Curve<Point = P>>(self) -> Walked<P> {
+        let (_, hi) = self.bounds::<C>();
+        match self {
+            Found::Located(w) => w,
+            Found::Bracketed(c) => Walked {
+                end: c.to,
+                arc_length: hi,
+                drift: c.drift,
+                sign: c.sign,
+            },
+        }
+    }
+}
+
 /// The walk of [`follow_self_motion`] from `origin` along `±start` (unit) toward the unit task
 /// direction `target`, every accepted point inside `within`; `None` where neither sense gets
 /// there.
@@ -170,13 +237,16 @@ struct Leg<P> {
 /// The two senses advance in turn, the one that has walked less first, and a sense stops once
 /// it has walked as far as the other's sign change: the cost is about twice the shorter walk.
 /// Each sense's steps do not depend on the other's, so the result is that of walking one sense
-/// after the other (`+start` kept on equal arcs).
+/// after the other (`+start` kept on equal arcs). With [`Locate::WhereNeeded`] a sense stops
+/// once it has walked past the end of the step that holds the other's change, the changes are
+/// located only where both senses' steps overlap in arc, and the result is the chosen sense
+/// with the end of its step (the same sense as with [`Locate::Exactly`]).
 fn walk<C: Curve>(
     curve: &C,
     origin: &C::Point,
-    start: &[f64],
-    target: &[f64],
+    (start, target): (&[f64], &[f64]),
     within: &dyn Fn(&[f64]) -> bool,
+    locate: Locate,
 ) -> Option<Walked<C::Point>> {
     let alignment = |p: &C::Point| dot(C::parts(p).2, target);
     let mut legs = [1.0, -1.0].map(|sign| {
@@ -191,44 +261,64 @@ fn walk<C: Curve>(
             ended: false,
         }
     });
-    let mut best: Option<Walked<C::Point>> = None;
+    let mut found: [Option<Found<C::Point>>; 2] = [None, None];
     loop {
         // A sense only goes on while it could still give the shorter walk.
-        let open = |leg: &Leg<C::Point>, best: &Option<Walked<C::Point>>| {
-            !leg.ended && leg.walked < WALK_LENGTH && best.as_ref().is_none_or(|b| leg.walked < b.arc_length)
+        let open = |k: usize, legs: &[Leg<C::Point>; 2], found: &[Option<Found<C::Point>>; 2]| {
+            let leg = &legs[k];
+            !leg.ended
+                && leg.walked < WALK_LENGTH
+                && found[1 - k]
+                    .as_ref()
+                    .is_none_or(|f| leg.walked < f.bounds::<C>().1)
         };
-        let k = match (open(&legs[0], &best), open(&legs[1], &best)) {
+        let k = match (open(0, &legs, &found), open(1, &legs, &found)) {
             (false, false) => break,
             (true, false) => 0,
             (false, true) => 1,
             (true, true) => usize::from(legs[1].walked < legs[0].walked),
         };
-        if let Some(found) = advance(curve, &mut legs[k], &alignment, within) {
-            // On equal arcs the sense of `+start`.
-            let shorter = best
-                .as_ref()
-                .is_none_or(|b| match found.arc_length.partial_cmp(&b.arc_length) {
-                    Some(std::cmp::Ordering::Less) => true,
-                    Some(std::cmp::Ordering::Equal) => found.sign > 0.0,
-                    _ => false,
-                });
-            if shorter {
-                best = Some(found);
-            }
+        if let Some(crossing) = advance(curve, &mut legs[k], &alignment, within) {
+            found[k] = Some(match locate {
+                Locate::Exactly => Found::Located(Found::Bracketed(crossing).located(curve, &alignment)),
+                Locate::WhereNeeded => Found::Bracketed(crossing),
+            });
         }
     }
-    best
+    match found {
+        [None, None] => None,
+        [Some(f), None] | [None, Some(f)] => Some(match locate {
+            Locate::Exactly => f.located(curve, &alignment),
+            Locate::WhereNeeded => f.bracket_end::<C>(),
+        }),
+        [Some(plus), Some(minus)] => {
+            let ((plus_lo, plus_hi), (minus_lo, minus_hi)) = (plus.bounds::<C>(), minus.bounds::<C>());
+            if locate == Locate::WhereNeeded && plus_hi < minus_lo {
+                return Some(plus.bracket_end::<C>());
+            }
+            if locate == Locate::WhereNeeded && minus_hi < plus_lo {
+                return Some(minus.bracket_end::<C>());
+            }
+            let (plus, minus) = (plus.located(curve, &alignment), minus.located(curve, &alignment));
+            // On equal arcs the sense of `+start`.
+            Some(if minus.arc_length < plus.arc_length {
+                minus
+            } else {
+                plus
+            })
+        }
+    }
 }
 
 /// One try of a step of `leg`: accepted (the leg moves on), refused (its step shortened, or the
 /// leg ended where it would fall under the least), or across the sign change of the alignment,
-/// which ends the leg and is returned, located within the step.
+/// which ends the leg and is returned.
 fn advance<C: Curve>(
     curve: &C,
     leg: &mut Leg<C::Point>,
     alignment: &dyn Fn(&C::Point) -> f64,
     within: &dyn Fn(&[f64]) -> bool,
-) -> Option<Walked<C::Point>> {
+) -> Option<Crossing<C::Point>> {
     let (point, h) = (&leg.point, leg.h);
     // A step is taken inside the joint limits, turning by at most WALK_TURN.
     let next = curve
@@ -256,11 +346,13 @@ fn advance<C: Curve>(
     let g = alignment(&next.0);
     if g * leg.initial <= 0.0 {
         leg.ended = true;
-        let (found, d) = sign_change(curve, point, (next.0, h), (alignment(point), g), alignment);
-        return Some(Walked {
-            arc_length: leg.walked + arc_between::<C>(point, &found),
-            end: found,
-            drift: leg.drift.max(d),
+        return Some(Crossing {
+            g: (alignment(point), g),
+            from: point.clone(),
+            to: next.0,
+            h,
+            walked: leg.walked,
+            drift: leg.drift,
             sign: leg.sign,
         });
     }
@@ -377,7 +469,7 @@ fn follow(
         within: &dyn Fn(&[f64]) -> bool,
     ) -> OnStack<Walked<DVector<f64>>> {
         let chain = FixedChain::<N>::new(robot);
-        walk_on_stack(&chain, rows, q0, (start, target), tol, within)
+        walk_on_stack(&chain, rows, q0, (start, target), tol, within, Locate::Exactly)
             .map(|w| w.map_end(|end| DVector::from_column_slice(&end.q)))
     }
     let map = TaskMap::new(robot, rows, q0)?;
@@ -476,7 +568,7 @@ pub(crate) fn self_motion_sense<const N: usize>(
     for (x, s) in unit.iter_mut().zip(start) {
         *x = s / length;
     }
-    walk_on_stack(chain, rows, q0, (&unit, target), tol, within).map(|w| w.sign)
+    walk_on_stack(chain, rows, q0, (&unit, target), tol, within, Locate::WhereNeeded).map(|w| w.sign)
 }
 
 /// [`walk`] on [`StackCurve`].
@@ -487,6 +579,7 @@ fn walk_on_stack<const N: usize>(
     (start, target): (&[f64], &[f64]),
     tol: &Tolerances,
     within: &dyn Fn(&[f64]) -> bool,
+    locate: Locate,
 ) -> OnStack<Walked<StackPoint<N>>> {
     let m = rows.len();
     if m > N || m == 0 || q0.len() != N || start.len() != N || target.len() != m {
@@ -513,7 +606,7 @@ fn walk_on_stack<const N: usize>(
         return OnStack::Declined;
     };
     curve.floor = newton_floor(sigma_max, extent);
-    walk(&curve, &origin, start, target, within).map_or(OnStack::Unreached, OnStack::Reached)
+    walk(&curve, &origin, (start, target), within, locate).map_or(OnStack::Unreached, OnStack::Reached)
 }
 
 /// A point of [`StackCurve`]'s walk: the first m entries of `lost` and of each of the m − 1
@@ -667,7 +760,7 @@ fn walk_on_dynamic(
         map,
         tol,
     };
-    Ok(walk(&curve, &origin, start, target, within).map(|w| w.map_end(|end| end.q)))
+    Ok(walk(&curve, &origin, (start, target), within, Locate::Exactly).map(|w| w.map_end(|end| end.q)))
 }
 
 /// A point of [`DynamicCurve`]'s walk, with the regular rows `U_rᵀ` ((m − 1) × m) of the map's
@@ -890,6 +983,57 @@ mod tests {
             }
         }
         assert!(walks >= 12, "only {walks} of 16 walks reached their target");
+    }
+
+    /// The sense the servo plans with, its changes located only where both senses' steps
+    /// overlap in arc, is the sense of the located walk: 40 UR5 and 40 PUMA 560 wrist
+    /// configurations (θ₅ = 0, the other joints random), toward the lost direction and a
+    /// direction off it, from either sense of the start tangent, inside the joint limits.
+    #[test]
+    fn the_planned_sense_is_the_located_walks() {
+        use crate::classification::Classification;
+        use rand::rngs::StdRng;
+        use rand::{Rng, SeedableRng};
+        let rows: Vec<usize> = (0..6).collect();
+        let tol = Tolerances::default();
+        let mut rng = StdRng::seed_from_u64(21);
+        let (mut reached, mut unreached) = (0, 0);
+        for robot in [catalog::ur5(), catalog::puma560()] {
+            let chain = FixedChain::<6>::new(&robot);
+            let within = |q: &[f64]| within_limits(&robot, q);
+            for _ in 0..40 {
+                let mut q0: Vec<f64> = (0..6).map(|_| rng.random_range(-2.5..2.5)).collect();
+                q0[4] = 0.0;
+                let analysis = robot.analyze(&q0, &crate::AnalysisOptions::default()).unwrap();
+                let Classification::SelfMotion { tangent } = &analysis.classification else {
+                    continue;
+                };
+                let u = analysis.singular_directions.column(0).into_owned();
+                let w = DVector::from_fn(6, |_, _| rng.random_range(-1.0..1.0)).normalize();
+                for target in [u.clone(), (&u + &w * 0.7).normalize()] {
+                    for start in [tangent.clone(), -tangent] {
+                        let exact = follow(&robot, &rows, &q0, (&start, &target), &tol, true).unwrap();
+                        let sense = self_motion_sense(
+                            &chain,
+                            &rows,
+                            &q0,
+                            (start.as_slice(), target.as_slice()),
+                            &tol,
+                            &within,
+                        );
+                        if let Some(walk) = exact {
+                            reached += 1;
+                            let expected = walk.tangent.dot(&start).signum();
+                            assert_eq!(sense, OnStack::Reached(expected), "{q0:?}");
+                        } else {
+                            unreached += 1;
+                            assert_eq!(sense, OnStack::Unreached, "{q0:?}");
+                        }
+                    }
+                }
+            }
+        }
+        assert!(reached >= 200, "{reached} reached, {unreached} not");
     }
 
     /// A prismatic joint at 1.8e127 m: a step of 0.02 along the fibre rounds back to the
