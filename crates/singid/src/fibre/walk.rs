@@ -184,48 +184,34 @@ struct Crossing<P> {
     sign: f64,
 }
 
-/// The sign change a sense ended at: located, or bracketed by its step.
-enum Found<P> {
-    Located(Walked<P>),
-    Bracketed(Crossing<P>),
-}
-
-impl<P: Clone> Found<P> {
-    /// The least and the greatest arc the change can be at.
+impl<P: Clone> Crossing<P> {
+    /// The least and the greatest arc the change can be at: the walk to the step's ends.
     fn bounds<C: Curve<Point = P>>(&self) -> (f64, f64) {
-        match self {
-            Found::Located(w) => (w.arc_length, w.arc_length),
-            Found::Bracketed(c) => (c.walked, c.walked + arc_between::<C>(&c.from, &c.to)),
-        }
+        (self.walked, self.walked + arc_between::<C>(&self.from, &self.to))
     }
 
-    /// The change located within its step.
-    fn located<C: Curve<Point = P>>(self, curve: &C, alignment: &dyn Fn(&P) -> f64) -> Walked<P> {
-        match self {
-            Found::Located(w) => w,
-            Found::Bracketed(c) => {
-                let (found, d) = sign_change(curve, &c.from, (c.to, c.h), c.g, alignment);
-                Walked {
-                    arc_length: c.walked + arc_between::<C>(&c.from, &found),
-                    end: found,
-                    drift: c.drift.max(d),
-                    sign: c.sign,
-                }
-            }
+    /// The walk to the change, located within its step (`Locate::Exactly`), or to the end of
+    /// the step, its arc the greatest bound (`Locate::WhereNeeded`).
+    fn walked<C: Curve<Point = P>>(
+        self,
+        curve: &C,
+        alignment: &dyn Fn(&P) -> f64,
+        locate: Locate,
+    ) -> Walked<P> {
+        if locate == Locate::WhereNeeded {
+            return Walked {
+                arc_length: self.bounds::<C>().1,
+                end: self.to,
+                drift: self.drift,
+                sign: self.sign,
+            };
         }
-    }
-
-    /// The walk to the end of the step past the change, its arc the greatest bound.
-    fn bracket_end<C: Curve<Point = P>>(self) -> Walked<P> {
-        let (_, hi) = self.bounds::<C>();
-        match self {
-            Found::Located(w) => w,
-            Found::Bracketed(c) => Walked {
-                end: c.to,
-                arc_length: hi,
-                drift: c.drift,
-                sign: c.sign,
-            },
+        let (found, d) = sign_change(curve, &self.from, (self.to, self.h), self.g, alignment);
+        Walked {
+            arc_length: self.walked + arc_between::<C>(&self.from, &found),
+            end: found,
+            drift: self.drift.max(d),
+            sign: self.sign,
         }
     }
 }
@@ -235,12 +221,12 @@ impl<P: Clone> Found<P> {
 /// there.
 ///
 /// The two senses advance in turn, the one that has walked less first, and a sense stops once
-/// it has walked as far as the other's sign change: the cost is about twice the shorter walk.
-/// Each sense's steps do not depend on the other's, so the result is that of walking one sense
-/// after the other (`+start` kept on equal arcs). With [`Locate::WhereNeeded`] a sense stops
-/// once it has walked past the end of the step that holds the other's change, the changes are
-/// located only where both senses' steps overlap in arc, and the result is the chosen sense
-/// with the end of its step (the same sense as with [`Locate::Exactly`]).
+/// it has walked past the end of the step that holds the other's sign change: the cost is about
+/// twice the shorter walk. Each sense's steps do not depend on the other's, and a change is
+/// located (regula falsi) where the two senses' steps overlap in arc, so the sense taken is that
+/// of walking one sense after the other with every change located (`+start` kept on equal
+/// arcs). [`Locate::Exactly`] then locates the chosen sense's change; [`Locate::WhereNeeded`]
+/// gives the end of its step.
 fn walk<C: Curve>(
     curve: &C,
     origin: &C::Point,
@@ -261,10 +247,10 @@ fn walk<C: Curve>(
             ended: false,
         }
     });
-    let mut found: [Option<Found<C::Point>>; 2] = [None, None];
+    let mut found: [Option<Crossing<C::Point>>; 2] = [None, None];
     loop {
         // A sense only goes on while it could still give the shorter walk.
-        let open = |k: usize, legs: &[Leg<C::Point>; 2], found: &[Option<Found<C::Point>>; 2]| {
+        let open = |k: usize, legs: &[Leg<C::Point>; 2], found: &[Option<Crossing<C::Point>>; 2]| {
             let leg = &legs[k];
             !leg.ended
                 && leg.walked < WALK_LENGTH
@@ -279,27 +265,22 @@ fn walk<C: Curve>(
             (true, true) => usize::from(legs[1].walked < legs[0].walked),
         };
         if let Some(crossing) = advance(curve, &mut legs[k], &alignment, within) {
-            found[k] = Some(match locate {
-                Locate::Exactly => Found::Located(Found::Bracketed(crossing).located(curve, &alignment)),
-                Locate::WhereNeeded => Found::Bracketed(crossing),
-            });
+            found[k] = Some(crossing);
         }
     }
     match found {
         [None, None] => None,
-        [Some(f), None] | [None, Some(f)] => Some(match locate {
-            Locate::Exactly => f.located(curve, &alignment),
-            Locate::WhereNeeded => f.bracket_end::<C>(),
-        }),
+        [Some(f), None] | [None, Some(f)] => Some(f.walked(curve, &alignment, locate)),
         [Some(plus), Some(minus)] => {
             let ((plus_lo, plus_hi), (minus_lo, minus_hi)) = (plus.bounds::<C>(), minus.bounds::<C>());
-            if locate == Locate::WhereNeeded && plus_hi < minus_lo {
-                return Some(plus.bracket_end::<C>());
+            if plus_hi < minus_lo {
+                return Some(plus.walked(curve, &alignment, locate));
             }
-            if locate == Locate::WhereNeeded && minus_hi < plus_lo {
-                return Some(minus.bracket_end::<C>());
+            if minus_hi < plus_lo {
+                return Some(minus.walked(curve, &alignment, locate));
             }
-            let (plus, minus) = (plus.located(curve, &alignment), minus.located(curve, &alignment));
+            let exactly = |c: Crossing<C::Point>| c.walked(curve, &alignment, Locate::Exactly);
+            let (plus, minus) = (exactly(plus), exactly(minus));
             // On equal arcs the sense of `+start`.
             Some(if minus.arc_length < plus.arc_length {
                 minus
