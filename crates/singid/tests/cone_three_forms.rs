@@ -1,0 +1,154 @@
+//! The reachable cone's verdicts for three lost directions (THEORY.md §7) against a dense
+//! sampling of the null sphere, with nothing taken from singid but the verdict compared.
+//!
+//! For three forms the image of the unit sphere need not be convex, so there is no dual to
+//! compare against; the second-order images `Q(x)` of 2·10⁵ unit null rates on three null
+//! coordinates (spaced about 8e-3 rad apart) bound the cone's largest cosine with a direction
+//! from below. The rule checked, for each direction:
+//! - `Inside`: the null rate returned reaches it (its image, computed here, has a cosine of at
+//!   least `1 − 1e-9`);
+//! - `Outside`: no sample with a substantial image (over 1e-3 of the forms' scale) comes closer
+//!   than the outside cosine `1 − 1e-5`, and Newton's method on `WᵀQ(x) = 0` (`W` a basis of
+//!   `y⊥`; written here, two equations in the sphere's two tangent coordinates) from the 100
+//!   samples of largest cosine finds no null rate whose substantial image lies along `y`;
+
+use nalgebra::{DMatrix, DVector};
+use rand::rngs::StdRng;
+use rand::{Rng, SeedableRng};
+use singid::{ConeReach, ReachableCone};
+
+fn symmetric(rng: &mut StdRng, p: usize) -> DMatrix<f64> {
+    let m = DMatrix::from_fn(p, p, |_, _| rng.random_range(-1.0..1.0));
+    (&m + m.transpose()) * 0.5
+}
+
+/// A unit vector of length `len`, uniform on the sphere (normalised Gaussian draws by the
+/// Box–Muller transform).
+fn unit(rng: &mut StdRng, len: usize) -> DVector<f64> {
+    let v = DVector::from_fn(len, |_, _| {
+        let (a, b): (f64, f64) = (rng.random_range(f64::EPSILON..1.0), rng.random());
+        (-2.0 * a.ln()).sqrt() * (std::f64::consts::TAU * b).cos()
+    });
+    v.normalize()
+}
+
+/// `Q(x)` for the forms `forms`.
+fn image_of(forms: &[DMatrix<f64>], x: &DVector<f64>) -> DVector<f64> {
+    DVector::from_iterator(forms.len(), forms.iter().map(|a| x.dot(&(a * x))))
+}
+
+/// Newton's method on `Wᵀ Q(x) = 0`, `|x| = 1`, for three forms on three null coordinates from
+/// the unit `start`: the converged `x` (residual under 1e-13 of `scale`) whose image is
+/// substantial and along `+y`, or `None`.
+fn solve_along(
+    forms: &[DMatrix<f64>],
+    y: &DVector<f64>,
+    start: &DVector<f64>,
+    scale: f64,
+) -> Option<DVector<f64>> {
+    // W: an orthonormal basis of y⊥, from the SVD of y's projector.
+    let projector = DMatrix::identity(3, 3) - y * y.transpose();
+    let w = projector.svd(true, false).u?.columns(0, 2).into_owned();
+    let mut x = start.clone();
+    for _ in 0..40 {
+        let residual = w.transpose() * image_of(forms, &x);
+        if residual.norm() <= 1e-13 * scale {
+            let image = image_of(forms, &x);
+            return (image.norm() >= 1e-3 * scale && image.dot(y) > 0.0).then_some(x);
+        }
+        // The tangent basis T at x, and the 2 × 2 Jacobian Wᵀ · 2[A_i x]ᵀ · T.
+        let tangent = (DMatrix::identity(3, 3) - &x * x.transpose())
+            .svd(true, false)
+            .u?
+            .columns(0, 2)
+            .into_owned();
+        let gradients = DMatrix::from_fn(3, 3, |i, c| 2.0 * (&forms[i] * &x)[c]);
+        let jacobian = w.transpose() * gradients * &tangent;
+        let step = jacobian.lu().solve(&residual)?;
+        x = (&x - tangent * step).normalize();
+        if !x.iter().all(|v| v.is_finite()) {
+            return None;
+        }
+    }
+    None
+}
+
+#[test]
+fn three_lost_directions_agree_with_a_dense_sampling_of_the_null_sphere() {
+    const P: usize = 3;
+    let mut rng = StdRng::seed_from_u64(0x0003_C04E);
+    let samples: Vec<DVector<f64>> = (0..200_000).map(|_| unit(&mut rng, P)).collect();
+    let (mut inside, mut outside, mut undecided) = (0, 0, 0);
+    let mut wrong = Vec::new();
+    for cone_index in 0..24 {
+        // Every other cone with a shifted first form, so that some cones are strict (inside a
+        // half-space) and some are not.
+        let shift = if cone_index % 2 == 0 { 1.2 } else { 0.0 };
+        let forms = vec![
+            symmetric(&mut rng, P) + DMatrix::identity(P, P) * shift,
+            symmetric(&mut rng, P),
+            symmetric(&mut rng, P),
+        ];
+        let scale = forms.iter().map(DMatrix::norm_squared).sum::<f64>().sqrt();
+        let cone = ReachableCone::new(
+            DMatrix::identity(3, 3),
+            DMatrix::identity(P, P),
+            forms.clone(),
+            1e-12,
+        );
+        // The substantial images of the samples, as unit vectors.
+        let images: Vec<(&DVector<f64>, DVector<f64>)> = samples
+            .iter()
+            .map(|x| (x, image_of(&forms, x)))
+            .filter(|(_, image)| image.norm() >= 1e-3 * scale)
+            .map(|(x, image)| (x, image.normalize()))
+            .collect();
+        for _ in 0..16 {
+            let y = unit(&mut rng, 3);
+            let mut cosines: Vec<(f64, &DVector<f64>)> =
+                images.iter().map(|(x, image)| (image.dot(&y), *x)).collect();
+            cosines.sort_by(|a, b| b.0.total_cmp(&a.0));
+            let sampled = cosines[0].0;
+            let solution = cosines[..100]
+                .iter()
+                .find_map(|(_, x)| solve_along(&forms, &y, x, scale));
+            match cone.reach(&y) {
+                ConeReach::Inside { null_rate, .. } => {
+                    inside += 1;
+                    let image = image_of(&forms, &null_rate);
+                    if image.dot(&y) / image.norm() < 1.0 - 1e-9 {
+                        wrong.push(format!(
+                            "cone {cone_index}: inside, but the image {image} is off {y}"
+                        ));
+                    }
+                }
+                ConeReach::Outside { best_cosine } => {
+                    outside += 1;
+                    if sampled >= 1.0 - 1e-5 {
+                        wrong.push(format!(
+                            "cone {cone_index}: outside (best cosine {best_cosine}), but a sample meets {y} \
+                             at {sampled}"
+                        ));
+                    } else if let Some(x) = solution {
+                        wrong.push(format!(
+                            "cone {cone_index}: outside (best cosine {best_cosine}), but {x} reaches {y}"
+                        ));
+                    }
+                }
+                ConeReach::Undecided => undecided += 1,
+            }
+        }
+    }
+    eprintln!("inside {inside}, outside {outside}, undecided {undecided}");
+    assert!(
+        wrong.is_empty(),
+        "{} wrong verdicts:\n{}",
+        wrong.len(),
+        wrong.join("\n")
+    );
+    // The directions fall both ways.
+    assert!(
+        inside >= 80 && outside >= 80,
+        "inside {inside}, outside {outside}"
+    );
+}
