@@ -747,6 +747,9 @@ impl Ascent {
 }
 
 /// `M ← P M P` for the symmetric p × p `m` and `P = I − x xᵀ` (`x` unit); `scratch` length p.
+/// Inlined into each size of [`ReachableCone::ascend_of`], whose `p` is then a constant.
+#[allow(clippy::inline_always)]
+#[inline(always)]
 fn project(m: &mut [f64], x: &[f64], p: usize, scratch: &mut [f64]) {
     // M x, then M − (M x) xᵀ − x (M x)ᵀ + (xᵀM x) x xᵀ.
     for r in 0..p {
@@ -769,7 +772,10 @@ fn form_times_slice(a: &[f64], x: &[f64], out: &mut [f64]) {
 }
 
 /// Solves `(N + λ I) δ = b` (`N` p × p symmetric positive semidefinite, row-major) by Cholesky
-/// into `delta`, `factor` scratch; `false` where a pivot is not positive.
+/// into `delta`, `factor` scratch; `false` where a pivot is not positive. Inlined into each
+/// size of [`ReachableCone::ascend_of`], whose `p` is then a constant.
+#[allow(clippy::inline_always)]
+#[inline(always)]
 fn solve_damped(
     normal: &[f64],
     b: &[f64],
