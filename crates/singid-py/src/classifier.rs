@@ -1,6 +1,7 @@
 //! `singid.Classifier`: glue over `singid::batch::Classifier`.
 
 use numpy::PyArray1;
+use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use singid::batch::Classifier;
@@ -102,16 +103,16 @@ impl PyClassifier {
         let inner = &self.inner;
         let result = py.detach(|| guard(|| inner.classify(&q)))?;
         let out = PyDict::new(py);
-        out.set_item("class", result.class)?;
-        out.set_item("sigma_min", result.sigma_min)?;
-        out.set_item("corank", result.corank)?;
+        out.set_item(intern!(py, "class"), result.class)?;
+        out.set_item(intern!(py, "sigma_min"), result.sigma_min)?;
+        out.set_item(intern!(py, "corank"), result.corank)?;
         out.set_item(
-            "feasible_direction",
+            intern!(py, "feasible_direction"),
             PyArray1::from_slice(py, &result.feasible_direction[..self.m]),
         )?;
-        out.set_item("a_unit", result.a_unit)?;
-        out.set_item("manipulability", result.manipulability)?;
-        out.set_item("condition_number", result.condition_number)?;
+        out.set_item(intern!(py, "a_unit"), result.a_unit)?;
+        out.set_item(intern!(py, "manipulability"), result.manipulability)?;
+        out.set_item(intern!(py, "condition_number"), result.condition_number)?;
         Ok(out)
     }
 
