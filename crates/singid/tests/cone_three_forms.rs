@@ -3,14 +3,14 @@
 //!
 //! For three forms the image of the unit sphere need not be convex, so there is no dual to
 //! compare against; the second-order images `Q(x)` of 2·10⁵ unit null rates on three null
-//! coordinates (spaced about 8e-3 rad apart) bound the cone's largest cosine with a direction
-//! from below. The rule checked, for each direction:
+//! coordinates (spaced about 8e-3 rad apart; 5e-2 rad on four) bound the cone's largest cosine
+//! with a direction from below. The rule checked, for each direction:
 //! - `Inside`: the null rate returned reaches it (its image, computed here, has a cosine of at
 //!   least `1 − 1e-9`);
 //! - `Outside`: no sample with a substantial image (over 1e-3 of the forms' scale) comes closer
 //!   than the outside cosine `1 − 1e-5`, and Newton's method on `WᵀQ(x) = 0` (`W` a basis of
-//!   `y⊥`; written here, two equations in the sphere's two tangent coordinates) from the 100
-//!   samples of largest cosine finds no null rate whose substantial image lies along `y`;
+//!   `y⊥`; written here, minimum-norm steps in the sphere's tangent coordinates) from the 100
+//!   samples of largest cosine finds no null rate whose substantial image lies along `y`.
 
 use nalgebra::{DMatrix, DVector};
 use rand::rngs::StdRng;
@@ -37,9 +37,9 @@ fn image_of(forms: &[DMatrix<f64>], x: &DVector<f64>) -> DVector<f64> {
     DVector::from_iterator(forms.len(), forms.iter().map(|a| x.dot(&(a * x))))
 }
 
-/// Newton's method on `Wᵀ Q(x) = 0`, `|x| = 1`, for three forms on three null coordinates from
-/// the unit `start`: the converged `x` (residual under 1e-13 of `scale`) whose image is
-/// substantial and along `+y`, or `None`.
+/// Newton's method on `Wᵀ Q(x) = 0`, `|x| = 1`, for three forms from the unit `start`
+/// (minimum-norm steps in the sphere's tangent space): the converged `x` (residual under 1e-13
+/// of `scale`) whose image is substantial and along `+y`, or `None`.
 fn solve_along(
     forms: &[DMatrix<f64>],
     y: &DVector<f64>,
@@ -57,14 +57,15 @@ fn solve_along(
             return (image.norm() >= 1e-3 * scale && image.dot(y) > 0.0).then_some(x);
         }
         // The tangent basis T at x, and the 2 × 2 Jacobian Wᵀ · 2[A_i x]ᵀ · T.
-        let tangent = (DMatrix::identity(3, 3) - &x * x.transpose())
+        let p = x.len();
+        let tangent = (DMatrix::identity(p, p) - &x * x.transpose())
             .svd(true, false)
             .u?
-            .columns(0, 2)
+            .columns(0, p - 1)
             .into_owned();
-        let gradients = DMatrix::from_fn(3, 3, |i, c| 2.0 * (&forms[i] * &x)[c]);
+        let gradients = DMatrix::from_fn(3, p, |i, c| 2.0 * (&forms[i] * &x)[c]);
         let jacobian = w.transpose() * gradients * &tangent;
-        let step = jacobian.lu().solve(&residual)?;
+        let step = jacobian.svd(true, true).solve(&residual, 0.0).ok()?;
         x = (&x - tangent * step).normalize();
         if !x.iter().all(|v| v.is_finite()) {
             return None;
@@ -73,11 +74,11 @@ fn solve_along(
     None
 }
 
-#[test]
-fn three_lost_directions_agree_with_a_dense_sampling_of_the_null_sphere() {
-    const P: usize = 3;
-    let mut rng = StdRng::seed_from_u64(0x0003_C04E);
-    let samples: Vec<DVector<f64>> = (0..200_000).map(|_| unit(&mut rng, P)).collect();
+/// Checks the verdicts on 24 random cones of three forms on `p` null coordinates, 16 directions
+/// each; returns the counts inside, outside and undecided.
+fn check(p: usize, seed: u64) -> (usize, usize, usize) {
+    let mut rng = StdRng::seed_from_u64(seed);
+    let samples: Vec<DVector<f64>> = (0..200_000).map(|_| unit(&mut rng, p)).collect();
     let (mut inside, mut outside, mut undecided) = (0, 0, 0);
     let mut wrong = Vec::new();
     for cone_index in 0..24 {
@@ -85,14 +86,14 @@ fn three_lost_directions_agree_with_a_dense_sampling_of_the_null_sphere() {
         // half-space) and some are not.
         let shift = if cone_index % 2 == 0 { 1.2 } else { 0.0 };
         let forms = vec![
-            symmetric(&mut rng, P) + DMatrix::identity(P, P) * shift,
-            symmetric(&mut rng, P),
-            symmetric(&mut rng, P),
+            symmetric(&mut rng, p) + DMatrix::identity(p, p) * shift,
+            symmetric(&mut rng, p),
+            symmetric(&mut rng, p),
         ];
         let scale = forms.iter().map(DMatrix::norm_squared).sum::<f64>().sqrt();
         let cone = ReachableCone::new(
             DMatrix::identity(3, 3),
-            DMatrix::identity(P, P),
+            DMatrix::identity(p, p),
             forms.clone(),
             1e-12,
         );
@@ -139,14 +140,29 @@ fn three_lost_directions_agree_with_a_dense_sampling_of_the_null_sphere() {
             }
         }
     }
-    eprintln!("inside {inside}, outside {outside}, undecided {undecided}");
+    eprintln!("p = {p}: inside {inside}, outside {outside}, undecided {undecided}");
     assert!(
         wrong.is_empty(),
         "{} wrong verdicts:\n{}",
         wrong.len(),
         wrong.join("\n")
     );
+    (inside, outside, undecided)
+}
+
+#[test]
+fn three_lost_directions_on_three_null_coordinates_agree_with_a_dense_sampling() {
+    let (inside, outside, _) = check(3, 0x0003_C04E);
     // The directions fall both ways.
+    assert!(
+        inside >= 80 && outside >= 80,
+        "inside {inside}, outside {outside}"
+    );
+}
+
+#[test]
+fn three_lost_directions_on_four_null_coordinates_agree_with_a_dense_sampling() {
+    let (inside, outside, _) = check(4, 0x0004_C04E);
     assert!(
         inside >= 80 && outside >= 80,
         "inside {inside}, outside {outside}"
