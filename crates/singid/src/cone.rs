@@ -15,6 +15,9 @@ use crate::analysis::symmetric_eigen;
 const STARTS: usize = 48;
 const ITERATIONS: usize = 400;
 
+/// Starts of the search for the zeros of `Q` ([`ReachableCone::beside_zeros`]).
+const ZERO_STARTS: usize = 8;
+
 /// Cosine over which a direction counts as inside the cone, and under which outside; between
 /// the two it is on the boundary (undecided at second order).
 const INSIDE_COSINE: f64 = 1.0 - 1e-9;
@@ -347,7 +350,93 @@ impl ReachableCone {
                 break;
             }
         }
+        // Where Q has zeros on the sphere (generic when k < p), the images near a zero x₀ fan
+        // out over every direction at small |Q|, and the directions reached there only just
+        // above the floor lie in a narrow region that the ascents seldom enter: Gauss–Newton
+        // toward y from points beside each zero.
+        // (None where Σ y_i A_i is definite: then yᵀQ(x) keeps its sign and Q has no zero.)
+        let definite = eig.eigenvalues.min() > 0.0 || eig.eigenvalues.max() < 0.0;
+        if !definite && best.reaching.as_ref().is_none_or(|(c, _)| *c < INSIDE_COSINE) {
+            for x in self.beside_zeros(y) {
+                let Some(refined) = self.solve_along(y.as_slice(), x.as_slice(), &forms, &mut refine) else {
+                    continue;
+                };
+                if self.substantial(&self.image(&refined)) {
+                    let v = cosine(&refined);
+                    best.cosine = best.cosine.max(v);
+                    if best.reaching.as_ref().is_none_or(|(c, _)| v > *c) {
+                        best.reaching = Some((v, refined));
+                    }
+                }
+            }
+        }
         best
+    }
+
+    /// Unit null coordinates beside the zeros of `Q` on the unit sphere, toward the unit lost
+    /// coordinates `y`: the zeros `x₀` that Gauss–Newton on `Q(x) = 0` (minimum-norm steps in the
+    /// sphere's tangent space, given up where `|Q|` stops falling by a tenth a step) reaches from
+    /// [`ZERO_STARTS`] deterministic starts, where there are fewer forms than null coordinates
+    /// (otherwise none are looked for), and from each the points `x₀ + ε t` (normalised), `t`
+    /// the minimum-norm tangent solution of `D t = y` (`D = 2[A_i x₀]ᵀ` on the tangent space, so
+    /// that `Q(x₀ + ε t) = ε y + O(ε²)`), with `ε` 2, 8 and 32 times the floor [`IMAGE_FLOOR`] of
+    /// the forms' scale.
+    #[inline(never)]
+    fn beside_zeros(&self, y: &DVector<f64>) -> Vec<DVector<f64>> {
+        let (k, p) = (self.forms.len(), self.null_basis.ncols());
+        if k >= p {
+            return Vec::new();
+        }
+        let scale = self.scale();
+        // D on the tangent space at x.
+        let tangent_jacobian = |x: &DVector<f64>| {
+            let projector = DMatrix::identity(p, p) - x * x.transpose();
+            DMatrix::from_fn(k, p, |i, c| 2.0 * (&self.forms[i] * x)[c]) * projector
+        };
+        let mut draws = Draws(0x2E20);
+        let mut zeros: Vec<DVector<f64>> = Vec::new();
+        for _ in 0..ZERO_STARTS {
+            let mut x = draws.unit(p);
+            let mut previous = f64::INFINITY;
+            for _ in 0..30 {
+                let image = self.image(&x);
+                let size = image.norm();
+                // Where Q has no zero nearby the steps stall on a minimum of |Q|.
+                if size > 0.9 * previous {
+                    break;
+                }
+                previous = size;
+                if size <= 1e-13 * scale {
+                    if !zeros.iter().any(|z| same_point(z.as_slice(), x.as_slice())) {
+                        zeros.push(x);
+                    }
+                    break;
+                }
+                let Ok(step) = tangent_jacobian(&x).svd(true, true).solve(&image, 0.0) else {
+                    break;
+                };
+                x = (&x - step).normalize();
+                if !x.iter().all(|v| v.is_finite()) {
+                    break;
+                }
+            }
+        }
+        let mut beside = Vec::new();
+        for x0 in zeros {
+            let Ok(t) = tangent_jacobian(&x0).svd(true, true).solve(y, 0.0) else {
+                continue;
+            };
+            let length = t.norm();
+            if !(length > 0.0 && length.is_finite()) {
+                continue;
+            }
+            for times in [2.0, 8.0, 32.0] {
+                // |Q(x₀ + ε t)| ≈ ε |y| = ε: ε = times · floor.
+                let epsilon = times * IMAGE_FLOOR * scale;
+                beside.push((&x0 + &t * epsilon).normalize());
+            }
+        }
+        beside
     }
 
     /// The largest cosine between `Q(x)` and the unit lost coordinates `y` near `start` on the

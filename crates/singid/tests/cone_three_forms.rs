@@ -11,6 +11,11 @@
 //!   than the outside cosine `1 − 1e-5`, and Newton's method on `WᵀQ(x) = 0` (`W` a basis of
 //!   `y⊥`; written here, minimum-norm steps in the sphere's tangent coordinates) from the 100
 //!   samples of largest cosine finds no null rate whose substantial image lies along `y`.
+//!
+//! On four null coordinates `Q` has zeros on the sphere, near which the images fan out over
+//! every direction at small `|Q|`: cone 47 of the second test has directions reached only at
+//! `|Q|` of 2–5e-3 of the scale, which the ascents from random starts missed (even 96 of them)
+//! until the search also started beside the zeros.
 
 use nalgebra::{DMatrix, DVector};
 use rand::rngs::StdRng;
@@ -74,14 +79,14 @@ fn solve_along(
     None
 }
 
-/// Checks the verdicts on 24 random cones of three forms on `p` null coordinates, 16 directions
+/// Checks the verdicts on 64 random cones of three forms on `p` null coordinates, 16 directions
 /// each; returns the counts inside, outside and undecided.
 fn check(p: usize, seed: u64) -> (usize, usize, usize) {
     let mut rng = StdRng::seed_from_u64(seed);
     let samples: Vec<DVector<f64>> = (0..200_000).map(|_| unit(&mut rng, p)).collect();
     let (mut inside, mut outside, mut undecided) = (0, 0, 0);
     let mut wrong = Vec::new();
-    for cone_index in 0..24 {
+    for cone_index in 0..64 {
         // Every other cone with a shifted first form, so that some cones are strict (inside a
         // half-space) and some are not.
         let shift = if cone_index % 2 == 0 { 1.2 } else { 0.0 };
@@ -155,7 +160,7 @@ fn three_lost_directions_on_three_null_coordinates_agree_with_a_dense_sampling()
     let (inside, outside, _) = check(3, 0x0003_C04E);
     // The directions fall both ways.
     assert!(
-        inside >= 80 && outside >= 80,
+        inside >= 200 && outside >= 200,
         "inside {inside}, outside {outside}"
     );
 }
@@ -164,7 +169,7 @@ fn three_lost_directions_on_three_null_coordinates_agree_with_a_dense_sampling()
 fn three_lost_directions_on_four_null_coordinates_agree_with_a_dense_sampling() {
     let (inside, outside, _) = check(4, 0x0004_C04E);
     assert!(
-        inside >= 80 && outside >= 80,
+        inside >= 200 && outside >= 200,
         "inside {inside}, outside {outside}"
     );
 }
