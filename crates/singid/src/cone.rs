@@ -282,7 +282,9 @@ impl ReachableCone {
     /// Newton ascent of the cosine ([`ReachableCone::ascend`]) reaches from the top eigenvector
     /// of `Σ y_i A_i` and deterministic random starts: once from each point (the ascents of
     /// many starts end on one maximum), and not from a local maximum of the cosine under
-    /// [`OUTSIDE_COSINE`], where no solution is near.
+    /// [`OUTSIDE_COSINE`], where no solution is near; then, where none of those reached `y` and
+    /// `Σ y_i A_i` is not definite, from beside the zeros of `Q`
+    /// ([`ReachableCone::beside_zeros`]).
     fn best_cosine(&self, y: &DVector<f64>) -> BestCosine {
         let p = self.null_basis.ncols();
         let combined = self
