@@ -390,10 +390,14 @@ impl ReachableCone {
             return Vec::new();
         }
         let scale = self.scale();
-        // D on the tangent space at x.
+        // D on the tangent space at x: rows 2 (A_i x)ᵀ, projected.
         let tangent_jacobian = |x: &DVector<f64>| {
             let projector = DMatrix::identity(p, p) - x * x.transpose();
-            DMatrix::from_fn(k, p, |i, c| 2.0 * (&self.forms[i] * x)[c]) * projector
+            let mut d = DMatrix::zeros(k, p);
+            for (i, a) in self.forms.iter().enumerate() {
+                d.row_mut(i).tr_copy_from(&((a * x) * 2.0));
+            }
+            d * projector
         };
         let mut draws = Draws(0x2E20);
         let mut zeros: Vec<DVector<f64>> = Vec::new();
