@@ -472,14 +472,33 @@ impl ReachableCone {
             (K, P)
         };
         let (forms, y) = (&forms[..k * p * p], &y[..k]);
+        // The vectors at their lengths, which are constants in the sized instances.
+        let Ascent {
+            image,
+            products,
+            combined,
+            grad_a,
+            grad_b,
+            grad,
+            normal,
+            factor,
+            rhs,
+            delta,
+            trial,
+        } = work;
+        let (image, products, combined) = (&mut image[..k], &mut products[..k * p], &mut combined[..p * p]);
+        let (grad_a, grad_b, grad) = (&mut grad_a[..p], &mut grad_b[..p], &mut grad[..p]);
+        let (normal, factor, rhs) = (&mut normal[..p * p], &mut factor[..p * p], &mut rhs[..p]);
+        let (delta, trial) = (&mut delta[..p], &mut trial[..p]);
         let mut x = start;
+        let xs = &mut x.as_mut_slice()[..p];
         // Images at the rounding level of the forms point anywhere: they do not count.
         let floor = IMAGE_ROUNDING * self.scale();
-        let mut value = cosine_of(forms, p, x.as_slice(), y, floor, &mut work.image[..k]);
+        let mut value = cosine_of(forms, p, xs, y, floor, image);
         // C = Σ y_i A_i, the Hessian of yᵀQ(x) over 2.
-        work.combined.fill(0.0);
+        combined.fill(0.0);
         for (a, &yi) in forms.chunks_exact(p * p).zip(y) {
-            for (c, e) in work.combined.iter_mut().zip(a) {
+            for (c, e) in combined.iter_mut().zip(a) {
                 *c += yi * e;
             }
         }
@@ -488,58 +507,60 @@ impl ReachableCone {
         for _ in 0..ITERATIONS {
             // Q_i = xᵀA_i x and A_i x.
             for (i, a) in forms.chunks_exact(p * p).enumerate() {
-                form_times(a, x.as_slice(), &mut work.products[i * p..(i + 1) * p]);
-                work.image[i] = dot(&work.products[i * p..(i + 1) * p], x.as_slice());
+                form_times(a, xs, &mut products[i * p..(i + 1) * p]);
+                image[i] = dot(&products[i * p..(i + 1) * p], xs);
             }
-            let b = dot(&work.image, &work.image);
+            let b = dot(image, image);
             if !(b > 0.0 && b.is_finite()) {
                 break;
             }
             let s = b.sqrt();
-            let num = dot(&work.image, y);
+            let num = dot(image, y);
             // ∇a = 2 C x, ∇b = 4 Σ Q_i A_i x.
-            form_times_slice(&work.combined, x.as_slice(), &mut work.grad_a);
-            work.grad_a.iter_mut().for_each(|g| *g *= 2.0);
-            work.grad_b.fill(0.0);
+            form_times_slice(combined, xs, grad_a);
+            for g in grad_a.iter_mut() {
+                *g *= 2.0;
+            }
+            grad_b.fill(0.0);
             for i in 0..k {
                 for j in 0..p {
-                    work.grad_b[j] += 4.0 * work.image[i] * work.products[i * p + j];
+                    grad_b[j] += 4.0 * image[i] * products[i * p + j];
                 }
             }
             // ∇f = ∇a/s − a ∇b/(2 s³); H = ∇²f, with ∇²a = 2C, ∇²b = Σ 8 (A_i x)(A_i x)ᵀ + 4 Q_i A_i.
             let s3 = s * b;
             for j in 0..p {
-                work.grad[j] = work.grad_a[j] / s - num * work.grad_b[j] / (2.0 * s3);
+                grad[j] = grad_a[j] / s - num * grad_b[j] / (2.0 * s3);
             }
             for r in 0..p {
                 for c in 0..p {
                     let mut hb = 0.0;
                     for (i, a) in forms.chunks_exact(p * p).enumerate() {
-                        let (vr, vc) = (work.products[i * p + r], work.products[i * p + c]);
-                        hb += 8.0 * vr * vc + 4.0 * work.image[i] * a[c * p + r];
+                        let (vr, vc) = (products[i * p + r], products[i * p + c]);
+                        hb += 8.0 * vr * vc + 4.0 * image[i] * a[c * p + r];
                     }
-                    let h = 2.0 * work.combined[c * p + r] / s
-                        - (work.grad_a[r] * work.grad_b[c] + work.grad_b[r] * work.grad_a[c]) / (2.0 * s3)
+                    let h = 2.0 * combined[c * p + r] / s
+                        - (grad_a[r] * grad_b[c] + grad_b[r] * grad_a[c]) / (2.0 * s3)
                         - num * hb / (2.0 * s3)
-                        + 3.0 * num * work.grad_b[r] * work.grad_b[c] / (4.0 * s3 * b);
+                        + 3.0 * num * grad_b[r] * grad_b[c] / (4.0 * s3 * b);
                     // The system's matrix is −H, projected below.
-                    work.normal[r * p + c] = -h;
+                    normal[r * p + c] = -h;
                 }
             }
             // Project onto the tangent space: P (−H) P and P ∇f, P = I − x xᵀ.
-            project(&mut work.normal, x.as_slice(), p, &mut work.rhs);
-            let along = dot(&work.grad, x.as_slice());
-            for (g, xi) in work.grad.iter_mut().zip(x.iter()) {
+            project(normal, xs, p, rhs);
+            let along = dot(grad, xs);
+            for (g, xi) in grad.iter_mut().zip(xs.iter()) {
                 *g -= along * xi;
             }
-            if norm_of(&work.grad) < 1e-15 {
+            if norm_of(grad) < 1e-15 {
                 stationary = true;
                 break;
             }
             let scale = (0..p)
-                .map(|a| work.normal[a * p + a].abs())
+                .map(|a| normal[a * p + a].abs())
                 .sum::<f64>()
-                .max(norm_of(&work.grad))
+                .max(norm_of(grad))
                 / p as f64;
             if !(scale > 0.0 && scale.is_finite()) {
                 break;
@@ -547,33 +568,26 @@ impl ReachableCone {
             let mut improved = false;
             let mut converged = false;
             for _ in 0..16 {
-                if !solve_damped(
-                    &work.normal,
-                    &work.grad,
-                    damping * scale,
-                    p,
-                    &mut work.factor,
-                    &mut work.delta,
-                ) {
+                if !solve_damped(normal, grad, damping * scale, p, factor, delta) {
                     damping = (damping * 4.0).max(1e-6);
                     continue;
                 }
                 // The step's predicted gain under the rounding of f: converged.
-                if dot(&work.grad, &work.delta) <= 4.0 * f64::EPSILON {
+                if dot(grad, delta) <= 4.0 * f64::EPSILON {
                     converged = true;
                     break;
                 }
-                for ((t, xi), d) in work.trial.iter_mut().zip(x.iter()).zip(&work.delta) {
+                for ((t, xi), d) in trial.iter_mut().zip(xs.iter()).zip(delta.iter()) {
                     *t = xi + d;
                 }
-                let length = norm_of(&work.trial);
-                for t in &mut work.trial {
+                let length = norm_of(trial);
+                for t in trial.iter_mut() {
                     *t /= length;
                 }
-                let v = cosine_of(forms, p, &work.trial, y, floor, &mut work.image[..k]);
+                let v = cosine_of(forms, p, trial, y, floor, image);
                 if v > value {
                     let gain = v - value;
-                    x.as_mut_slice().copy_from_slice(&work.trial);
+                    xs.copy_from_slice(trial);
                     value = v;
                     damping = (damping / 3.0).max(1e-12);
                     improved = gain > 1e-16;
