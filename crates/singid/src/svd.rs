@@ -340,6 +340,9 @@ fn sweeps_of<const SIZE: usize>(
     norm2: &mut [f64],
 ) -> usize {
     let (rows, cols) = if SIZE == 0 { (rows, cols) } else { (SIZE, SIZE) };
+    // At their lengths, which are constants in the sized instances.
+    let (b, norm2) = (&mut b[..rows * cols], &mut norm2[..cols]);
+    let v = if v.is_empty() { v } else { &mut v[..cols * cols] };
     // A computed dot product of `rows` terms carries an error up to `rows ε ‖b_p‖ ‖b_q‖`: a
     // tighter test rotates a rounding-level column against the others forever.
     let tolerance = rows.max(1) as f64 * f64::EPSILON;

@@ -192,22 +192,18 @@ impl<const M: usize, const N: usize> Kernel<M, N> {
     #[inline(always)]
     #[allow(clippy::inline_always)]
     fn gram<const L: usize>(&self, columns: &[[[f64; L]; 6]; N]) -> (LaneMat<L>, [f64; L]) {
-        // The task rows first, so that the products below index with constants only.
-        let mut rows = [[[0.0; L]; N]; M];
-        for (row, &r) in rows.iter_mut().zip(&self.rows) {
-            for j in 0..N {
-                row[j] = columns[j][r];
-            }
-        }
+        // Read in place (a copy of the task rows first would zero a block of L·M·N entries).
+        let rows = &self.rows;
         let mut raw = [[[0.0; L]; M]; M];
         let mut trace = [0.0; L];
         for i in 0..M {
             for k in 0..=i {
                 // `Iterator::sum`'s order and start (−0).
                 let mut s = [-0.0; L];
-                for j in 0..N {
+                for column in columns {
+                    let (a, b) = (&column[rows[i]], &column[rows[k]]);
                     for l in 0..L {
-                        s[l] += rows[i][j][l] * rows[k][j][l];
+                        s[l] += a[l] * b[l];
                     }
                 }
                 raw[i][k] = s;
