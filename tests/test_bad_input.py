@@ -62,6 +62,37 @@ def test_wrong_dtypes_raise_a_clear_error(ur5, bad):
             call(bad)
 
 
+def test_lists_and_tuples_read_as_numpy_reads_them(ur5):
+    """Sequences of Python floats and ints are read without NumPy: the same values, the same
+    shape errors, and anything else still goes through NumPy's conversion."""
+    twist = [0, 0.0, 0.05, 0, 0.0, 0.0]  # ints among the floats
+    forms = [Q.tolist(), tuple(Q.tolist()), Q, [np.float64(x) for x in Q]]
+    steps = []
+    for q in forms:
+        servo = singid.Servo(ur5)
+        steps.append(servo.step(q, twist, 0.002).qdot)
+    servo = singid.Servo(ur5)
+    steps.append(servo.step(Q, np.array(twist, dtype=float), 0.002).qdot)
+    for qdot in steps[1:]:
+        assert qdot.tobytes() == steps[0].tobytes()
+    classifier = singid.Classifier(ur5)
+    listed, arrayed = classifier.classify(Q.tolist()), classifier.classify(Q)
+    assert listed.keys() == arrayed.keys()
+    for key, value in arrayed.items():
+        assert np.asarray(listed[key]).tobytes() == np.asarray(value).tobytes(), key
+    servo = singid.Servo(ur5)
+    with pytest.raises(singid.ShapeError, match="twist"):
+        servo.step(Q, [0.0] * 5, 0.002)
+    with pytest.raises(singid.ShapeError, match="q"):
+        classifier.classify([0.0] * 7)
+    with pytest.raises((TypeError, ValueError)):
+        servo.step(Q, [0.0] * 5 + ["x"], 0.002)
+    with pytest.raises(singid.ShapeError, match="twist"):
+        servo.step(Q, [[0.0] * 6], 0.002)
+    with pytest.raises(OverflowError):
+        servo.step(Q, [0.0] * 5 + [10**400], 0.002)
+
+
 def test_empty_batches(ur5):
     empty = np.zeros((0, 6))
     assert ur5.fk(empty).shape == (0, 4, 4)

@@ -11,6 +11,7 @@ use numpy::{
     PyUntypedArrayMethods,
 };
 use pyo3::prelude::*;
+use pyo3::types::{PyFloat, PyInt, PyList, PyTuple};
 
 use crate::errors::to_py_err;
 
@@ -183,7 +184,31 @@ pub(crate) fn extract_limits(obj: &Bound<'_, PyAny>, dof: usize) -> PyResult<Vec
         .collect())
 }
 
-/// Reads a 1-D array of `expected` floats (a DH column), `what` naming it in errors.
+/// A list or tuple whose items are all Python floats or ints, read item by item: the values
+/// NumPy's conversion to `float64` gives, without its cost (several times a servo step's).
+/// `None` for anything else (nested sequences, strings, NumPy scalars other than `float64`,
+/// an int too large for a float), which is left to NumPy and its errors.
+fn float_items(obj: &Bound<'_, PyAny>) -> Option<Vec<f64>> {
+    let item = |x: Bound<'_, PyAny>| -> Option<f64> {
+        if let Ok(float) = x.cast::<PyFloat>() {
+            Some(float.value())
+        } else if x.is_instance_of::<PyInt>() {
+            x.extract().ok()
+        } else {
+            None
+        }
+    };
+    if let Ok(list) = obj.cast::<PyList>() {
+        list.iter().map(item).collect()
+    } else if let Ok(tuple) = obj.cast::<PyTuple>() {
+        tuple.iter().map(item).collect()
+    } else {
+        None
+    }
+}
+
+/// Reads a 1-D array of `expected` floats (a DH column, a configuration, a twist), `what`
+/// naming it in errors.
 ///
 /// # Errors
 /// `ShapeError` for another shape. Finiteness is checked by the core.
@@ -192,6 +217,12 @@ pub(crate) fn extract_vector(
     what: &str,
     expected: Option<usize>,
 ) -> PyResult<Vec<f64>> {
+    if let Some(values) = float_items(obj) {
+        return match expected {
+            Some(e) if values.len() != e => Err(shape_error(what, format!("({e},)"), &[values.len()])),
+            _ => Ok(values),
+        };
+    }
     let array = float_array(obj)?;
     let shape = array.shape().to_vec();
     match (shape.as_slice(), expected) {
