@@ -38,9 +38,10 @@ def test_non_finite_q_is_named(ur5, bad, index):
     q = Q.copy()
     q[index] = bad
     for name, call in single_q_calls(ur5).items():
-        with pytest.raises(singid.NonFiniteError, match=f"q.*{index}") as err:
-            call(q)
-        assert "must be finite" in str(err.value), name
+        for form in (q, q.tolist()):
+            with pytest.raises(singid.NonFiniteError, match=f"q.*{index}") as err:
+                call(form)
+            assert "must be finite" in str(err.value), name
     batch = np.tile(Q, (4, 1))
     batch[2, index] = bad
     with pytest.raises(singid.NonFiniteError, match="configuration 2"):
@@ -75,6 +76,10 @@ def test_lists_and_tuples_read_as_numpy_reads_them(ur5):
     steps.append(servo.step(Q, np.array(twist, dtype=float), 0.002).qdot)
     for qdot in steps[1:]:
         assert qdot.tobytes() == steps[0].tobytes()
+    for name, call in single_q_calls(ur5).items():
+        listed, arrayed = call(Q.tolist()), call(Q)
+        if isinstance(arrayed, np.ndarray):
+            assert listed.tobytes() == arrayed.tobytes(), name
     classifier = singid.Classifier(ur5)
     listed, arrayed = classifier.classify(Q.tolist()), classifier.classify(Q)
     assert listed.keys() == arrayed.keys()

@@ -57,6 +57,11 @@ impl<'py> Configurations<'py> {
     /// `ShapeError` for another shape, `NonFiniteError` for a NaN or infinite entry, and NumPy's
     /// own error when the input does not convert to floats.
     pub(crate) fn extract(q: &Bound<'py, PyAny>, dof: usize) -> PyResult<Self> {
+        if let Some(values) = float_items(q).filter(|v| v.len() == dof) {
+            let this = Self::Single(PyArray1::from_vec(q.py(), values).readonly());
+            this.check_finite()?;
+            return Ok(this);
+        }
         let array = float_array(q)?;
         let shape = array.shape().to_vec();
         let this = match shape.as_slice() {
