@@ -15,6 +15,9 @@ use crate::analysis::symmetric_eigen;
 const STARTS: usize = 48;
 const ITERATIONS: usize = 400;
 
+/// The ascent's smallest damping, relative to the scale of its system: Newton's step.
+const MIN_DAMPING: f64 = 1e-12;
+
 /// Starts of the search for the zeros of `Q` ([`ReachableCone::beside_zeros`]).
 const ZERO_STARTS: usize = 8;
 
@@ -448,8 +451,9 @@ impl ReachableCone {
     /// The largest cosine between `Q(x)` and the unit lost coordinates `y` near `start` on the
     /// unit sphere: Newton's method on `f(x) = yᵀQ(x)/|Q(x)|` (homogeneous of degree 0, so its
     /// gradient lies in the sphere's tangent space and its Hessian there is the projected
-    /// Euclidean one), damped toward a gradient step (`(μ I − H) δ = ∇f`) until a step raises
-    /// `f`, at most [`ITERATIONS`] steps; the point reached and its cosine.
+    /// Euclidean one): each iteration tries Newton's step (`μ` at [`MIN_DAMPING`]), then damps
+    /// toward a gradient step (`(μ I − H) δ = ∇f`, `μ` kept between iterations) until a step
+    /// raises `f`, at most [`ITERATIONS`] iterations; the point reached and its cosine.
     fn ascend(&self, y: &[f64], start: DVector<f64>, forms: &[f64], work: &mut Ascent) -> Ascended {
         let p = start.len();
         by_size!(self, p, ascend_of(y, start, forms, work))
@@ -567,9 +571,16 @@ impl ReachableCone {
             }
             let mut improved = false;
             let mut converged = false;
-            for _ in 0..16 {
-                if !solve_damped(normal, grad, damping * scale, p, factor, delta) {
-                    damping = (damping * 4.0).max(1e-6);
+            // Newton's step first (the damping at its floor), which converges fastest where −H
+            // is definite on the tangent space; where its factorisation fails or the step does
+            // not raise f, the damped steps, the damping kept between iterations.
+            for attempt in 0..=16 {
+                let newton = attempt == 0;
+                let lambda = if newton { MIN_DAMPING } else { damping };
+                if !solve_damped(normal, grad, lambda * scale, p, factor, delta) {
+                    if !newton {
+                        damping = (damping * 4.0).max(1e-6);
+                    }
                     continue;
                 }
                 // The step's predicted gain under the rounding of f: converged.
@@ -589,11 +600,15 @@ impl ReachableCone {
                     let gain = v - value;
                     xs.copy_from_slice(trial);
                     value = v;
-                    damping = (damping / 3.0).max(1e-12);
+                    if !newton {
+                        damping = (damping / 3.0).max(MIN_DAMPING);
+                    }
                     improved = gain > 1e-16;
                     break;
                 }
-                damping = (damping * 4.0).max(1e-6);
+                if !newton {
+                    damping = (damping * 4.0).max(1e-6);
+                }
             }
             if converged || !improved || value >= 1.0 - 1e-15 {
                 stationary = converged;
