@@ -7,6 +7,8 @@
 //! image of `Q` is a cone that does not depend on the basis of the lost subspace: it is what
 //! is reported, never a verdict per basis vector.
 
+mod separation;
+
 use nalgebra::{DMatrix, DVector};
 
 use crate::analysis::symmetric_eigen;
