@@ -1,13 +1,16 @@
 //! Servo latency: one `Servo::step_into` on a UR5, at a regular configuration and at singular
 //! ones (the stretched elbow, a fold, commanded toward its feasible side `f`; the wrist, a
 //! self-motion, commanded along its lost direction `u`; the upright pose, corank 3, commanded
-//! along the first of its lost directions), beside one damped-least-squares step
+//! along the first of its lost directions, which the cone test leaves undecided, and along the
+//! first of `±u_k` outside the cone, blocked), beside one damped-least-squares step
 //! written with nalgebra (Jacobian, `J Jᵀ + λ² I`, Cholesky solve), the first-order baseline.
 //! "singid step" is a first step (the servo reset before each: at the fold it escapes, at the
-//! self-motion it plans the reconfiguration, at corank 3 it searches the reachable cone);
+//! self-motion it plans the reconfiguration, at corank 3 it searches the reachable cone, and
+//! where blocked looks for the functional that certifies it);
 //! "singid step, continuing" one cycle of a running servo (escaping, or reconfiguring with its
 //! null motion's sign and plan kept, or at corank 3 starting the cone's search from the
-//! previous cycle's null rate), the cost a control loop pays every cycle.
+//! previous cycle's null rate, or checking the previous cycle's certificate where blocked),
+//! the cost a control loop pays every cycle.
 //!
 //! Group `reconfiguration` times the walk planned on entering a self-motion.
 //!
@@ -19,7 +22,7 @@ use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use nalgebra::{DMatrix, DVector};
 use singid::fibre::follow_self_motion;
 use singid::servo::{Servo, ServoOptions};
-use singid::{catalog, AnalysisOptions, Classification, Frame, Robot, Tolerances};
+use singid::{catalog, AnalysisOptions, Classification, ConeReach, Frame, Robot, Tolerances};
 
 const DT: f64 = 0.002;
 
@@ -46,26 +49,50 @@ fn servo(c: &mut Criterion) {
             _ => analysis.singular_directions.column(0) * 0.05,
         }
     };
+    // At the upright pose, 5 cm/s along the first lost direction (undecided) and along the
+    // first of ±u_k outside the reachable cone (blocked).
+    let blocked = |q: &[f64]| {
+        let analysis = robot.analyze(q, &AnalysisOptions::default()).expect("valid q");
+        let Classification::HigherCorank { cone } = &analysis.classification else {
+            panic!("corank ≥ 2");
+        };
+        let lost = &analysis.singular_directions;
+        (0..lost.ncols())
+            .flat_map(|i| [lost.column(i).into_owned(), -lost.column(i)])
+            .find(|d| matches!(cone.reach(d), ConeReach::Outside { .. }))
+            .expect("a lost direction outside the cone")
+            * 0.05
+    };
+    let upright = [
+        0.0,
+        -std::f64::consts::FRAC_PI_2,
+        0.0,
+        -std::f64::consts::FRAC_PI_2,
+        0.0,
+        0.0,
+    ];
     let cases = [
-        ("regular", [0.3, -1.1, 0.9, 0.4, 1.1, 0.2]),
-        ("elbow fold", [0.3, -1.0, 0.0, 0.4, 1.1, 0.2]),
-        ("wrist self-motion", [0.3, -1.0, 0.7, 0.4, 0.0, 0.2]),
         (
-            "upright, corank 3",
-            [
-                0.0,
-                -std::f64::consts::FRAC_PI_2,
-                0.0,
-                -std::f64::consts::FRAC_PI_2,
-                0.0,
-                0.0,
-            ],
+            "regular",
+            [0.3, -1.1, 0.9, 0.4, 1.1, 0.2],
+            command(&[0.3, -1.1, 0.9, 0.4, 1.1, 0.2]),
         ),
+        (
+            "elbow fold",
+            [0.3, -1.0, 0.0, 0.4, 1.1, 0.2],
+            command(&[0.3, -1.0, 0.0, 0.4, 1.1, 0.2]),
+        ),
+        (
+            "wrist self-motion",
+            [0.3, -1.0, 0.7, 0.4, 0.0, 0.2],
+            command(&[0.3, -1.0, 0.7, 0.4, 0.0, 0.2]),
+        ),
+        ("upright, corank 3", upright, command(&upright)),
+        ("upright, corank 3, blocked", upright, blocked(&upright)),
     ];
     let mut g = c.benchmark_group("servo");
     g.throughput(Throughput::Elements(1));
-    for (name, q) in cases {
-        let v = command(&q);
+    for (name, q, v) in cases {
         let mut s = Servo::new(&robot, ServoOptions::default()).expect("valid options");
         let mut out = [0.0; 6];
         g.bench_function(format!("singid step, {name}"), |b| {

@@ -471,3 +471,55 @@ fn bad_input_gets_typed_errors() {
         Some(Error::InvalidParameter { .. })
     ));
 }
+
+/// At the UR5's upright pose (corank 3) a command outside the reachable cone is blocked, and a
+/// running servo keeps the functional that certifies the verdict (THEORY.md §7) instead of
+/// searching the cone again each cycle. While the command's regular part moves the arm, its
+/// blocked cycles are those of a new servo at each configuration, which searches: the same
+/// verdict and the same rate.
+#[test]
+fn a_command_certified_outside_the_cone_is_blocked_where_a_search_blocks_it() {
+    let robot = catalog::ur5();
+    let h = std::f64::consts::FRAC_PI_2;
+    let q0 = [0.0, -h, 0.0, -h, 0.0, 0.0];
+    let analysis = robot.analyze(&q0, &singid::AnalysisOptions::default()).unwrap();
+    let singid::Classification::HigherCorank { cone } = &analysis.classification else {
+        panic!("the upright UR5 is of corank 3");
+    };
+    let lost = &analysis.singular_directions;
+    let outside = (0..lost.ncols())
+        .flat_map(|i| [lost.column(i).into_owned(), -lost.column(i)])
+        .find(|d| {
+            matches!(cone.reach(d), singid::ConeReach::Outside { .. })
+                && cone.separating_functional(d).is_some()
+        })
+        .expect("a lost direction certified outside");
+    // The regular direction of the largest singular value.
+    let svd = robot.jacobian(&q0, Frame::Base).unwrap().svd(true, false);
+    let regular = svd.u.unwrap().column(svd.singular_values.imax()).into_owned();
+    let twist = &outside * SPEED + &regular * 0.02;
+    let mut servo = Servo::new(&robot, ServoOptions::default()).unwrap();
+    let mut q = q0.to_vec();
+    let mut blocked = 0;
+    for k in 0..100 {
+        let step = servo.step(&q, twist.as_slice(), DT).unwrap();
+        let searched = Servo::new(&robot, ServoOptions::default())
+            .unwrap()
+            .step(&q, twist.as_slice(), DT)
+            .unwrap();
+        let (name, searched_name) = (step.status.name(), searched.status.name());
+        assert_eq!(
+            name == "blocked",
+            searched_name == "blocked",
+            "step {k}: {name} against {searched_name}"
+        );
+        if name == "blocked" {
+            blocked += 1;
+            assert_eq!(step.qdot, searched.qdot, "step {k}");
+        }
+        for (qi, r) in q.iter_mut().zip(step.qdot.iter()) {
+            *qi += r * DT;
+        }
+    }
+    assert!(blocked >= 50, "{blocked} blocked steps of 100");
+}

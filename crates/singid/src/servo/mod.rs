@@ -149,6 +149,21 @@ fn smoothstep(x: f64, lo: f64, hi: f64) -> f64 {
 
 /// A corank-1 band at one configuration, as the SVD or the stack step found it (borrowed:
 /// stack arrays or the SVD's vectors).
+/// At corank ≥ 2, a functional certifying that the command lies outside the reachable cone
+/// ([`ReachableCone::certifies_outside`]), kept between cycles: each cycle checks it on its own
+/// cone (one Cholesky factorisation) before searching the cone, and where it holds the verdict
+/// is the search's, outside.
+#[derive(Debug, Clone, PartialEq)]
+enum Separation {
+    /// None looked for since the last verdict other than outside.
+    Unknown,
+    /// The functional (task space, length m) that certified the last outside verdict.
+    Certified(DVector<f64>),
+    /// Looked for after an outside verdict and not found (the command within the convex hull
+    /// of a cone that is not convex): not looked for again until the verdict changes.
+    NotFound,
+}
+
 struct Line<'a> {
     /// The lost direction `u` (unit, length m; either sign).
     u: &'a [f64],
@@ -453,6 +468,8 @@ pub struct Servo {
     null_sign: Vec<f64>,
     null_sign_known: bool,
     cone_start: Option<DVector<f64>>,
+    /// At corank ≥ 2, what the last cycle's search left for a command outside the cone.
+    separation: Separation,
     /// While reconfiguring along a self-motion: whether a way was found (`follow_self_motion`).
     reconfiguring: Option<bool>,
     /// The walk along a cusp's fibre (`A = 0`, `κ ≠ 0`), meaningful while `leaving_cusp`.
@@ -532,6 +549,7 @@ impl Servo {
             null_sign: vec![0.0; n],
             null_sign_known: false,
             cone_start: None,
+            separation: Separation::Unknown,
             reconfiguring: None,
             cusp: cusp::CuspWalk::with_capacity(n),
             leaving_cusp: false,
@@ -563,6 +581,7 @@ impl Servo {
         self.moving = false;
         self.null_sign_known = false;
         self.cone_start = None;
+        self.separation = Separation::Unknown;
         self.reconfiguring = None;
         self.leaving_cusp = false;
     }
@@ -603,7 +622,8 @@ impl Servo {
     /// reconfiguring along a self-motion, its planning step included: the cubic coefficient `κ`
     /// and the walk of [`crate::fibre::follow_self_motion`]): it runs on stack arrays, and the
     /// status carries its direction inline ([`TaskVector`]). What may still allocate:
-    /// - corank ≥ 2 (the reachable cone, on a full SVD);
+    /// - corank ≥ 2 (the reachable cone, on a full SVD; a command outside it, once certified,
+    ///   is checked each cycle without a search);
     /// - chains of more than 7 joints (the full SVD at every step);
     /// - the configurations the stack step leaves to the full SVD: within a relative `1e-6` of
     ///   the band's edge, a task Jacobian numerically zero (a one-row task in the band), entries
@@ -638,6 +658,7 @@ impl Servo {
                 ServoStatus::Tracking
             }
             fixed::Fixed::Line(terms) => {
+                self.separation = Separation::Unknown;
                 let line = Line {
                     u: &terms.u[..m],
                     sigma_min: terms.sigma_min,
@@ -696,6 +717,7 @@ impl Servo {
     fn forget_null_motion(&mut self) {
         self.null_sign_known = false;
         self.cone_start = None;
+        self.separation = Separation::Unknown;
         self.reconfiguring = None;
         self.leaving_cusp = false;
     }
@@ -727,6 +749,7 @@ impl Servo {
         }
         let sigma_ratio = svd.sigma_min() / sigma1.max(f64::MIN_POSITIVE);
         if lost == 1 {
+            self.separation = Separation::Unknown;
             let u = svd.u.column(m - 1).into_owned();
             let lost_rate = svd.v.column(m - 1) * svd.sigma[m - 1];
             let line = Line {
@@ -806,11 +829,28 @@ impl Servo {
         let unit = &requested / size;
         let status_direction = TaskVector::from_slice(unit.as_slice());
         let rate = regular + rate;
-        let (rate, status) = match cone.reach_from(&unit, self.cone_start.as_ref()) {
-            ConeReach::Inside {
+        // A certificate from the last cycle that still holds decides without a search.
+        let certified = match &self.separation {
+            Separation::Certified(functional) => cone.certifies_outside(functional, &unit),
+            _ => false,
+        };
+        let reach = if certified {
+            None
+        } else {
+            Some(cone.reach_from(&unit, self.cone_start.as_ref()))
+        };
+        if !matches!(reach, None | Some(ConeReach::Outside { .. })) {
+            self.separation = Separation::Unknown;
+        } else if reach.is_some() && self.separation != Separation::NotFound {
+            self.separation = cone
+                .separating_functional(&unit)
+                .map_or(Separation::NotFound, Separation::Certified);
+        }
+        let (rate, status) = match reach {
+            Some(ConeReach::Inside {
                 mut null_rate,
                 curvature,
-            } => {
+            }) => {
                 let x = null_basis.transpose() * &null_rate;
                 self.cone_start = Some(x);
                 let rho = (size / (curvature * self.options.ramp_time)).sqrt();
@@ -824,7 +864,7 @@ impl Servo {
                     },
                 )
             }
-            ConeReach::Outside { .. } => {
+            None | Some(ConeReach::Outside { .. }) => {
                 // Of the lost part, the first-order terms realise Σ δ_i² (σ_i/b)² / Σ δ_i².
                 let realised = (m - lost..m)
                     .zip(lost_part.iter())
@@ -837,7 +877,7 @@ impl Servo {
                 };
                 (rate, first_order_relabel(blocked, realised, sigma_ratio))
             }
-            ConeReach::Undecided => {
+            Some(ConeReach::Undecided) => {
                 // The null motion that leaves fastest: the top eigenvector of Σ A_k².
                 let p = null_basis.ncols();
                 let sum = cone.forms.iter().fold(DMatrix::zeros(p, p), |acc, a| acc + a * a);
