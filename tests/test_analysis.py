@@ -508,6 +508,40 @@ def test_the_upright_cone_verdicts_agree_with_a_dense_sampling(ur5: singid.Robot
     assert set(verdicts) == {"inside", "outside", "undecided"}
 
 
+def test_upright_outside_directions_have_certificates_checked_here(ur5: singid.Robot) -> None:
+    # A functional lam with sum_i lam_i A_i positive semidefinite holds the cone in the
+    # half-space lam . z >= 0 (THEORY.md §7): checked with numpy's eigenvalues and the same
+    # dense sampling of the null sphere, for the ±u_k that the search calls outside.
+    cone = ur5.analyze(UR5_UPRIGHT).cone
+    forms, lost = cone.forms, cone.lost_directions
+    x = np.random.default_rng(12).normal(size=(200_000, forms.shape[1]))
+    x /= np.linalg.norm(x, axis=1, keepdims=True)
+    images = np.einsum("np,kpq,nq->nk", x, forms, x)
+    certified = 0
+    for y in [lost[:, k] * s for k in range(3) for s in (1.0, -1.0)]:
+        functional = cone.separating_functional(y)
+        where, _ = cone.reach(y)
+        if functional is None:
+            continue
+        certified += 1
+        assert where == "outside"
+        assert cone.certifies_outside(functional, y)
+        lam = lost.T @ functional
+        assert np.linalg.eigvalsh(np.einsum("k,kpq->pq", lam, forms)).min() >= 0.0
+        assert lam @ (lost.T @ y) <= -5e-3 * np.linalg.norm(lam)
+        cosines = images @ (lost.T @ y) / np.linalg.norm(images, axis=1)
+        assert cosines.max() < 1.0 - 1e-5
+        # The opposite functional certifies nothing.
+        assert not cone.certifies_outside(-functional, y)
+    assert certified == 5
+    # The undecided first direction has none.
+    assert cone.separating_functional(lost[:, 0]) is None
+    with pytest.raises(singid.ShapeError, match="functional"):
+        cone.certifies_outside([1.0, 0.0], lost[:, 1])
+    with pytest.raises(singid.NonFiniteError, match="direction"):
+        cone.separating_functional([np.nan] * 6)
+
+
 def test_classify_bad_input(ur5: singid.Robot) -> None:
     q = np.zeros((5, 6))
     q[3, 2] = np.nan

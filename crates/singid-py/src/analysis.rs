@@ -888,6 +888,73 @@ impl PyCone {
         })
     }
 
+    /// A functional that certifies a task direction outside the cone, where one is found.
+    ///
+    /// A functional ``lam`` of the lost coordinates with ``sum_i lam_i A_i`` positive
+    /// semidefinite holds every image in the half-space ``lam . z >= 0``; a direction with
+    /// ``lam . y <= -5e-3 |lam| |y|`` then makes a cosine under the outside cosine of
+    /// :meth:`reach` with all of it (:meth:`certifies_outside`). Found by the ellipsoid method on
+    /// ``lam . y = -1``, where ``lambda_min(sum_i lam_i A_i)`` is concave.
+    ///
+    /// Parameters
+    /// ----------
+    /// direction : array_like, shape (m,)
+    ///     Task-space direction; only its component in the lost subspace counts.
+    ///
+    /// Returns
+    /// -------
+    /// ndarray, shape (m,), or None
+    ///     The functional in task space (its lost coordinates are ``U_l^T`` of it); ``None``
+    ///     where none is found: inside the cone, on its boundary, within the convex hull of a
+    ///     cone that is not convex, for a degenerate cone or a direction with no lost component.
+    ///
+    /// Raises
+    /// ------
+    /// ShapeError, NonFiniteError
+    ///     For a bad ``direction``.
+    fn separating_functional<'py>(
+        &self,
+        py: Python<'py>,
+        direction: &Bound<'py, PyAny>,
+    ) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
+        let m = self.inner.lost_directions.nrows();
+        let direction = crate::arrays::extract_vector(direction, "direction", Some(m))?;
+        guard(|| singid::error::check_finite("direction", &direction))?;
+        let direction = DVector::from_vec(direction);
+        Ok(py
+            .detach(|| self.inner.separating_functional(&direction))
+            .map(|f| vector(py, &f)))
+    }
+
+    /// Whether ``functional`` certifies that ``direction`` lies outside the cone: its lost
+    /// coordinates ``lam`` have ``lam . y <= -5e-3 |lam| |y|`` and ``sum_i lam_i A_i`` factors
+    /// by Cholesky with a slack of ``1e-12 p |lam|`` times the forms' scale. Then :meth:`reach`
+    /// says ``"outside"``; one factorisation of a (p, p) matrix instead of a search.
+    ///
+    /// Parameters
+    /// ----------
+    /// functional, direction : array_like, shape (m,)
+    ///     Task-space vectors; only their components in the lost subspace count.
+    ///
+    /// Raises
+    /// ------
+    /// ShapeError, NonFiniteError
+    ///     For a bad ``functional`` or ``direction``.
+    fn certifies_outside<'py>(
+        &self,
+        py: Python<'py>,
+        functional: &Bound<'py, PyAny>,
+        direction: &Bound<'py, PyAny>,
+    ) -> PyResult<bool> {
+        let m = self.inner.lost_directions.nrows();
+        let functional = crate::arrays::extract_vector(functional, "functional", Some(m))?;
+        guard(|| singid::error::check_finite("functional", &functional))?;
+        let direction = crate::arrays::extract_vector(direction, "direction", Some(m))?;
+        guard(|| singid::error::check_finite("direction", &direction))?;
+        let (functional, direction) = (DVector::from_vec(functional), DVector::from_vec(direction));
+        Ok(py.detach(|| self.inner.certifies_outside(&functional, &direction)))
+    }
+
     /// Fraction of the lost directions (uniform on the unit sphere of the lost subspace)
     /// inside the cone, from ``samples`` deterministic draws; 0 for a degenerate cone.
     #[pyo3(signature = (samples = 400))]
