@@ -115,6 +115,22 @@ impl<'a> TaskMap<'a> {
 /// Newton's iterations at most, and the residual (relative to the task's scale) at which they
 /// stop.
 pub(crate) const NEWTON_STEPS: usize = 30;
+
+/// Revolute angles of larger magnitude (eight turns) are walked reduced to `(−π, π]`: the
+/// spacing of the floats there (`1.4e-14` at 64 rad, `1.5e-11` at 1e5, `1e284` at 1e300)
+/// approaches and then swallows the walk's Newton corrections, and at huge angles its steps.
+pub(crate) const WALKED_ANGLE: f64 = 16.0 * std::f64::consts::PI;
+
+/// The revolute angle `theta` as the fibre walks it: reduced to `(−π, π]` (`atan2` of its sine
+/// and cosine, the same rotation to rounding) beyond [`WALKED_ANGLE`], unchanged otherwise.
+pub(crate) fn walked_angle(theta: f64) -> f64 {
+    if theta.abs() > WALKED_ANGLE && theta.is_finite() {
+        let (sin, cos) = theta.sin_cos();
+        sin.atan2(cos)
+    } else {
+        theta
+    }
+}
 pub(crate) const NEWTON_RTOL: f64 = 1e-14;
 
 /// Newton's residual floor for a chain of extent `ℓ`, relative to `ℓ`: the positions, and so

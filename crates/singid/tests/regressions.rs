@@ -511,6 +511,9 @@ fn batch_refuses_what_analyze_refuses_when_huge_terms_cancel() {
 /// `J Jᵀ`, good to an angle of `ε (σ_1/σ_2)² ≈ 2e-11`, so its `A` (−1.7e-13) was rounding of
 /// that size and exceeded the zero tolerance (5.9e-14): the batch said fold where `analyze`
 /// (A = 1.6e-14) said degenerate. Decisions inside the error band of `u` now go to `analyze`.
+/// (`analyze` said degenerate because no step of the fibre's walk moved `θ₂ = −6.6e95`; walked
+/// reduced, as [`huge_revolute_angles_are_walked_reduced`], the configuration is a self-motion,
+/// the class of the same rotation written in `(−π, π]`.)
 #[test]
 fn batch_does_not_decide_inside_the_error_of_its_singular_direction() {
     let base = Isometry3::from_parts(
@@ -539,7 +542,10 @@ fn batch_does_not_decide_inside_the_error_of_its_singular_direction() {
         [0.401855476875, -6.617371601432697e95, 3.281250222044605e-9],
     ] {
         let analysis = robot.analyze(&q, &options).unwrap();
-        assert_eq!(analysis.classification.name(), "degenerate", "{q:?}");
+        let reduced = [q[0], q[1].sin().atan2(q[1].cos()), q[2]];
+        let reference = robot.analyze(&reduced, &options).unwrap().classification;
+        assert_eq!(reference.name(), "self_motion", "{reduced:?}");
+        assert_eq!(analysis.classification.name(), reference.name(), "{q:?}");
         let (class, sigma, corank, ..) = batch_one(&robot, &q, &options).unwrap();
         assert_eq!(class, analysis.classification.code(), "{q:?}");
         assert_eq!(corank, 1, "{q:?}");
@@ -684,5 +690,40 @@ fn zero_columns_far_from_the_base_are_rounding_at_the_scale_of_the_positions() {
         assert_eq!(analysis.classification.name(), "self_motion", "{q:?}");
         let (class, ..) = batch_one(&robot, &q, &options).unwrap();
         assert_eq!(class, analysis.classification.code(), "{q:?}");
+    }
+}
+
+/// A fuzz input: the paper's robot with `θ₂ = 1e300` rad, where the floats are 1e284 apart,
+/// so that no step of the fibre's walk moved `θ₂`. `analyze` called the wrist configuration
+/// degenerate and the batch a self-motion. The walk now reduces revolute angles beyond eight
+/// turns: both give the class of the same rotation written as an angle in `(−π, π]`.
+#[test]
+fn huge_revolute_angles_are_walked_reduced() {
+    let robot = catalog::paper(catalog::PaperParams::default()).unwrap();
+    let options = AnalysisOptions::default();
+    let huge = 1e300_f64;
+    let reduced = huge.sin().atan2(huge.cos());
+    let at = |theta2: f64| {
+        [
+            7.654_785_156_25,
+            theta2,
+            std::f64::consts::TAU,
+            3.274_414_062_5,
+            -0.000_244_140_625,
+            0.0,
+        ]
+    };
+    let reference = robot.analyze(&at(reduced), &options).unwrap().classification;
+    assert_eq!(reference.name(), "self_motion");
+    for theta2 in [huge, reduced + 64.0 * PI, reduced - 1e6 * 2.0 * PI] {
+        let q = at(theta2);
+        let analysis = robot.analyze(&q, &options).unwrap();
+        assert_eq!(
+            analysis.classification.name(),
+            reference.name(),
+            "analyze, θ₂ = {theta2}"
+        );
+        let (class, ..) = batch_one(&robot, &q, &options).unwrap();
+        assert_eq!(class, reference.code(), "batch, θ₂ = {theta2}");
     }
 }

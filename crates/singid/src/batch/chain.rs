@@ -73,6 +73,17 @@ fn z_onto(axis: &Unit<Vector3<f64>>) -> Matrix3<f64> {
 }
 
 impl<const N: usize> FixedChain<N> {
+    /// `q` with its revolute angles as the fibre walks them ([`crate::fibre::walked_angle`]).
+    pub(crate) fn walked(&self, q: &[f64; N]) -> [f64; N] {
+        std::array::from_fn(|j| {
+            if self.prismatic[j] {
+                q[j]
+            } else {
+                crate::fibre::walked_angle(q[j])
+            }
+        })
+    }
+
     /// The chain of `robot`, which must have `N` joints.
     pub fn new(robot: &Robot) -> Self {
         assert_eq!(robot.dof(), N, "FixedChain size");

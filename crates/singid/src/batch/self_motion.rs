@@ -155,19 +155,25 @@ fn sigma_min_bounds<const N: usize, const M: usize>(
 impl<const N: usize> FibreProblem<'_, N> {
     /// The verdict of [`crate::fibre::verdict`] on these stack arrays: along the unit null
     /// direction `dir` with the fibre's curvature `curvature` there, with the band `band ≥ 1`.
+    /// Revolute angles beyond eight turns are walked reduced ([`crate::fibre::walked_angle`]).
     pub fn verdict(&self, dir: &[f64; N], curvature: &[f64; N], band: f64) -> FibreVerdict {
-        let (reference, jac0, extent) = self.chain.pose_jacobian_and_extent(&self.q0);
+        let walked = FibreProblem {
+            q0: self.chain.walked(&self.q0),
+            ..*self
+        };
+        let problem = &walked;
+        let (reference, jac0, extent) = problem.chain.pose_jacobian_and_extent(&problem.q0);
         if jac0[(0, 0)].is_nan() {
             return FibreVerdict::Uncertain;
         }
         let thresholds = Thresholds {
-            sigma_min: self.sigma.0,
-            zero_tolerance: self.zero_tolerance,
-            rounding: self.rounding,
+            sigma_min: problem.sigma.0,
+            zero_tolerance: problem.zero_tolerance,
+            rounding: problem.rounding,
         };
-        if self.rows.len() == 6 {
+        if problem.rows.len() == 6 {
             let fibre = StackFibre::<N, 6> {
-                problem: self,
+                problem,
                 reference,
                 jac0,
                 extent,
@@ -175,7 +181,7 @@ impl<const N: usize> FibreProblem<'_, N> {
             verdict(&fibre, dir, curvature, band, &thresholds)
         } else {
             let fibre = StackFibre::<N, 0> {
-                problem: self,
+                problem,
                 reference,
                 jac0,
                 extent,

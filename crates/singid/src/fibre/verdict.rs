@@ -6,10 +6,10 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::{Fibre, TaskMap, SELF_MOTION_OFFSETS};
+use super::{walked_angle, Fibre, TaskMap, SELF_MOTION_OFFSETS};
 use crate::analysis::{Analysis, SingularTerms};
 use crate::batch::self_motion::analysis_problem;
-use crate::model::Robot;
+use crate::model::{JointKind, Robot};
 
 /// What the fibre does along one null direction.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -233,7 +233,17 @@ pub(crate) fn general_verdict(along: &AnalysisDirection<'_>) -> FibreVerdict {
         zero_tolerance: terms.zero_tolerance,
         rounding: analysis.derivatives.rounding_level(),
     };
-    let Ok(map) = TaskMap::new(robot, &analysis.task_rows, analysis.q.as_slice()) else {
+    // Revolute angles beyond eight turns walked reduced (`walked_angle`).
+    let q0: Vec<f64> = robot
+        .joints()
+        .iter()
+        .zip(analysis.q.iter())
+        .map(|(joint, &q)| match joint.kind {
+            JointKind::Revolute => walked_angle(q),
+            JointKind::Prismatic => q,
+        })
+        .collect();
+    let Ok(map) = TaskMap::new(robot, &analysis.task_rows, &q0) else {
         return FibreVerdict::NotSelfMotion;
     };
     let u_r = analysis.svd.u.columns(0, analysis.rank);
@@ -244,7 +254,7 @@ pub(crate) fn general_verdict(along: &AnalysisDirection<'_>) -> FibreVerdict {
             map,
             u_r.transpose(),
             terms.null_basis.clone(),
-            analysis.q.as_slice(),
+            &q0,
             analysis.svd.sigma_max(),
         ),
         u: along.u,
