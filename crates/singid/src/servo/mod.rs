@@ -147,8 +147,6 @@ fn smoothstep(x: f64, lo: f64, hi: f64) -> f64 {
     t * t * (3.0 - 2.0 * t)
 }
 
-/// A corank-1 band at one configuration, as the SVD or the stack step found it (borrowed:
-/// stack arrays or the SVD's vectors).
 /// At corank ≥ 2, a functional certifying that the command lies outside the reachable cone
 /// ([`ReachableCone::certifies_outside`]), kept between cycles: each cycle checks it on its own
 /// cone (one Cholesky factorisation) before searching the cone, and where it holds the verdict
@@ -159,11 +157,14 @@ enum Separation {
     Unknown,
     /// The functional (task space, length m) that certified the last outside verdict.
     Certified(DVector<f64>),
-    /// Looked for after an outside verdict and not found (the command within the convex hull
-    /// of a cone that is not convex): not looked for again until the verdict changes.
+    /// Looked for after an outside verdict and not found
+    /// ([`ReachableCone::separating_functional`]): not looked for again until the verdict
+    /// changes.
     NotFound,
 }
 
+/// A corank-1 band at one configuration, as the SVD or the stack step found it (borrowed:
+/// stack arrays or the SVD's vectors).
 struct Line<'a> {
     /// The lost direction `u` (unit, length m; either sign).
     u: &'a [f64],
@@ -579,11 +580,7 @@ impl Servo {
     /// Forgets the previous rate and the null motion's sign (a new motion starts from rest).
     pub fn reset(&mut self) {
         self.moving = false;
-        self.null_sign_known = false;
-        self.cone_start = None;
-        self.separation = Separation::Unknown;
-        self.reconfiguring = None;
-        self.leaving_cusp = false;
+        self.forget_null_motion();
     }
 
     /// The joint rate for the task twist `twist` (length m, the task's rows of `[v; ω]` in the
@@ -712,8 +709,8 @@ impl Servo {
         Ok((status, scale, limit))
     }
 
-    /// Forgets the null motion's sign, the cone's start and the reconfiguration plan (the
-    /// configuration is outside the band).
+    /// Forgets the null motion's sign, the cone's start and certificate, the reconfiguration
+    /// plan and the cusp's walk (outside the band, or on a reset).
     fn forget_null_motion(&mut self) {
         self.null_sign_known = false;
         self.cone_start = None;
