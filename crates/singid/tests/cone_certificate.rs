@@ -6,25 +6,14 @@
 //! more null coordinates the image is convex (Brickman's theorem), so every direction clearly
 //! outside (a best cosine under `1 − 1e-3`) has a certificate, and the search for one finds it.
 
+#[path = "common/forms.rs"]
+mod forms;
+
+use forms::{symmetric, unit};
 use nalgebra::{DMatrix, DVector};
 use rand::rngs::StdRng;
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use singid::{ConeReach, ReachableCone};
-
-fn symmetric(rng: &mut StdRng, p: usize) -> DMatrix<f64> {
-    let m = DMatrix::from_fn(p, p, |_, _| rng.random_range(-1.0..1.0));
-    (&m + m.transpose()) * 0.5
-}
-
-/// A unit vector of length `len`, uniform on the sphere (normalised Gaussian draws by the
-/// Box–Muller transform).
-fn unit(rng: &mut StdRng, len: usize) -> DVector<f64> {
-    let v = DVector::from_fn(len, |_, _| {
-        let (a, b): (f64, f64) = (rng.random_range(f64::EPSILON..1.0), rng.random());
-        (-2.0 * a.ln()).sqrt() * (std::f64::consts::TAU * b).cos()
-    });
-    v.normalize()
-}
 
 /// The largest cosine with `y` of the images of `samples` random unit null rates.
 fn sampled_cosine(forms: &[DMatrix<f64>], y: &DVector<f64>, samples: usize, rng: &mut StdRng) -> f64 {

@@ -17,25 +17,14 @@
 //! `|Q|` of 2–5e-3 of the scale, which the ascents from random starts missed (even 96 of them)
 //! until the search also started beside the zeros.
 
+#[path = "common/forms.rs"]
+mod forms;
+
+use forms::{symmetric, unit};
 use nalgebra::{DMatrix, DVector};
 use rand::rngs::StdRng;
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use singid::{ConeReach, ReachableCone};
-
-fn symmetric(rng: &mut StdRng, p: usize) -> DMatrix<f64> {
-    let m = DMatrix::from_fn(p, p, |_, _| rng.random_range(-1.0..1.0));
-    (&m + m.transpose()) * 0.5
-}
-
-/// A unit vector of length `len`, uniform on the sphere (normalised Gaussian draws by the
-/// Box–Muller transform).
-fn unit(rng: &mut StdRng, len: usize) -> DVector<f64> {
-    let v = DVector::from_fn(len, |_, _| {
-        let (a, b): (f64, f64) = (rng.random_range(f64::EPSILON..1.0), rng.random());
-        (-2.0 * a.ln()).sqrt() * (std::f64::consts::TAU * b).cos()
-    });
-    v.normalize()
-}
 
 /// `Q(x)` for the forms `forms`.
 fn image_of(forms: &[DMatrix<f64>], x: &DVector<f64>) -> DVector<f64> {

@@ -19,6 +19,11 @@
 //!   under `1 − 1e-3`, unless it is narrower than the 0.005 rad between them): `Outside`;
 //! - otherwise near the cone's boundary: not compared, counted.
 
+#[allow(dead_code)]
+#[path = "common/forms.rs"]
+mod forms;
+
+use forms::symmetric;
 use nalgebra::{DMatrix, DVector};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
@@ -63,11 +68,6 @@ fn dual(forms: &[DMatrix<f64>; 2], angle: f64) -> f64 {
         }
     }
     f1.min(f2).min(f(0.0))
-}
-
-fn symmetric(rng: &mut StdRng, p: usize) -> DMatrix<f64> {
-    let m = DMatrix::from_fn(p, p, |_, _| rng.random_range(-1.0..1.0));
-    (&m + m.transpose()) * 0.5
 }
 
 #[test]
