@@ -26,13 +26,16 @@ const SLACK: f64 = 1e-12;
 const MAX_CUTS: usize = 400;
 const MIN_AXIS: f64 = 1e-4;
 
-/// `Σ λ_i A_i` (p × p).
+/// `Σ λ_i A_i` (p × p), summed in order from zero.
 fn combination(forms: &[DMatrix<f64>], lambda: &DVector<f64>) -> DMatrix<f64> {
     let p = forms.first().map_or(0, DMatrix::nrows);
-    forms
-        .iter()
-        .zip(lambda.iter())
-        .fold(DMatrix::zeros(p, p), |acc, (a, &l)| acc + a * l)
+    let mut sum = DMatrix::zeros(p, p);
+    for (a, &l) in forms.iter().zip(lambda.iter()) {
+        for (s, x) in sum.iter_mut().zip(a.iter()) {
+            *s += x * l;
+        }
+    }
+    sum
 }
 
 /// An orthonormal basis of the complement of the unit `y` (k × (k − 1)): the columns 2…k of
@@ -71,9 +74,11 @@ impl ReachableCone {
         }
         let p = self.null_basis.ncols();
         let tau = SLACK * p as f64 * size * self.scale();
-        (combination(&self.forms, lambda) - DMatrix::identity(p, p) * tau)
-            .cholesky()
-            .is_some()
+        let mut shifted = combination(&self.forms, lambda);
+        for i in 0..p {
+            shifted[(i, i)] -= tau;
+        }
+        shifted.cholesky().is_some()
     }
 
     /// A functional (task space, length m) that certifies `direction` outside the cone
