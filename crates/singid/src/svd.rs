@@ -237,6 +237,16 @@ impl SmallSvd {
     pub(crate) fn v_column(&self, c: usize) -> &[f64] {
         &self.v[c * self.n..(c + 1) * self.n]
     }
+
+    /// `U` (m × m), column-major.
+    pub(crate) fn u_matrix(&self) -> &[f64] {
+        &self.u[..self.m * self.m]
+    }
+
+    /// `V` (n × n), column-major.
+    pub(crate) fn v_matrix(&self) -> &[f64] {
+        &self.v[..self.n * self.n]
+    }
 }
 
 /// One-sided Jacobi (Hestenes) SVD of a small column-major matrix `a` (`rows × cols`): plane

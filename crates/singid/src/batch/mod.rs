@@ -33,7 +33,7 @@ pub(crate) use kernel::cubic_coefficient;
 use kernel::{Classify, Kernel, Outcome};
 pub use lanes::{Level, LANES};
 pub(crate) use small::{back_transform, Extremes, Lq, Mat, MAX, ZERO};
-pub(crate) use theta::{theta_and_scale, theta_with, Twists};
+pub(crate) use theta::{theta_and_scale, theta_with, thetas_with, Twists};
 
 /// The result for one configuration.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -79,8 +79,21 @@ pub fn theta_with(
     in_task: &[f64; 6],
     mut put: impl FnMut(usize, usize, f64),
 ) -> f64 {
-    let uv = [u6[0], u6[1], u6[2]];
-    let uw = [u6[3], u6[4], u6[5]];
+    thetas_with(n, column, std::slice::from_ref(u6), in_task, |_, k, j, x| {
+        put(k, j, x);
+    })
+}
+
+/// [`theta_with`] for several directions at once, each Hessian column formed once:
+/// `Θ_l[k][j] = u6s[l] · ∂J_j/∂q_k` through `put(l, k, j, value)`, and the Hessian's scale.
+#[inline(always)]
+pub fn thetas_with(
+    n: usize,
+    column: impl Fn(usize) -> ([f64; 3], [f64; 3]),
+    u6s: &[[f64; 6]],
+    in_task: &[f64; 6],
+    mut put: impl FnMut(usize, usize, usize, f64),
+) -> f64 {
     let mut scale2 = 0.0_f64;
     for k in 0..n {
         let (vk, wk) = column(k);
@@ -88,7 +101,11 @@ pub fn theta_with(
         for j in 0..n {
             let (vj, wj) = column(j);
             let (hv, hw) = column_of((&vk, &wk), (&vj, &wj), k < j);
-            put(k, j, dot3(&hv, &uv) + dot3(&hw, &uw));
+            for (l, u6) in u6s.iter().enumerate() {
+                let uv = [u6[0], u6[1], u6[2]];
+                let uw = [u6[3], u6[4], u6[5]];
+                put(l, k, j, dot3(&hv, &uv) + dot3(&hw, &uw));
+            }
             for r in 0..3 {
                 frob += in_task[r] * hv[r] * hv[r] + in_task[r + 3] * hw[r] * hw[r];
             }

@@ -11,24 +11,32 @@
 //!   as they are (borrowed, the form's eigen-decomposition by Jacobi rotations on the stack):
 //!   no heap allocation in the band either. Where `A` vanishes, the cubic coefficient `κ`
 //!   ([`FixedStep::cubic`]) and the plan of a self-motion's reconfiguration (its walk,
-//!   [`FixedStep::self_motion_sense`]) run on the same chain.
+//!   [`FixedStep::self_motion_sense`]) run on the same chain;
+//! - inside it with two or more lost directions, the reachable cone's inputs ([`ConeTerms`]):
+//!   the SVD of `J_t` on the stack ([`SmallSvd`], the general path's SVD) and the forms
+//!   `A_k = Qᵀ Θ_sym(u_k) Q` from the Jacobian's columns, each Hessian column formed once for
+//!   every `u_k` ([`FixedStep::cone_forms`]). The cone's law then runs on heap matrices.
 //!
 //! The screen's `σ_min` carries the Gram matrix's rounding error `ε σ_1²/σ_min`, at most
 //! `100 ε σ_1` outside the band (`σ_min > 1e-2 σ_1`), far inside [`SCREEN_MARGIN`]; inside it
 //! `σ_min = ‖J_tᵀ u‖` is accurate to `ε σ_1²/σ_{m−1}`. Within [`SCREEN_MARGIN`] of the band's
-//! edge, at corank ≥ 2, for a one-row task and where the fixed-size chain declines a
-//! configuration (entries past [`MAX_MAGNITUDE`](crate::second_order::MAX_MAGNITUDE)), the
-//! servo's general path (a full SVD) decides.
+//! edge (the screen's, or at corank ≥ 2 the SVD's), for a one-row task and where the
+//! fixed-size chain declines a configuration (entries past
+//! [`MAX_MAGNITUDE`](crate::second_order::MAX_MAGNITUDE)), the servo's general path (a full
+//! SVD) decides.
 // Index loops mirror the matrix formulas they implement.
 #![allow(clippy::needless_range_loop)]
 
 use std::fmt;
 use std::sync::Arc;
 
+use nalgebra::{DMatrix, SMatrix};
+
 use super::cusp::Cubic;
 use crate::analysis::{rounding_level, Tolerances};
 use crate::batch::{
-    back_transform, cubic_coefficient, theta_and_scale, Extremes, FixedChain, Lq, Mat, Twists, MAX, ZERO,
+    back_transform, cubic_coefficient, theta_and_scale, thetas_with, Extremes, FixedChain, Lq, Mat, Twists,
+    MAX, ZERO,
 };
 use crate::fibre::OnStack;
 use crate::model::Robot;
@@ -54,6 +62,8 @@ pub(super) enum Fixed {
     Regular,
     /// Inside the band with one lost direction.
     Line(LineTerms),
+    /// Inside the band with two or more lost directions: the reachable cone's inputs.
+    Cone(ConeTerms),
     /// The general path decides.
     General,
 }
@@ -86,6 +96,21 @@ pub(super) struct LineTerms {
     pub turning: [f64; MAX],
 }
 
+/// A band of corank ≥ 2 at one configuration (n joints, m task rows): the task Jacobian's SVD
+/// on the stack and the Jacobian, from which [`FixedStep::cone_forms`] builds the cone's forms.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct ConeTerms {
+    /// The SVD of the task Jacobian (m × n).
+    pub svd: SmallSvd,
+    /// The band's absolute width `b = max(band·σ_1, ρ)`.
+    pub band: f64,
+    /// The number of singular values in the band (at least 2), none within a relative `1e-6`
+    /// of its edge.
+    pub lost: usize,
+    /// The full six-row Jacobian, `jacobian[row][joint]`.
+    jacobian: [[f64; MAX]; 6],
+}
+
 /// The stack step of one robot and task.
 pub(super) trait FixedStep: Send + Sync {
     /// At `q` (finite, length n), for the task twist `twist` (length m) and the band of
@@ -111,6 +136,11 @@ pub(super) trait FixedStep: Send + Sync {
     /// ([`super::cusp::start`]'s reading, on the stack); `None` where a factorisation fails or
     /// the chain declines `q`, and the general path reads it.
     fn cubic(&self, q: &[f64], dir: &[f64]) -> Option<Cubic>;
+
+    /// The forms `A_k = Qᵀ Θ_sym(u_k) Q` (p × p, `p = n − m + lost`) of a corank ≥ 2 band, one
+    /// per lost direction `u_k` (the SVD's columns `m − lost … m − 1`, its signs), on the null
+    /// basis `Q = [v_{m−lost+1} … v_n]`, and the Hessian's scale.
+    fn cone_forms(&self, terms: &ConeTerms) -> (Vec<DMatrix<f64>>, f64);
 }
 
 /// A shared [`FixedStep`] (the servo is `Clone`); `None` for chains of more than 7 joints.
@@ -167,6 +197,14 @@ impl Stack {
         self.0
             .as_ref()
             .map_or(Fixed::General, |s| s.step(q, twist, band, qdot))
+    }
+
+    /// [`FixedStep::cone_forms`] of terms this stack step returned.
+    pub(super) fn cone_forms(&self, terms: &ConeTerms) -> (Vec<DMatrix<f64>>, f64) {
+        self.0
+            .as_ref()
+            .expect("cone terms come from a stack step")
+            .cone_forms(terms)
     }
 
     /// [`FixedStep::cubic`]; `None` where there is no stack step.
@@ -248,6 +286,35 @@ impl<const N: usize> FixedStep for TaskChain<N> {
         (kappa.is_finite() && w0_norm.is_finite()).then_some(Cubic { kappa, w0_norm, lost })
     }
 
+    fn cone_forms(&self, terms: &ConeTerms) -> (Vec<DMatrix<f64>>, f64) {
+        let (m, lost) = (self.m, terms.lost);
+        let jac = SMatrix::<f64, 6, N>::from_fn(|r, c| terms.jacobian[r][c]);
+        let tw = Twists::from_jacobian(&jac);
+        let mut u6s = [[0.0; 6]; 6];
+        for (l, u6) in u6s.iter_mut().take(lost).enumerate() {
+            for i in 0..m {
+                u6[self.rows[i]] = terms.svd.u(i, m - lost + l);
+            }
+        }
+        let mut thetas = [ZERO; 6];
+        let scale = thetas_with(
+            N,
+            |j| (tw.v[j], tw.w[j]),
+            &u6s[..lost],
+            &self.in_task,
+            |l, k, j, x| thetas[l][k][j] = x,
+        );
+        let p = N - m + lost;
+        let forms = thetas[..lost]
+            .iter()
+            .map(|theta| {
+                let form = null_form::<N>(theta, |i, c| terms.svd.v(i, m - lost + c), p);
+                DMatrix::from_fn(p, p, |a, b| form[a][b])
+            })
+            .collect();
+        (forms, scale)
+    }
+
     fn self_motion_sense(
         &self,
         q: &[f64],
@@ -311,9 +378,13 @@ impl<const N: usize> FixedStep for TaskChain<N> {
         if screened > band * (1.0 + SCREEN_MARGIN) {
             return regular(&jt, m, N, twist, qdot);
         }
-        // One lost direction: σ_{m−1} clearly outside the band.
+        // One lost direction: σ_{m−1} clearly outside the band; two or more: the cone.
         let outer = band * (1.0 + SCREEN_MARGIN);
-        if m < 2 || extremes.count_below(outer * outer / trace) != 1 {
+        let below = extremes.count_below(outer * outer / trace);
+        if m >= 2 && below >= 2 {
+            return self.cone(&jac, &jt, width).map_or(Fixed::General, Fixed::Cone);
+        }
+        if m < 2 || below != 1 {
             return Fixed::General;
         }
         let Some(x) = extremes.eigenvector(lo, INVERSE_ITERATION_FLOOR, 3) else {
@@ -367,7 +438,58 @@ fn regular(jt: &Mat, m: usize, n: usize, twist: &[f64], qdot: &mut [f64]) -> Fix
     }
 }
 
+/// `A = Qᵀ Θ_sym Q` (p × p) for `Θ` (N × N) and the null basis `Q` (N × p, entry `(i, c)` at
+/// `basis(i, c)`).
+#[inline]
+fn null_form<const N: usize>(theta: &Mat, basis: impl Fn(usize, usize) -> f64, p: usize) -> Mat {
+    let mut tq: Mat = ZERO;
+    for i in 0..N {
+        for c in 0..p {
+            tq[i][c] = (0..N)
+                .map(|j| 0.5 * (theta[i][j] + theta[j][i]) * basis(j, c))
+                .sum();
+        }
+    }
+    let mut form: Mat = ZERO;
+    for a in 0..p {
+        for b in 0..p {
+            form[a][b] = (0..N).map(|i| basis(i, a) * tq[i][b]).sum();
+        }
+    }
+    form
+}
+
 impl<const N: usize> TaskChain<N> {
+    /// The corank ≥ 2 terms from the Jacobian `jac` and its task rows `jt`, the band's width
+    /// `width(σ_1)`: the SVD of `jt`, with the lost count by the SVD's singular values as the
+    /// general path counts them; `None` where the SVD fails, fewer than two lie in the band, or
+    /// one lies within [`SCREEN_MARGIN`] of its edge.
+    fn cone(&self, jac: &SMatrix<f64, 6, N>, jt: &Mat, width: impl Fn(f64) -> f64) -> Option<ConeTerms> {
+        let m = self.m;
+        let svd = SmallSvd::new(|i, j| jt[i][j], m, N)?;
+        let band = width(svd.sigma[0]);
+        let sigma = &svd.sigma[..m];
+        if sigma.iter().any(|s| (s - band).abs() <= SCREEN_MARGIN * band) {
+            return None;
+        }
+        let lost = sigma.iter().filter(|&&s| s <= band).count();
+        if lost < 2 {
+            return None;
+        }
+        let mut jacobian = [[0.0; MAX]; 6];
+        for (r, row) in jacobian.iter_mut().enumerate() {
+            for (c, x) in row.iter_mut().enumerate().take(N) {
+                *x = jac[(r, c)];
+            }
+        }
+        Some(ConeTerms {
+            svd,
+            band,
+            lost,
+            jacobian,
+        })
+    }
+
     /// The corank-1 terms from the Jacobian `jac`, its task rows `jt`, the lost direction `u`
     /// and `J_tᵀ u` (`lost_rate`); `None` where a factorisation fails.
     #[allow(clippy::too_many_arguments)]
@@ -411,21 +533,7 @@ impl<const N: usize> TaskChain<N> {
             u6[self.rows[i]] = u[i];
         }
         let (theta, hessian_scale) = theta_and_scale(&Twists::from_jacobian(jac), &u6, &self.in_task);
-        // A = Qᵀ Θ_sym Q.
-        let mut tq: Mat = ZERO;
-        for i in 0..N {
-            for c in 0..null_dim {
-                tq[i][c] = (0..N)
-                    .map(|j| 0.5 * (theta[i][j] + theta[j][i]) * null_basis[j][c])
-                    .sum();
-            }
-        }
-        let mut form: Mat = ZERO;
-        for a in 0..null_dim {
-            for b in 0..null_dim {
-                form[a][b] = (0..N).map(|i| null_basis[i][a] * tq[i][b]).sum();
-            }
-        }
+        let form = null_form::<N>(&theta, |i, c| null_basis[i][c], null_dim);
         let mut turning = [0.0; MAX];
         for kk in 0..N {
             turning[kk] = (0..N).map(|j| theta[kk][j] * regular[j]).sum();
@@ -451,7 +559,6 @@ impl<const N: usize> TaskChain<N> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::DMatrix;
 
     fn random() -> impl FnMut() -> f64 {
         super::super::tests::uniform(12345_u64)

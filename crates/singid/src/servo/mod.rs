@@ -29,13 +29,14 @@
 //! is commanded past a position limit.
 //!
 //! For chains of up to 7 joints a step outside the band and in a corank-1 band runs on stack
-//! arrays and allocates nothing on the heap ([`Servo::step_into`] says what still does).
+//! arrays and allocates nothing on the heap; at corank ≥ 2 the SVD and the forms run on the
+//! stack ([`Servo::step_into`] says what still allocates).
 
 mod cusp;
 mod eigen;
 mod fixed;
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DMatrixView, DVector};
 
 use crate::analysis::{rounding_level, symmetric_eigen, Tolerances};
 use crate::cone::{ConeReach, ReachableCone};
@@ -178,6 +179,21 @@ struct Line<'a> {
     regular: &'a [f64],
     /// `J_tᵀ u = σ_min v_m` (length n).
     lost_rate: &'a [f64],
+}
+
+/// A band of corank ≥ 2 at one configuration: the SVD of the task Jacobian (m × n), borrowed
+/// from the full SVD or the stack step's, and the band.
+struct Factors<'a> {
+    /// Left singular vectors (m × m).
+    u: DMatrixView<'a, f64>,
+    /// Singular values, non-increasing (length m).
+    sigma: &'a [f64],
+    /// Right singular vectors (n × n).
+    v: DMatrixView<'a, f64>,
+    /// The band's absolute width `b`.
+    band: f64,
+    /// The number of singular values under `b` (at least 2).
+    lost: usize,
 }
 
 /// The null motions of a corank-1 band: a basis of them and the eigen-decomposition of `A` on
@@ -619,8 +635,9 @@ impl Servo {
     /// reconfiguring along a self-motion, its planning step included: the cubic coefficient `κ`
     /// and the walk of [`crate::fibre::follow_self_motion`]): it runs on stack arrays, and the
     /// status carries its direction inline ([`TaskVector`]). What may still allocate:
-    /// - corank ≥ 2 (the reachable cone, on a full SVD; a command outside it, once certified,
-    ///   is checked each cycle without a search);
+    /// - corank ≥ 2: the SVD and the forms run on the stack, the reachable cone on heap
+    ///   matrices (a command outside it, once certified, is checked each cycle without a
+    ///   search);
     /// - chains of more than 7 joints (the full SVD at every step);
     /// - the configurations the stack step leaves to the full SVD: within a relative `1e-6` of
     ///   the band's edge, a task Jacobian numerically zero (a one-row task in the band), entries
@@ -693,6 +710,17 @@ impl Servo {
                     qdot,
                 )?
             }
+            fixed::Fixed::Cone(terms) => {
+                let factors = Factors {
+                    u: DMatrixView::from_slice(terms.svd.u_matrix(), m, m),
+                    sigma: &terms.svd.sigma[..m],
+                    v: DMatrixView::from_slice(terms.svd.v_matrix(), n, n),
+                    band: terms.band,
+                    lost: terms.lost,
+                };
+                let forms = |servo: &Self| Ok(servo.stack.cone_forms(&terms));
+                self.cone(q, &factors, twist, forms, qdot)?
+            }
             fixed::Fixed::General => {
                 let state = self.robot.chain_state(q)?;
                 let jacobian6 = base_jacobian(&self.robot, &state);
@@ -720,8 +748,8 @@ impl Servo {
     }
 
     /// The general path (a full SVD): writes the unlimited joint rate into `out` (length n) and
-    /// returns the status. A corank-1 band goes through the same law as the stack step
-    /// ([`Servo::line`]).
+    /// returns the status. A band goes through the same law as the stack step: [`Servo::line`]
+    /// at corank 1, [`Servo::cone`] beyond.
     fn resolve(
         &mut self,
         q: &[f64],
@@ -734,6 +762,27 @@ impl Servo {
         let sigma1 = svd.sigma_max();
         let band = (self.options.band * sigma1).max(rounding);
         let lost = svd.sigma.iter().filter(|&&s| s <= band).count();
+        if lost >= 2 {
+            let factors = Factors {
+                u: svd.u.as_view(),
+                sigma: svd.sigma.as_slice(),
+                v: svd.v.as_view(),
+                band,
+                lost,
+            };
+            let forms = |servo: &Self| {
+                let derivatives = Derivatives::new(&servo.robot, q, servo.rows.clone())?;
+                let null_basis = svd.v.columns(m - lost, n - m + lost).into_owned();
+                let forms = (m - lost..m)
+                    .map(|i| {
+                        let theta = symmetric_part(&derivatives.theta(&svd.u.column(i).into_owned()));
+                        null_basis.transpose() * theta * &null_basis
+                    })
+                    .collect();
+                Ok((forms, derivatives.hessian_scale()))
+            };
+            return self.cone(q, &factors, v.as_slice(), forms, out);
+        }
         let mut regular = DVector::zeros(n);
         // The regular part, exact.
         for i in 0..m - lost {
@@ -745,83 +794,98 @@ impl Servo {
             return Ok(ServoStatus::Tracking);
         }
         let sigma_ratio = svd.sigma_min() / sigma1.max(f64::MIN_POSITIVE);
-        if lost == 1 {
-            self.separation = Separation::Unknown;
-            let u = svd.u.column(m - 1).into_owned();
-            let lost_rate = svd.v.column(m - 1) * svd.sigma[m - 1];
-            let line = Line {
-                u: u.as_slice(),
-                sigma_min: svd.sigma[m - 1],
-                sigma_ratio,
-                band,
-                regular: regular.as_slice(),
-                lost_rate: lost_rate.as_slice(),
-            };
-            return self.line(
-                q,
-                v.as_slice(),
-                &line,
-                |robot, rows| {
-                    let derivatives = Derivatives::new(robot, q, rows.to_vec())?;
-                    // The null space of the regular rows: v_m … v_n.
-                    let p = n - m + 1;
-                    let basis = svd.v.columns(m - 1, p).into_owned();
-                    let theta = derivatives.theta(&u);
-                    let turning = &theta * &regular;
-                    let form = basis.transpose() * symmetric_part(&theta) * &basis;
-                    Ok(NullTerms::new(
-                        n,
-                        p,
-                        basis.as_slice().to_vec(),
-                        form.as_slice().to_vec(),
-                        vec![0.0; p * p],
-                        derivatives.hessian_scale(),
-                        turning.as_slice(),
-                    ))
-                },
-                out,
-            );
+        self.separation = Separation::Unknown;
+        let u = svd.u.column(m - 1).into_owned();
+        let lost_rate = svd.v.column(m - 1) * svd.sigma[m - 1];
+        let line = Line {
+            u: u.as_slice(),
+            sigma_min: svd.sigma[m - 1],
+            sigma_ratio,
+            band,
+            regular: regular.as_slice(),
+            lost_rate: lost_rate.as_slice(),
+        };
+        self.line(
+            q,
+            v.as_slice(),
+            &line,
+            |robot, rows| {
+                let derivatives = Derivatives::new(robot, q, rows.to_vec())?;
+                // The null space of the regular rows: v_m … v_n.
+                let p = n - m + 1;
+                let basis = svd.v.columns(m - 1, p).into_owned();
+                let theta = derivatives.theta(&u);
+                let turning = &theta * &regular;
+                let form = basis.transpose() * symmetric_part(&theta) * &basis;
+                Ok(NullTerms::new(
+                    n,
+                    p,
+                    basis.as_slice().to_vec(),
+                    form.as_slice().to_vec(),
+                    vec![0.0; p * p],
+                    derivatives.hessian_scale(),
+                    turning.as_slice(),
+                ))
+            },
+            out,
+        )
+    }
+
+    /// The law of a band of corank ≥ 2 (`f.lost` singular values under the band's width
+    /// `f.band`), shared by the stack step and the general path: writes the unlimited rate for the command
+    /// `v` (length m) into `out` (length n) and returns the status. `forms` gives the forms
+    /// `A_k = Qᵀ Θ_sym(u_k) Q` for the factors' lost directions `u_k` (their signs) on
+    /// `Q = [v_{m−lost+1} … v_n]`, and the Hessian's scale, where the command has a lost
+    /// component.
+    fn cone(
+        &mut self,
+        q: &[f64],
+        f: &Factors<'_>,
+        v: &[f64],
+        forms: impl FnOnce(&Self) -> Result<(Vec<DMatrix<f64>>, f64)>,
+        out: &mut [f64],
+    ) -> Result<ServoStatus> {
+        let (m, n) = (self.rows.len(), self.robot.dof());
+        let (band, lost) = (f.band, f.lost);
+        let v = DVector::from_column_slice(v);
+        let sigma_min = f.sigma[m - 1];
+        let sigma_ratio = sigma_min / f.sigma[0].max(f64::MIN_POSITIVE);
+        let mut regular = DVector::zeros(n);
+        // The regular part, exact.
+        for i in 0..m - lost {
+            regular.axpy(f.u.column(i).dot(&v) / f.sigma[i], &f.v.column(i), 1.0);
         }
         let mut rate = DVector::zeros(n);
         // First-order terms of the lost directions, joining the exact inverse at the edge.
         for i in m - lost..m {
-            let delta = svd.u.column(i).dot(v);
-            rate += svd.v.column(i) * (delta * svd.sigma[i] / (band * band));
+            let delta = f.u.column(i).dot(&v);
+            rate.axpy(delta * f.sigma[i] / (band * band), &f.v.column(i), 1.0);
         }
         // Weight of the null motions: 1 at the singularity, 0 at the band's edge.
-        let weight = 1.0 - (svd.sigma_min() / band).powi(2);
-        let lost_part: DVector<f64> = svd.u.columns(m - lost, lost).transpose() * v;
+        let weight = 1.0 - (sigma_min / band).powi(2);
+        let lost_part: DVector<f64> = f.u.columns(m - lost, lost).transpose() * &v;
         if lost_part.norm() <= ALIGNED * v.norm() || v.norm() == 0.0 {
             out.copy_from_slice((regular + rate).as_slice());
             return Ok(ServoStatus::NearSingular { sigma_ratio });
         }
-        let derivatives = Derivatives::new(&self.robot, q, self.rows.clone())?;
+        let (mut forms, hscale) = forms(self)?;
         // The null space of the regular rows: v_{m−lost+1} … v_n.
-        let null_basis = svd.v.columns(m - lost, n - m + lost).into_owned();
-        let hscale = derivatives.hessian_scale();
-        let forms: Vec<DMatrix<f64>> = (m - lost..m)
-            .map(|i| {
-                let theta = symmetric_part(&derivatives.theta(&svd.u.column(i).into_owned()));
-                null_basis.transpose() * theta * &null_basis
-            })
-            .collect();
-        let mut lost_directions = svd.u.columns(m - lost, lost).into_owned();
-        for mut c in lost_directions.column_iter_mut() {
-            let mut owned = c.clone_owned();
-            canonical_sign(owned.as_mut_slice());
-            c.copy_from(&owned);
-        }
+        let null_basis = f.v.columns(m - lost, n - m + lost).into_owned();
+        let mut lost_directions = f.u.columns(m - lost, lost).into_owned();
         // Coordinates of the lost part in the canonical basis.
+        for ((c, i), form) in lost_directions
+            .as_mut_slice()
+            .chunks_exact_mut(m)
+            .zip(m - lost..m)
+            .zip(&mut forms)
+        {
+            canonical_sign(c);
+            *form *= dot(c, f.u.column(i).as_slice()).signum();
+        }
         let zero = SERVO_A_RTOL * hscale;
-        let forms: Vec<DMatrix<f64>> = (m - lost..m)
-            .zip(lost_directions.column_iter())
-            .map(|(i, c)| {
-                let sign = c.dot(&svd.u.column(i)).signum();
-                &forms[i - (m - lost)] * sign
-            })
-            .collect();
-        let cone = ReachableCone::new(lost_directions.clone(), null_basis.clone(), forms, zero);
-        let requested = &lost_directions * (lost_directions.transpose() * v);
+        let cone = ReachableCone::new(lost_directions, null_basis, forms, zero);
+        let (lost_directions, null_basis) = (&cone.lost_directions, &cone.null_basis);
+        let requested = lost_directions * (lost_directions.transpose() * &v);
         let size = requested.norm();
         let unit = &requested / size;
         let status_direction = TaskVector::from_slice(unit.as_slice());
@@ -865,7 +929,7 @@ impl Servo {
                 // Of the lost part, the first-order terms realise Σ δ_i² (σ_i/b)² / Σ δ_i².
                 let realised = (m - lost..m)
                     .zip(lost_part.iter())
-                    .map(|(i, d)| d * d * (svd.sigma[i] / band).powi(2))
+                    .map(|(i, d)| d * d * (f.sigma[i] / band).powi(2))
                     .sum::<f64>()
                     / lost_part.norm_squared();
                 let blocked = ServoStatus::Blocked {
@@ -881,7 +945,7 @@ impl Servo {
                 let eig = symmetric_eigen(&sum);
                 let x = eig.eigenvectors.column(eig.eigenvalues.imax()).into_owned();
                 let speed = self.options.reconfiguration_speed * size / v.norm();
-                let mut null_rate = &null_basis * x;
+                let mut null_rate = null_basis * x;
                 self.continue_sign(q, null_rate.as_mut_slice());
                 (
                     rate + null_rate * speed * weight,
@@ -1404,6 +1468,55 @@ mod tests {
             }
         }
         assert!(lines > 500, "only {lines} steps went through the stack band step");
+    }
+
+    /// At corank ≥ 2 (the UR5's upright pose, corank 3, and a pose next to it) the stack step's
+    /// SVD and forms give the general path's statuses and rates, commanded along each `±u_k`
+    /// and a mix of them with a regular part, over integrated steps that leave the pose.
+    #[test]
+    fn the_stack_cone_step_agrees_with_the_full_svd() {
+        let robot = catalog::ur5();
+        let h = std::f64::consts::FRAC_PI_2;
+        let mut cones = 0;
+        for (name, q0) in [
+            ("upright", [0.0, -h, 0.0, -h, 0.0, 0.0]),
+            ("upright near", [0.0, -h, 1e-4, -h, -1e-4, 0.0]),
+        ] {
+            let analysis = robot.analyze(&q0, &crate::AnalysisOptions::default()).unwrap();
+            let lost = &analysis.singular_directions;
+            let mut twists: Vec<DVector<f64>> = Vec::new();
+            for k in 0..lost.ncols() {
+                twists.push(lost.column(k) * 0.05);
+                twists.push(lost.column(k) * -0.05);
+            }
+            twists.push(
+                lost * DVector::from_fn(lost.ncols(), |i, _| 0.02 * (i as f64 + 1.0))
+                    + DVector::from_element(6, 0.01),
+            );
+            for twist in &twists {
+                let mut stack = Servo::new(&robot, ServoOptions::default()).unwrap();
+                let mut general = stack.clone();
+                general.stack = fixed::Stack::general_only();
+                let mut q = q0.to_vec();
+                for k in 0..40 {
+                    let mut scratch = [0.0; 6];
+                    cones += usize::from(matches!(
+                        stack.stack.step(&q, twist.as_slice(), 1e-2, &mut scratch),
+                        fixed::Fixed::Cone(_)
+                    ));
+                    let a = stack.step(&q, twist.as_slice(), 0.002).unwrap();
+                    let b = general.step(&q, twist.as_slice(), 0.002).unwrap();
+                    assert_eq!(a.status.name(), b.status.name(), "{name} {twist} step {k}");
+                    let scale = a.qdot.norm().max(b.qdot.norm()).max(1e-3);
+                    let diff = (&a.qdot - &b.qdot).norm() / scale;
+                    assert!(diff < 1e-7, "{name} {twist} step {k}: {} vs {}", a.qdot, b.qdot);
+                    for (qi, r) in q.iter_mut().zip(a.qdot.iter()) {
+                        *qi += r * 0.002;
+                    }
+                }
+            }
+        }
+        assert!(cones > 300, "only {cones} steps went through the stack cone step");
     }
 
     /// The turning rate's derivative `∂δ/∂s = −xᵀ Θ q̇_r` (the stack step's `turning`) against
