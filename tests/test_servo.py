@@ -99,6 +99,8 @@ def test_bad_input_is_named(ur5):
         servo.step(REGULAR, [0.0] * 5, DT)
     with pytest.raises(singid.InvalidParameterError, match="dt"):
         servo.step(REGULAR, [0.0] * 6, 0.0)
+    with pytest.raises(singid.NonFiniteError, match="joint rate"):
+        servo.step(REGULAR, [1.7e308, -1.7e308, 1e308, 0, 0, 1e308], DT)
     with pytest.raises(singid.InvalidParameterError, match="max_joint_speed"):
         singid.Servo(ur5, max_joint_speed=-1.0)
     with pytest.raises(singid.ShapeError, match="max_joint_acceleration"):

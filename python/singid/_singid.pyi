@@ -514,7 +514,11 @@ class Servo:
         """Forget the previous rate and the null motion's sign (a new motion from rest)."""
     def step(self, q: npt.ArrayLike, twist: npt.ArrayLike, dt: float) -> ServoStep:
         """The joint rate for the task twist ``twist`` (m,), base frame, at ``q`` (n,), for a
-        cycle of ``dt`` seconds."""
+        cycle of ``dt`` seconds.
+
+        Raises ``ShapeError`` or ``NonFiniteError`` for a bad ``q`` or ``twist``,
+        ``InvalidParameterError`` for a ``dt`` that is not positive, and ``NonFiniteError``
+        naming the joint rate where a twist of finite entries is too large for its rate."""
 
 @final
 class ServoStep:

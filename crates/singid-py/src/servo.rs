@@ -127,6 +127,10 @@ impl PyServo {
 
     /// The joint rate for the task twist ``twist`` (m,), base frame, at ``q`` (n,), for a
     /// cycle of ``dt`` seconds.
+    ///
+    /// Raises ``ShapeError`` or ``NonFiniteError`` for a bad ``q`` or ``twist``,
+    /// ``InvalidParameterError`` for a ``dt`` that is not positive, and ``NonFiniteError``
+    /// naming the joint rate where a twist of finite entries is too large for its rate.
     fn step(
         &mut self,
         py: Python<'_>,

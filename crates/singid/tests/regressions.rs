@@ -727,3 +727,39 @@ fn huge_revolute_angles_are_walked_reduced() {
         assert_eq!(class, reference.code(), "batch, θ₂ = {theta2}");
     }
 }
+
+/// A twist of finite entries whose joint rate overflows (fuzz `servo`: an entry of −1e300 m/s on
+/// a DH arm gave a rate of NaNs): the step is an error naming the rate, at regular, fold, wrist
+/// and corank-3 configurations alike, while the same twist scaled into range gives a finite rate.
+#[test]
+fn servo_twist_whose_rate_overflows() {
+    use singid::{Servo, ServoOptions};
+    let robot = catalog::ur5();
+    let h = FRAC_PI_2;
+    for q in [
+        [0.1, -1.0, 1.2, 0.3, 0.9, -0.4],
+        [0.3, -1.0, 0.0, 0.4, 1.1, 0.2],
+        [0.3, -1.0, 0.7, 0.4, 0.0, 0.2],
+        [0.0, -h, 0.0, -h, 0.0, 0.0],
+    ] {
+        for scale in [1e300, 1e308, f64::MAX] {
+            let twist = [0.3 * scale, -scale, 0.5 * scale, 0.2 * scale, -0.1 * scale, scale];
+            let mut servo = Servo::new(&robot, ServoOptions::default()).unwrap();
+            match servo.step(&q, &twist, 0.002) {
+                Ok(step) => assert!(
+                    step.qdot.iter().all(|x| x.is_finite()),
+                    "{q:?} × {scale:e}: rate {}",
+                    step.qdot
+                ),
+                Err(Error::NonFinite { what, value, .. }) => {
+                    assert!(what.contains("joint rate"), "{what}");
+                    assert!(!value.is_finite());
+                }
+                Err(e) => panic!("{q:?} × {scale:e}: {e}"),
+            }
+            let small: Vec<f64> = twist.iter().map(|x| x / scale).collect();
+            let step = servo.step(&q, &small, 0.002).unwrap();
+            assert!(step.qdot.iter().all(|x| x.is_finite()), "{q:?}: {}", step.qdot);
+        }
+    }
+}

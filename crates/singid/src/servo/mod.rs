@@ -40,7 +40,7 @@ use nalgebra::{DMatrix, DMatrixView, DVector};
 
 use crate::analysis::{rounding_level, symmetric_eigen, Tolerances};
 use crate::cone::{ConeReach, ReachableCone};
-use crate::error::{check_positive, check_task_vector, Error, Result};
+use crate::error::{check_finite, check_positive, check_task_vector, Error, Result};
 use crate::fibre::{follow_self_motion, within_limits, OnStack};
 use crate::kinematics::{base_jacobian, check_overflow, Task};
 use crate::model::Robot;
@@ -615,7 +615,8 @@ impl Servo {
     /// # Errors
     /// [`Error::Shape`] / [`Error::NonFinite`] for a bad `q` or `twist`,
     /// [`Error::InvalidParameter`] for a non-positive or non-finite `dt`; the errors of the
-    /// kinematics.
+    /// kinematics; [`Error::NonFinite`] naming the joint rate where a twist of finite entries
+    /// is too large for its rate to be represented.
     pub fn step(&mut self, q: &[f64], twist: &[f64], dt: f64) -> Result<ServoStep> {
         let mut qdot = vec![0.0; self.robot.dof()];
         let (status, limit_scale, joint_limit) = self.step_into(q, twist, dt, &mut qdot)?;
@@ -731,6 +732,12 @@ impl Servo {
                 self.resolve(q, rounding, &svd, &DVector::from_column_slice(twist), qdot)?
             }
         };
+        // A twist of finite entries can still be too large for its rate (1e300 m/s over a
+        // singular value under 1): an error, not a rate of infinities.
+        check_finite(
+            "joint rate (the twist is too large for f64 at this configuration)",
+            qdot,
+        )?;
         let (scale, limit) = self.limit(q, qdot, dt);
         self.previous.copy_from_slice(qdot);
         self.moving = true;
