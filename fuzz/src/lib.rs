@@ -14,7 +14,8 @@ use nalgebra::{DMatrix, DVector, Isometry3, Vector3};
 use singid::batch::{self, BatchResults};
 use singid::{
     catalog, AccelerationRoots, Analysis, AnalysisOptions, ClassCode, Classification, DhConvention, DhRow,
-    Error, Escape, Feasibility, Frame, JointKind, PartitionChoice, Robot, Task, Tolerances, TwoSidedCause,
+    Error, Escape, Feasibility, Frame, JointKind, PartitionChoice, Robot, Servo, ServoOptions, ServoStatus,
+    ServoStep, Task, Tolerances, TwoSidedCause,
 };
 
 /// Values that sit on the edges of what singid accepts, or where singularities live.
@@ -738,5 +739,179 @@ pub fn check_loaded_robot(robot: &Robot) {
     for q in [vec![0.0; n], (0..n).map(|i| 0.3 + 0.1 * i as f64).collect()] {
         check_kinematics(robot, &q);
         let _ = exercise(&mut u, robot, &q, &AnalysisOptions::default());
+    }
+}
+
+/// Per-joint limits for `n` joints: none most of the time, otherwise a list of [`float`]s
+/// (sometimes of the wrong length, with non-positive, infinite or NaN entries) or of positive
+/// values of a robot's scale.
+fn joint_limits(u: &mut Unstructured<'_>, n: usize) -> Result<Option<Vec<f64>>> {
+    Ok(match u.int_in_range(0_u8..=3)? {
+        0 | 1 => None,
+        2 => {
+            let len = length(u, n)?;
+            Some(floats(u, len)?)
+        }
+        _ => Some(
+            (0..n)
+                .map(|_| Ok(0.05 + f64::from(u.arbitrary::<u8>()?) / 16.0))
+                .collect::<Result<_>>()?,
+        ),
+    })
+}
+
+/// Servo options: the task of [`task`], the tolerances of [`tolerances`], the band, ramp time
+/// and reconfiguration speed each the default, a power of ten or any [`float`], and
+/// [`joint_limits`].
+///
+/// # Errors
+/// As [`float`].
+pub fn servo_options(u: &mut Unstructured<'_>, n: usize) -> Result<ServoOptions> {
+    let d = ServoOptions::default();
+    Ok(ServoOptions {
+        task: task(u)?,
+        band: tolerance(u, d.band)?,
+        ramp_time: tolerance(u, d.ramp_time)?,
+        reconfiguration_speed: tolerance(u, d.reconfiguration_speed)?,
+        max_joint_speed: joint_limits(u, n)?,
+        max_joint_acceleration: joint_limits(u, n)?,
+        position_limits: u.arbitrary()?,
+        tolerances: tolerances(u)?,
+    })
+}
+
+/// Checks one servo step of `robot` (n joints, m task rows) under `options`: a rate of length n,
+/// finite, within the joint speed limits it was given; a limit scale in `[0, 1]`; a joint index
+/// in range; the status's numbers finite, its directions unit vectors of length m and its
+/// escape order 2 or 3.
+pub fn check_servo_step(step: &ServoStep, options: &ServoOptions, n: usize, m: usize) {
+    assert_eq!(step.qdot.len(), n, "rate of the wrong length");
+    finite("servo rate", step.qdot.as_slice());
+    assert!(
+        (0.0..=1.0).contains(&step.limit_scale),
+        "limit scale {} outside [0, 1]",
+        step.limit_scale
+    );
+    if let Some(j) = step.joint_limit {
+        assert!(j < n, "joint limit index {j} for {n} joints");
+    }
+    if let Some(limits) = &options.max_joint_speed {
+        for (j, (rate, limit)) in step.qdot.iter().zip(limits).enumerate() {
+            assert!(
+                rate.abs() <= limit * (1.0 + 1e-9),
+                "joint {j} at {rate} over its speed limit {limit}"
+            );
+        }
+    }
+    let unit = |direction: &[f64]| {
+        assert_eq!(direction.len(), m, "status direction of the wrong length");
+        finite("status direction", direction);
+        let norm = direction.iter().map(|x| x * x).sum::<f64>().sqrt();
+        assert!((norm - 1.0).abs() <= 1e-9, "status direction of norm {norm}");
+    };
+    let ratio = match &step.status {
+        ServoStatus::Tracking => 0.0,
+        ServoStatus::Fallback { reason } => {
+            assert!(!reason.to_string().is_empty(), "empty fallback reason");
+            0.0
+        }
+        ServoStatus::NearSingular { sigma_ratio } => *sigma_ratio,
+        ServoStatus::Escaping {
+            direction,
+            order,
+            sigma_ratio,
+        } => {
+            unit(direction);
+            assert!(matches!(order, 2 | 3), "escape of order {order}");
+            *sigma_ratio
+        }
+        ServoStatus::Reconfiguring {
+            alignment,
+            sigma_ratio,
+        }
+        | ServoStatus::Turning {
+            alignment,
+            sigma_ratio,
+        } => {
+            assert!(
+                (0.0..=1.0 + 1e-9).contains(alignment),
+                "alignment {alignment} outside [0, 1]"
+            );
+            *sigma_ratio
+        }
+        ServoStatus::Blocked {
+            direction,
+            sigma_ratio,
+        } => {
+            unit(direction);
+            *sigma_ratio
+        }
+    };
+    assert!(ratio.is_finite() && ratio >= 0.0, "σ ratio {ratio}");
+}
+
+/// Runs a servo of `robot` from `q` under `options` for up to `cycles` steps of the twist
+/// `twist` and the time step `dt`, integrating the rate (q ← q + q̇ dt) while it stays finite,
+/// each step checked ([`check_servo_step`]) and each error named ([`check_error`]); then a
+/// reset, a step into a buffer of the wrong length (an error) and one into the right one (the
+/// first step's rate again, bit for bit).
+pub fn exercise_servo(
+    robot: &Robot,
+    options: &ServoOptions,
+    start: &[f64],
+    twist: &[f64],
+    dt: f64,
+    cycles: usize,
+) {
+    let mut servo = match Servo::new(robot, options.clone()) {
+        Ok(servo) => servo,
+        Err(e) => {
+            check_error(&e);
+            return;
+        }
+    };
+    let (n, m) = (robot.dof(), servo.task_rows().len());
+    let mut q = start.to_vec();
+    let mut first = None;
+    for _ in 0..cycles {
+        match servo.step(&q, twist, dt) {
+            Ok(step) => {
+                check_servo_step(&step, options, n, m);
+                for (qi, rate) in q.iter_mut().zip(step.qdot.iter()) {
+                    *qi += rate * dt;
+                }
+                first.get_or_insert(step);
+            }
+            Err(e) => {
+                check_error(&e);
+                break;
+            }
+        }
+        if !q.iter().all(|x| x.is_finite()) {
+            break;
+        }
+    }
+    let Some(first) = first else { return };
+    servo.reset();
+    let mut wrong = vec![0.0; n + 1];
+    assert!(
+        servo.step_into(start, twist, dt, &mut wrong).is_err(),
+        "a rate buffer of {} entries for {n} joints accepted",
+        n + 1
+    );
+    let mut rate = vec![0.0; n];
+    match servo.step_into(start, twist, dt, &mut rate) {
+        Ok(_) => {
+            let same = rate
+                .iter()
+                .zip(first.qdot.iter())
+                .all(|(a, b)| a.to_bits() == b.to_bits());
+            assert!(
+                same,
+                "after a reset the first step gave {rate:?}, before it {}",
+                first.qdot
+            );
+        }
+        Err(e) => panic!("the first step succeeded, the same step after a reset failed: {e}"),
     }
 }
