@@ -68,6 +68,31 @@ pub(super) enum Fixed {
     General,
 }
 
+/// Which of [`Fixed`]'s cases a step found, without its terms.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Found {
+    /// [`Fixed::Regular`].
+    Regular,
+    /// [`Fixed::Line`].
+    Line,
+    /// [`Fixed::Cone`].
+    Cone,
+    /// [`Fixed::General`].
+    General,
+}
+
+impl Fixed {
+    /// The case, without its terms.
+    pub(super) fn found(&self) -> Found {
+        match self {
+            Self::Regular => Found::Regular,
+            Self::Line(_) => Found::Line,
+            Self::Cone(_) => Found::Cone,
+            Self::General => Found::General,
+        }
+    }
+}
+
 /// A corank-1 band's terms at one configuration (n joints, m task rows), every vector in the
 /// leading entries of its array.
 #[derive(Debug, Clone, Copy)]
@@ -115,9 +140,12 @@ pub(super) struct ConeTerms {
 pub(super) trait FixedStep: Send + Sync {
     /// At `q` (finite, length n), for the task twist `twist` (length m) and the band of
     /// relative width `band`: writes the exact rate into `qdot` (length n) outside the band
-    /// ([`Fixed::Regular`]), or returns the corank-1 band's terms, or leaves it to the general
-    /// path.
-    fn step(&self, q: &[f64], twist: &[f64], band: f64, qdot: &mut [f64]) -> Fixed;
+    /// ([`Fixed::Regular`]), or returns the band's terms (corank 1 or more), or leaves it to
+    /// the general path. With `cone_first` (the last step found a band of corank ≥ 2) the SVD
+    /// runs before the Gram-matrix screen and decides where it finds such a band (two or more
+    /// singular values in it, none within a relative `1e-6` of its edge); elsewhere the screen
+    /// decides as without it.
+    fn step(&self, q: &[f64], twist: &[f64], band: f64, cone_first: bool, qdot: &mut [f64]) -> Fixed;
 
     /// The sense (`±1`) of the null direction `start` (length n) in which the walk along the
     /// self-motion through `q` reaches the unit task direction `target` (length m) the shorter
@@ -193,10 +221,17 @@ impl Stack {
     }
 
     /// [`FixedStep::step`]; [`Fixed::General`] where there is no stack step.
-    pub(super) fn step(&self, q: &[f64], twist: &[f64], band: f64, qdot: &mut [f64]) -> Fixed {
+    pub(super) fn step(
+        &self,
+        q: &[f64],
+        twist: &[f64],
+        band: f64,
+        cone_first: bool,
+        qdot: &mut [f64],
+    ) -> Fixed {
         self.0
             .as_ref()
-            .map_or(Fixed::General, |s| s.step(q, twist, band, qdot))
+            .map_or(Fixed::General, |s| s.step(q, twist, band, cone_first, qdot))
     }
 
     /// [`FixedStep::cone_forms`] of terms this stack step returned.
@@ -326,7 +361,7 @@ impl<const N: usize> FixedStep for TaskChain<N> {
         crate::fibre::self_motion_sense(&self.chain, &self.rows[..self.m], q, (start, target), tol, within)
     }
 
-    fn step(&self, q: &[f64], twist: &[f64], band: f64, qdot: &mut [f64]) -> Fixed {
+    fn step(&self, q: &[f64], twist: &[f64], band: f64, cone_first: bool, qdot: &mut [f64]) -> Fixed {
         let m = self.m;
         let (_, jac, extent) = self.chain.pose_jacobian_and_extent(q);
         // ρ, the floor of the band; NaN where the chain declined the configuration.
@@ -335,6 +370,18 @@ impl<const N: usize> FixedStep for TaskChain<N> {
         for i in 0..m {
             for j in 0..N {
                 jt[i][j] = jac[(self.rows[i], j)];
+            }
+        }
+        let width = |sigma1: f64| (band * sigma1).max(rounding);
+        if cone_first && m >= 2 && rounding.is_finite() {
+            // The trace as the screen sums it below, for the same floor.
+            let trace: f64 = (0..m)
+                .map(|i| (0..N).map(|j| jt[i][j] * jt[i][j]).sum::<f64>())
+                .sum();
+            if trace >= TRACE_FLOOR {
+                if let Some(terms) = self.cone(&jac, &jt, width) {
+                    return Fixed::Cone(terms);
+                }
             }
         }
         // G = J_t J_tᵀ / trace, as the batch loop screens it.
@@ -356,7 +403,6 @@ impl<const N: usize> FixedStep for TaskChain<N> {
                 *x /= trace;
             }
         }
-        let width = |sigma1: f64| (band * sigma1).max(rounding);
         // A certificate first, the common case's whole screen: `G/trace − s I` positive definite
         // for the band at `‖J_t‖_F = √trace ≥ σ_1` (the band grows with σ_1, so that is the
         // cautious side). Its Cholesky costs a tenth of the eigenvalue screen below.

@@ -476,6 +476,9 @@ pub struct Servo {
     speed_limits: Option<Vec<f64>>,
     /// The stack step outside the band and in a corank-1 band (chains of up to 7 joints).
     stack: fixed::Stack,
+    /// What the last step's stack step found: after a band of corank ≥ 2 the next one takes
+    /// the SVD first ([`fixed::Stack::step`]).
+    found: fixed::Found,
     /// The previous step's rate (length n), meaningful while `moving`.
     previous: Vec<f64>,
     /// Whether a step has been taken since construction or [`Servo::reset`].
@@ -567,6 +570,7 @@ impl Servo {
             null_sign_known: false,
             cone_start: None,
             separation: Separation::Unknown,
+            found: fixed::Found::General,
             reconfiguring: None,
             cusp: cusp::CuspWalk::with_capacity(n),
             leaving_cusp: false,
@@ -596,6 +600,7 @@ impl Servo {
     /// Forgets the previous rate and the null motion's sign (a new motion starts from rest).
     pub fn reset(&mut self) {
         self.moving = false;
+        self.found = fixed::Found::General;
         self.forget_null_motion();
     }
 
@@ -667,7 +672,10 @@ impl Servo {
         }
         // Outside the band (the common case) and in a corank-1 band, the stack step; elsewhere,
         // or for longer chains, the full SVD decides.
-        let status = match self.stack.step(q, twist, self.options.band, qdot) {
+        let cone_first = self.found == fixed::Found::Cone;
+        let fixed = self.stack.step(q, twist, self.options.band, cone_first, qdot);
+        self.found = fixed.found();
+        let status = match fixed {
             fixed::Fixed::Regular => {
                 self.forget_null_motion();
                 ServoStatus::Tracking
@@ -1458,7 +1466,7 @@ mod tests {
                 for k in 0..150 {
                     let mut scratch = [0.0; 6];
                     lines += usize::from(matches!(
-                        stack.stack.step(&q, twist.as_slice(), 1e-2, &mut scratch),
+                        stack.stack.step(&q, twist.as_slice(), 1e-2, false, &mut scratch),
                         fixed::Fixed::Line(_)
                     ));
                     let a = stack.step(&q, twist.as_slice(), 0.002).unwrap();
@@ -1508,7 +1516,7 @@ mod tests {
                 for k in 0..40 {
                     let mut scratch = [0.0; 6];
                     cones += usize::from(matches!(
-                        stack.stack.step(&q, twist.as_slice(), 1e-2, &mut scratch),
+                        stack.stack.step(&q, twist.as_slice(), 1e-2, false, &mut scratch),
                         fixed::Fixed::Cone(_)
                     ));
                     let a = stack.step(&q, twist.as_slice(), 0.002).unwrap();
@@ -1543,7 +1551,7 @@ mod tests {
         for theta5 in [1e-2, 1e-3, 1e-4] {
             let q = [0.3, -1.0, 0.7, 0.4, theta5, 0.2];
             let mut scratch = [0.0; 6];
-            let fixed::Fixed::Line(terms) = servo.stack.step(&q, &twist, 4e-2, &mut scratch) else {
+            let fixed::Fixed::Line(terms) = servo.stack.step(&q, &twist, 4e-2, false, &mut scratch) else {
                 panic!("no corank-1 band at theta5 = {theta5}");
             };
             let x: Vec<f64> = (0..6).map(|i| terms.null_basis[i][0]).collect();
