@@ -6,22 +6,11 @@
 
 use arbitrary::Unstructured;
 use libfuzzer_sys::fuzz_target;
-use singid_fuzz::{
-    catalog_robot, check_error, configuration, dh_robot, exercise_servo, float, floats, length, servo_options,
-};
+use singid_fuzz::{any_robot, configuration, exercise_servo, float, floats, length, servo_options};
 
 fn run(u: &mut Unstructured<'_>) -> arbitrary::Result<()> {
-    let robot = if u.arbitrary()? {
-        catalog_robot(u)?
-    } else {
-        dh_robot(u)?
-    };
-    let robot = match robot {
-        Ok(robot) => robot,
-        Err(e) => {
-            check_error(&e);
-            return Ok(());
-        }
+    let Some(robot) = any_robot(u)? else {
+        return Ok(());
     };
     let options = servo_options(u, robot.dof())?;
     let q = configuration(u, robot.dof())?;

@@ -179,6 +179,20 @@ pub fn catalog_robot(u: &mut Unstructured<'_>) -> Result<singid::Result<Robot>> 
     placed(u, robot)
 }
 
+/// A catalog robot ([`catalog_robot`]) or a DH one ([`dh_robot`]), either way at even odds;
+/// `None` where building it failed (the error checked with [`check_error`]).
+///
+/// # Errors
+/// As [`float`].
+pub fn any_robot(u: &mut Unstructured<'_>) -> Result<Option<Robot>> {
+    let robot = if u.arbitrary()? {
+        catalog_robot(u)?
+    } else {
+        dh_robot(u)?
+    };
+    Ok(robot.map_err(|e| check_error(&e)).ok())
+}
+
 /// A task: the robot's default, a named one, or explicit rows (some invalid).
 ///
 /// # Errors

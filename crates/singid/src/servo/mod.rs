@@ -1441,6 +1441,46 @@ mod tests {
         );
     }
 
+    /// Steps a servo on the stack step and one on the general path side by side from `q0` under
+    /// the constant `twist`, `steps` times, integrating the stack servo's rate: the same statuses
+    /// and rates within 1e-7 of the larger (or of 1e-3 rad/s: a blocked command's rates are
+    /// rounding around zero). Returns how many steps the stack step took as `case` says (read
+    /// at the relative band 1e-2).
+    fn agree_with_general(
+        robot: &Robot,
+        name: &str,
+        q0: &[f64],
+        twist: &DVector<f64>,
+        steps: usize,
+        case: impl Fn(&fixed::Fixed) -> bool,
+    ) -> usize {
+        let mut stack = Servo::new(robot, ServoOptions::default()).unwrap();
+        let mut general = stack.clone();
+        general.stack = fixed::Stack::general_only();
+        let mut q = q0.to_vec();
+        let mut taken = 0;
+        for k in 0..steps {
+            let mut scratch = vec![0.0; q.len()];
+            taken += usize::from(case(&stack.stack.step(
+                &q,
+                twist.as_slice(),
+                1e-2,
+                false,
+                &mut scratch,
+            )));
+            let a = stack.step(&q, twist.as_slice(), 0.002).unwrap();
+            let b = general.step(&q, twist.as_slice(), 0.002).unwrap();
+            assert_eq!(a.status.name(), b.status.name(), "{name} {twist} step {k}");
+            let scale = a.qdot.norm().max(b.qdot.norm()).max(1e-3);
+            let diff = (&a.qdot - &b.qdot).norm() / scale;
+            assert!(diff < 1e-7, "{name} {twist} step {k}: {} vs {}", a.qdot, b.qdot);
+            for (qi, r) in q.iter_mut().zip(a.qdot.iter()) {
+                *qi += r * 0.002;
+            }
+        }
+        taken
+    }
+
     /// In a corank-1 band the stack step (inverse iteration for u, a QR of K) and the general
     /// path (faer's full SVD, `Derivatives`) give the same rates and statuses, step after step
     /// along the integrated motion: at the UR5's elbow fold and wrist self-motion, on and near
@@ -1459,27 +1499,9 @@ mod tests {
             let u = analysis.singular_directions.column(0).into_owned();
             let mixed = DVector::from_vec(vec![0.01, -0.02, 0.03, 0.1, 0.0, -0.1]);
             for twist in [&u * 0.05, &u * -0.05, mixed, DVector::zeros(6)] {
-                let mut stack = Servo::new(&robot, ServoOptions::default()).unwrap();
-                let mut general = stack.clone();
-                general.stack = fixed::Stack::general_only();
-                let mut q = q0.to_vec();
-                for k in 0..150 {
-                    let mut scratch = [0.0; 6];
-                    lines += usize::from(matches!(
-                        stack.stack.step(&q, twist.as_slice(), 1e-2, false, &mut scratch),
-                        fixed::Fixed::Line(_)
-                    ));
-                    let a = stack.step(&q, twist.as_slice(), 0.002).unwrap();
-                    let b = general.step(&q, twist.as_slice(), 0.002).unwrap();
-                    assert_eq!(a.status.name(), b.status.name(), "{name} step {k}");
-                    // Rates under 1e-3 rad/s (a blocked command: rounding around zero) are compared absolutely.
-                    let scale = a.qdot.norm().max(b.qdot.norm()).max(1e-3);
-                    let diff = (&a.qdot - &b.qdot).norm() / scale;
-                    assert!(diff < 1e-7, "{name} {twist} step {k}: {} vs {}", a.qdot, b.qdot);
-                    for (qi, r) in q.iter_mut().zip(a.qdot.iter()) {
-                        *qi += r * 0.002;
-                    }
-                }
+                lines += agree_with_general(&robot, name, &q0, &twist, 150, |f| {
+                    matches!(f, fixed::Fixed::Line(_))
+                });
             }
         }
         assert!(lines > 500, "only {lines} steps went through the stack band step");
@@ -1509,26 +1531,9 @@ mod tests {
                     + DVector::from_element(6, 0.01),
             );
             for twist in &twists {
-                let mut stack = Servo::new(&robot, ServoOptions::default()).unwrap();
-                let mut general = stack.clone();
-                general.stack = fixed::Stack::general_only();
-                let mut q = q0.to_vec();
-                for k in 0..40 {
-                    let mut scratch = [0.0; 6];
-                    cones += usize::from(matches!(
-                        stack.stack.step(&q, twist.as_slice(), 1e-2, false, &mut scratch),
-                        fixed::Fixed::Cone(_)
-                    ));
-                    let a = stack.step(&q, twist.as_slice(), 0.002).unwrap();
-                    let b = general.step(&q, twist.as_slice(), 0.002).unwrap();
-                    assert_eq!(a.status.name(), b.status.name(), "{name} {twist} step {k}");
-                    let scale = a.qdot.norm().max(b.qdot.norm()).max(1e-3);
-                    let diff = (&a.qdot - &b.qdot).norm() / scale;
-                    assert!(diff < 1e-7, "{name} {twist} step {k}: {} vs {}", a.qdot, b.qdot);
-                    for (qi, r) in q.iter_mut().zip(a.qdot.iter()) {
-                        *qi += r * 0.002;
-                    }
-                }
+                cones += agree_with_general(&robot, name, &q0, twist, 40, |f| {
+                    matches!(f, fixed::Fixed::Cone(_))
+                });
             }
         }
         assert!(cones > 300, "only {cones} steps went through the stack cone step");
