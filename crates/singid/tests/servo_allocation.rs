@@ -201,8 +201,9 @@ fn regular_and_corank_one_steps_do_not_allocate() {
         );
     }
 
-    // The counter counts: at the upright pose (corank 3) the reachable cone is built on a full
-    // SVD, which allocates, so a zero above is not the counter missing the servo's allocations.
+    // The counter counts: at the upright pose (corank 3) the reachable cone is built on heap
+    // matrices, which allocates, so a zero above is not the counter missing the servo's
+    // allocations.
     let upright = [
         0.0,
         -std::f64::consts::FRAC_PI_2,
