@@ -60,16 +60,19 @@ pub const ROUNDING_RTOL: f64 = 64.0 * f64::EPSILON;
 
 /// The floor `ρ = ROUNDING_RTOL · max(‖J₆‖_F, ℓ)` of every tolerance, from the Frobenius norm
 /// `jacobian6_norm` of the full six-row Jacobian at the tool point (all rows, whatever the task)
-/// and the extent `ℓ` of the chain ([`ChainState::extent`], metres).
+/// and the extent `ℓ` of the chain measured from its first joint's origin
+/// ([`ChainState::extent`] of [`Robot::local_chain_state`], metres).
 ///
 /// A revolute column `z_j × (p − o_j)` and the Hessian built from it carry the rounding of the
-/// base-frame positions `p` and `o_j`, about `ε ℓ` however small their difference: a tool point
-/// tens of metres from the base, on the axis of the only joint that could move it, has a zero
-/// column computed to `1e-14`, not to `ε ‖J₆‖_F`.
+/// positions `p` and `o_j`, about `ε ℓ` however small their difference: a tool point tens of
+/// metres from the first joint, on the axis of the only joint that could move it, has a zero
+/// column computed to `1e-14`, not to `ε ‖J₆‖_F`. Where the base stands does not enter: the
+/// positions are computed from the first joint's origin.
 ///
 /// NaN where `jacobian6_norm` is NaN.
 ///
 /// [`ChainState::extent`]: crate::ChainState::extent
+/// [`Robot::local_chain_state`]: crate::Robot::local_chain_state
 #[must_use]
 pub fn rounding_level(jacobian6_norm: f64, extent: f64) -> f64 {
     ROUNDING_RTOL

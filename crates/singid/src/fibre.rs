@@ -57,9 +57,9 @@ impl<'a> TaskMap<'a> {
     /// The map of `robot` over the task `rows` (each in `0..6`), relative to the pose at `q0`.
     ///
     /// # Errors
-    /// The errors of [`Robot::fk`] for a bad `q0`.
+    /// The errors of [`Robot::local_chain_state`] for a bad `q0`.
     pub fn new(robot: &'a Robot, rows: &[usize], q0: &[f64]) -> Result<Self> {
-        let state = robot.chain_state(q0)?;
+        let state = robot.local_chain_state(q0)?;
         Ok(Self {
             robot,
             rows: rows.to_vec(),
@@ -89,19 +89,19 @@ impl<'a> TaskMap<'a> {
     /// `f(q)` (length m).
     ///
     /// # Errors
-    /// The errors of [`Robot::fk`].
+    /// The errors of [`Robot::local_chain_state`].
     pub fn value(&self, q: &[f64]) -> Result<DVector<f64>> {
-        Ok(self.rows_of(&self.robot.fk(q)?))
+        Ok(self.rows_of(&self.robot.local_chain_state(q)?.tool))
     }
 
     /// `f(q)` and `Df(q)` (m × n): the geometric Jacobian's rows, the angular ones turned by
     /// `J_l⁻¹(φ)`.
     ///
     /// # Errors
-    /// The errors of [`Robot::fk`] and [`Robot::jacobian`].
+    /// The errors of [`Robot::local_chain_state`].
     pub fn value_and_jacobian(&self, q: &[f64]) -> Result<(DVector<f64>, DMatrix<f64>)> {
         // One pass down the chain for both.
-        let state = self.robot.chain_state(q)?;
+        let state = self.robot.local_chain_state(q)?;
         let (full, phi) = self.full_at(&state.tool);
         let mut j6 = crate::kinematics::base_jacobian(self.robot, &state);
         let turned = inverse_left_jacobian(&phi) * j6.fixed_rows::<3>(3);

@@ -121,26 +121,42 @@ impl Task {
 }
 
 /// The chain at one configuration: every joint frame, axis and origin, and the tool pose.
+///
+/// Orientations are in the base frame; positions are measured from `anchor`, a point given in
+/// the base frame: the base frame's origin ([`Robot::chain_state`], `anchor = 0`) or the first
+/// joint's origin `o₁` ([`Robot::local_chain_state`]). The local chain is computed from `o₁`, so
+/// a base placed far from the base frame's origin does not enter the rounding of its positions
+/// and of their differences `p − o_j`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ChainState {
-    /// Pose of each joint frame in the base frame, after its motion (`n` entries).
+    /// The point the positions are measured from, in the base frame (metres).
+    pub anchor: Vector3<f64>,
+    /// Pose of each joint frame in the base frame, after its motion (`n` entries), its
+    /// translation measured from `anchor`.
     pub joint_frames: Vec<Isometry3<f64>>,
     /// Unit joint axes `z_j` in the base frame.
     pub axes: Vec<Vector3<f64>>,
-    /// Joint origins `o_j` in the base frame (points on the axes).
+    /// Joint origins `o_j` (points on the axes), measured from `anchor`.
     pub origins: Vec<Vector3<f64>>,
-    /// Tool pose in the base frame.
+    /// Tool pose in the base frame, its translation measured from `anchor`.
     pub tool: Isometry3<f64>,
 }
 
 impl ChainState {
     /// The chain's extent `ℓ`: the largest absolute coordinate of a joint origin or of the tool
-    /// point in the base frame (metres; finite for finite positions). Positions are computed to
-    /// about `ε ℓ`.
+    /// point, measured from `anchor` (metres; finite for finite positions). Positions are
+    /// computed to about `ε ℓ` from the anchor, and the anchor itself is one rounding away from
+    /// its exact place.
     #[must_use]
     pub fn extent(&self) -> f64 {
         let tool = self.tool.translation.vector.amax();
         self.origins.iter().fold(tool, |m, o| m.max(o.amax()))
+    }
+
+    /// The tool point in the base frame, `anchor` added (metres).
+    #[must_use]
+    pub fn tool_point(&self) -> Vector3<f64> {
+        self.anchor + self.tool.translation.vector
     }
 }
 
@@ -157,23 +173,46 @@ pub(crate) fn check_overflow(what: &str, values: &[f64]) -> Result<()> {
 }
 
 impl Robot {
-    /// Forward kinematics of every joint frame and of the tool.
+    /// Forward kinematics of every joint frame and of the tool, positions in the base frame
+    /// (`anchor = 0`).
     ///
     /// # Errors
     /// [`Error::Shape`] or [`Error::NonFinite`] for a bad `q`; [`Error::NonFinite`] when the
     /// positions overflow.
     pub fn chain_state(&self, q: &[f64]) -> Result<ChainState> {
+        let mut state = self.local_chain_state(q)?;
+        let anchor = std::mem::replace(&mut state.anchor, Vector3::zeros());
+        for (frame, origin) in state.joint_frames.iter_mut().zip(&mut state.origins) {
+            frame.translation.vector += anchor;
+            *origin += anchor;
+        }
+        state.tool.translation.vector += anchor;
+        check_overflow("tool position", state.tool.translation.vector.as_slice())?;
+        Ok(state)
+    }
+
+    /// Forward kinematics of every joint frame and of the tool, positions measured from the first
+    /// joint's origin `o₁` (`anchor = o₁`, [`ChainState`]): the chain the analyses use.
+    ///
+    /// # Errors
+    /// [`Error::Shape`] or [`Error::NonFinite`] for a bad `q`; [`Error::NonFinite`] when the
+    /// positions overflow.
+    pub fn local_chain_state(&self, q: &[f64]) -> Result<ChainState> {
         self.check_q(q)?;
         let n = self.dof();
         let mut state = ChainState {
+            anchor: Vector3::zeros(),
             joint_frames: Vec::with_capacity(n),
             axes: Vec::with_capacity(n),
             origins: Vec::with_capacity(n),
             tool: Isometry3::identity(),
         };
         let mut frame = *self.base();
-        for (joint, &qi) in self.joints().iter().zip(q) {
+        for (j, (joint, &qi)) in self.joints().iter().zip(q).enumerate() {
             frame *= joint.origin;
+            if j == 0 {
+                state.anchor = std::mem::replace(&mut frame.translation.vector, Vector3::zeros());
+            }
             let axis = frame.rotation * joint.axis.into_inner();
             state.axes.push(axis);
             state.origins.push(frame.translation.vector);
@@ -188,6 +227,7 @@ impl Robot {
         state.tool = frame * self.flange() * self.tool();
         // A non-finite position stays non-finite down the chain, so the tool's tells for all.
         check_overflow("tool position", state.tool.translation.vector.as_slice())?;
+        check_overflow("first joint's origin", state.anchor.as_slice())?;
         Ok(state)
     }
 
@@ -214,7 +254,7 @@ impl Robot {
     /// [`Error::Shape`] or [`Error::NonFinite`] for a bad `q`; [`Error::NonFinite`] when the
     /// positions or the Jacobian overflow.
     pub fn jacobian(&self, q: &[f64], frame: Frame) -> Result<Matrix6xX<f64>> {
-        let state = self.chain_state(q)?;
+        let state = self.local_chain_state(q)?;
         let base = base_jacobian(self, &state);
         let jac = match frame {
             Frame::Base => base,
@@ -222,7 +262,7 @@ impl Robot {
                 &state.tool.rotation.to_rotation_matrix().matrix().transpose(),
                 &base,
             ),
-            Frame::Spatial => to_spatial(&base, &state.tool.translation.vector),
+            Frame::Spatial => to_spatial(&base, &state.tool_point()),
         };
         check_overflow("Jacobian", jac.as_slice())?;
         Ok(jac)
@@ -235,7 +275,7 @@ impl Robot {
     /// [`Error::Shape`] or [`Error::NonFinite`] for a bad `q`; [`Error::NonFinite`] when the
     /// positions, the Jacobian or the Hessian overflow.
     pub fn hessian(&self, q: &[f64], frame: Frame) -> Result<Vec<Matrix6xX<f64>>> {
-        let state = self.chain_state(q)?;
+        let state = self.local_chain_state(q)?;
         let jac = base_jacobian(self, &state);
         check_overflow("Jacobian", jac.as_slice())?;
         let h_base = base_hessian(&jac);
@@ -262,7 +302,7 @@ impl Robot {
                     })
                     .collect()
             }
-            Frame::Spatial => spatial_hessian(&to_spatial(&jac, &state.tool.translation.vector)),
+            Frame::Spatial => spatial_hessian(&to_spatial(&jac, &state.tool_point())),
         };
         for hk in &hessian {
             check_overflow("Hessian", hk.as_slice())?;

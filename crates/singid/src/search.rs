@@ -269,7 +269,7 @@ impl Search<'_> {
 
     /// The base-frame Jacobian at `q`, `None` when it is not finite.
     fn jacobian(&self, q: &[f64]) -> Option<Matrix6xX<f64>> {
-        let state = self.robot.chain_state(q).ok()?;
+        let state = self.robot.local_chain_state(q).ok()?;
         let jac = base_jacobian(self.robot, &state);
         jac.iter().all(|x| x.is_finite()).then_some(jac)
     }

@@ -43,10 +43,10 @@ impl Derivatives {
     /// Computes J and H at `q` (already validated) for the given task rows.
     ///
     /// # Errors
-    /// The errors of [`Robot::chain_state`]; [`Error::InvalidParameter`] when an entry of J or H
+    /// The errors of [`Robot::local_chain_state`]; [`Error::InvalidParameter`] when an entry of J or H
     /// exceeds [`MAX_MAGNITUDE`].
     pub(crate) fn new(robot: &Robot, q: &[f64], rows: Vec<usize>) -> crate::Result<Self> {
-        let state = robot.chain_state(q)?;
+        let state = robot.local_chain_state(q)?;
         let jacobian6 = base_jacobian(robot, &state);
         let hessian6 = base_hessian(&jacobian6);
         // Over the contiguous storage: nalgebra's matrix iterators carry a stride per entry.

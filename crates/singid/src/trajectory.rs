@@ -419,7 +419,7 @@ impl Prober<'_> {
     /// The probe at `q` (fractional index `index`) for the unit joint direction `direction`.
     fn probe(&mut self, index: f64, q: DVector<f64>, direction: &DVector<f64>) -> Result<Probe> {
         self.evaluations += 1;
-        let state = self.robot.chain_state(q.as_slice())?;
+        let state = self.robot.local_chain_state(q.as_slice())?;
         let jacobian6: Matrix6xX<f64> = base_jacobian(self.robot, &state);
         check_finite("Jacobian", jacobian6.as_slice())?;
         let hessian6 = base_hessian(&jacobian6);

@@ -158,17 +158,23 @@ fn every_catalog_robot_batch_equals_analyze() {
 
 /// A robot's classes do not depend on where its base stands. The UR5's elbow (θ₃ = 0, folds)
 /// and wrist (θ₅ = 0, self-motions) configurations, its random ones and the PUMA 560's and
-/// Panda's, with the base moved 10 km and 100 km from the base frame's origin (and turned):
-/// the batch loop and `analyze` give the classes of the robot at the origin. The positions are
-/// computed to about `ε · 1e5 m = 2e-11 m` there; the tolerances and Newton's residual on the
-/// fibre follow that rounding.
+/// Panda's and iiwa 14's, with the base moved 100 km and 100 000 km from the base frame's
+/// origin (and turned): the batch loop and `analyze` give the classes of the robot at the
+/// origin. The kinematics are computed relative to the first joint's origin, so the base's
+/// distance does not enter their rounding.
 #[test]
 fn classes_do_not_depend_on_where_the_base_stands() {
     let mut rng = StdRng::seed_from_u64(3);
     let options = AnalysisOptions::default();
-    for robot in [catalog::ur5(), catalog::puma560(), catalog::panda()] {
+    let robots = [
+        (catalog::ur5(), vec![2, 4]),
+        (catalog::puma560(), vec![2, 4]),
+        (catalog::panda(), vec![2, 4]),
+        (catalog::iiwa14(), vec![1, 3, 5]),
+    ];
+    for (robot, singular_joints) in robots {
         let n = robot.dof();
-        let qs = configurations(&robot, &[2, 4], &mut rng);
+        let qs = configurations(&robot, &singular_joints, &mut rng);
         let classes = |robot: &Robot| {
             let mut out = BatchResults::new(qs.len() / n, 6);
             batch::classify(robot, &qs, &options, out.view()).unwrap();
@@ -184,7 +190,7 @@ fn classes_do_not_depend_on_where_the_base_stands() {
         for &c in &here {
             seen[usize::from(c)] += 1;
         }
-        for distance in [1e4, 1e5] {
+        for distance in [1e5, 1e8] {
             let placement = nalgebra::Isometry3::new(
                 nalgebra::Vector3::new(distance, -0.6 * distance, 0.3 * distance),
                 nalgebra::Vector3::new(0.3, -0.2, 0.1),

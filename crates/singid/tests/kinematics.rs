@@ -615,3 +615,56 @@ fn prismatic_joint_moves_tool_along_its_axis() {
         }
     }
 }
+
+/// A base placed 100 000 km away (and turned) leaves the Jacobian and the Hessian those of the
+/// robot at the origin, turned, to the rounding of the robot's own size: the chain is computed
+/// from its first joint's origin. From absolute positions, `p − o_j` would carry
+/// `ε · 1e8 m ≈ 2e-8 m`. The tool pose is the placed one, to the rounding of its distance.
+#[test]
+fn a_far_base_leaves_the_jacobian_and_hessian_exact() {
+    let mut rng = rng(11);
+    for name in catalog::NAMES {
+        let robot = catalog::by_name(name, &[]).unwrap();
+        for distance in [1e3, 1e8] {
+            let placement = Isometry3::new(
+                Vector3::new(distance, -0.6 * distance, 0.3 * distance),
+                Vector3::new(0.3, -0.2, 0.1),
+            );
+            let far = robot.clone().with_base(placement * robot.base()).unwrap();
+            let r = placement.rotation.to_rotation_matrix().into_inner();
+            for _ in 0..SAMPLES {
+                let q = random_q(&robot, &mut rng);
+                let near = robot.jacobian(&q, Frame::Base).unwrap();
+                let scale = max_abs(&near).max(1.0);
+                let err = max_diff(
+                    &far.jacobian(&q, Frame::Base).unwrap(),
+                    &rotate_both_halves(&r, &near),
+                );
+                assert!(
+                    err < 1e-14 * scale,
+                    "{name} at {distance} m: Jacobian off by {err:e}"
+                );
+                let turned: Vec<_> = robot
+                    .hessian(&q, Frame::Base)
+                    .unwrap()
+                    .iter()
+                    .map(|h| rotate_both_halves(&r, h))
+                    .collect();
+                let far_hessian = far.hessian(&q, Frame::Base).unwrap();
+                let err = hessian_diff(&far_hessian, &turned);
+                assert!(
+                    err < 1e-14 * hessian_scale(&turned).max(1.0),
+                    "{name} at {distance} m: Hessian off by {err:e}"
+                );
+                let expected = placement * robot.fk(&q).unwrap();
+                let pose = far.fk(&q).unwrap();
+                let err = (pose.translation.vector - expected.translation.vector).amax();
+                assert!(
+                    err < 1e-15 * distance * 4.0,
+                    "{name} at {distance} m: tool point off by {err:e}"
+                );
+                assert!(pose.rotation.angle_to(&expected.rotation) < 1e-14);
+            }
+        }
+    }
+}

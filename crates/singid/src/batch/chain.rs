@@ -1,5 +1,6 @@
 //! A robot's chain in the form the per-configuration loop wants: every joint moving about or
-//! along its local z axis, fixed-size arrays, base and tool folded into the ends.
+//! along its local z axis, fixed-size arrays, base and tool folded into the ends, positions
+//! measured from the first joint's origin (as [`Robot::local_chain_state`] measures them).
 // Index loops mirror the matrix formulas they implement.
 #![allow(clippy::needless_range_loop)]
 // Always inlined into the kernel, whose compile-time sizes then unroll every loop.
@@ -40,12 +41,13 @@ impl Twist {
     }
 }
 
-/// The tool point and the last joint frame's orientation at one configuration, base frame.
+/// The tool point and the last joint frame's orientation at one configuration, base frame,
+/// the point measured from the first joint's origin.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ChainPose {
     /// Columns of the last joint frame's rotation.
     pub rotation: [[f64; 3]; 3],
-    /// The tool point.
+    /// The tool point, measured from the first joint's origin.
     pub position: [f64; 3],
 }
 
@@ -100,7 +102,10 @@ impl<const N: usize> FixedChain<N> {
             };
             let q = z_onto(&joint.axis);
             rot[j] = carry * origin.rotation.to_rotation_matrix().into_inner() * q;
-            trans[j] = carry * origin.translation.vector;
+            // The first joint's origin is the chain's anchor: positions are measured from it.
+            if j > 0 {
+                trans[j] = carry * origin.translation.vector;
+            }
             prismatic[j] = joint.kind == JointKind::Prismatic;
             carry = q.transpose();
         }
@@ -303,9 +308,10 @@ pub struct LaneChain<const N: usize, const L: usize> {
     pub columns: [[[f64; L]; 6]; N],
     /// Columns of the last joint frame's rotation.
     pub rotation: [[[f64; L]; 3]; 3],
-    /// The tool point.
+    /// The tool point, measured from the first joint's origin.
     pub position: [[f64; L]; 3],
-    /// The joint origins `o_j` (base frame): `origins[j][coordinate][lane]`.
+    /// The joint origins `o_j` (base frame, measured from the first joint's origin):
+    /// `origins[j][coordinate][lane]`.
     pub origins: [[[f64; L]; 3]; N],
     /// Whether every position along the chain is within [`MAX_MAGNITUDE`].
     pub bounded: [bool; L],

@@ -189,7 +189,7 @@ impl FibrePoints for GeneralFibre<'_> {
             &DVector::from_column_slice(offset),
             Some(DVector::from_vec(start)),
         )?;
-        let state = self.robot.chain_state(q.as_slice()).ok()?;
+        let state = self.robot.local_chain_state(q.as_slice()).ok()?;
         let d = self.u.dot(&self.fibre.map().rows_of(&state.tool));
         let j6 = crate::kinematics::base_jacobian(self.robot, &state);
         let jac = DMatrix::from_fn(self.rows.len(), j6.ncols(), |i, c| j6[(self.rows[i], c)]);

@@ -731,7 +731,7 @@ impl Servo {
                 self.cone(q, &factors, twist, forms, qdot)?
             }
             fixed::Fixed::General => {
-                let state = self.robot.chain_state(q)?;
+                let state = self.robot.local_chain_state(q)?;
                 let jacobian6 = base_jacobian(&self.robot, &state);
                 check_overflow("Jacobian", jacobian6.as_slice())?;
                 let jacobian = DMatrix::from_fn(m, n, |i, j| jacobian6[(self.rows[i], j)]);
