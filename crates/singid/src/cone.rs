@@ -9,6 +9,8 @@
 
 mod separation;
 
+pub(crate) use separation::Certify;
+
 use nalgebra::{DMatrix, DVector};
 
 use crate::analysis::symmetric_eigen;
@@ -237,27 +239,62 @@ impl ReachableCone {
     /// (length p, for example the previous cycle's), which is cheap where it lands.
     #[must_use]
     pub fn reach_from(&self, direction: &DVector<f64>, start: Option<&DVector<f64>>) -> ConeReach {
-        let p = self.null_basis.ncols();
-        if let Some(x0) = start.filter(|x| x.len() == p && x.norm() > 0.0) {
-            let y = self.lost_directions.transpose() * direction;
-            let norm = y.norm();
-            if norm > 0.0 && norm.is_finite() && !self.is_degenerate() {
-                let y = y / norm;
-                let mut work = Refine::new(self, p);
-                let forms = self.flat_forms();
-                if let Some(x) = self.solve_along(y.as_slice(), x0.normalize().as_slice(), &forms, &mut work)
-                {
-                    let image = self.image(&x);
-                    if self.substantial(&image) && image.dot(&y) > 0.0 {
-                        return ConeReach::Inside {
-                            null_rate: &self.null_basis * &x,
-                            curvature: image.norm(),
-                        };
-                    }
-                }
+        if let Some(x0) = start {
+            let mut work = WarmStart::default();
+            if let Some(curvature) = self.reach_warm(direction, x0, &mut work) {
+                return ConeReach::Inside {
+                    null_rate: &self.null_basis * work.x(),
+                    curvature,
+                };
             }
         }
         self.reach(direction)
+    }
+
+    /// The warm start of [`ReachableCone::reach_from`] in the vectors of `work`, which allocate
+    /// only where they grow: Gauss–Newton toward the lost part of `direction` (length m) from
+    /// the null coordinates `start` (length p, not zero). Where it lands on a substantial image
+    /// along the direction, `|Q(x)|` (the curvature of [`ConeReach::Inside`]), with the unit `x`
+    /// in [`WarmStart::x`]; `None` otherwise, which decides nothing.
+    pub(crate) fn reach_warm(
+        &self,
+        direction: &DVector<f64>,
+        start: &DVector<f64>,
+        work: &mut WarmStart,
+    ) -> Option<f64> {
+        let (k, p) = (self.forms.len(), self.null_basis.ncols());
+        if start.len() != p || start.norm() <= 0.0 || self.is_degenerate() {
+            return None;
+        }
+        work.fit(self, p);
+        self.lost_directions.tr_mul_to(direction, &mut work.y);
+        let norm = work.y.norm();
+        if !(norm > 0.0 && norm.is_finite()) {
+            return None;
+        }
+        work.y /= norm;
+        work.start.copy_from(start);
+        let length = work.start.norm();
+        work.start /= length;
+        if !by_size!(
+            self,
+            p,
+            gauss_newton(
+                work.y.as_slice(),
+                work.start.as_slice(),
+                &work.forms,
+                &mut work.refine
+            )
+        ) {
+            return None;
+        }
+        work.x.copy_from_slice(&work.refine.x[..p]);
+        for (i, a) in self.forms.iter().enumerate() {
+            a.mul_to(&work.x, &mut work.product);
+            work.image[i] = work.x.dot(&work.product);
+        }
+        debug_assert_eq!(work.image.len(), k);
+        (self.substantial(&work.image) && work.image.dot(&work.y) > 0.0).then(|| work.image.norm())
     }
 
     /// The fraction of lost directions (uniform on the unit sphere of the lost subspace) that are
@@ -631,7 +668,9 @@ impl ReachableCone {
         forms: &[f64],
         work: &mut Refine,
     ) -> Option<DVector<f64>> {
-        by_size!(self, start.len(), gauss_newton(y, start, forms, work))
+        let p = start.len();
+        by_size!(self, p, gauss_newton(y, start, forms, work))
+            .then(|| DVector::from_column_slice(&work.x[..p]))
     }
 
     /// The forms column-major, p × p each, one after the other.
@@ -640,7 +679,8 @@ impl ReachableCone {
     }
 
     /// [`ReachableCone::solve_along`] for `K` forms on `P` null coordinates, or any sizes where
-    /// `K = 0`: the same operations with lengths the compiler knows.
+    /// `K = 0`: the same operations with lengths the compiler knows. Whether it converged, the
+    /// unit `x` then in `work.x`.
     #[inline]
     fn gauss_newton<const K: usize, const P: usize>(
         &self,
@@ -648,7 +688,7 @@ impl ReachableCone {
         start: &[f64],
         forms: &[f64],
         work: &mut Refine,
-    ) -> Option<DVector<f64>> {
+    ) -> bool {
         let (k, p) = if K == 0 {
             (self.forms.len(), start.len())
         } else {
@@ -691,7 +731,7 @@ impl ReachableCone {
                 residual[j] = (0..k).map(|i| frame[j * k + i] * image[i]).sum();
             }
             if residual.iter().fold(0.0_f64, |m, f| m.max(f.abs())) <= 1e-14 * *scale {
-                return Some(DVector::from_column_slice(x));
+                return true;
             }
             // D = Wᵀ · 2[A_i x]ᵀ · (I − x xᵀ); since [A_i x]ᵀ x = Q(x), the projection
             // subtracts 2 f xᵀ.
@@ -708,7 +748,7 @@ impl ReachableCone {
                 }
             }
             if !solve_pivoted(normal, residual, w, solution) {
-                return None;
+                return false;
             }
             let mut length = 0.0;
             for c in 0..p {
@@ -721,10 +761,10 @@ impl ReachableCone {
                 *xc /= length;
             }
             if !x.iter().all(|v| v.is_finite()) {
-                return None;
+                return false;
             }
         }
-        None
+        false
     }
 }
 
@@ -741,6 +781,7 @@ struct Ascended {
 }
 
 /// The vectors of [`ReachableCone::solve_along`] for k forms on p null coordinates.
+#[derive(Debug, Clone, Default)]
 struct Refine {
     /// The largest magnitude of an entry of the forms: the residual's scale.
     scale: f64,
@@ -765,18 +806,32 @@ struct Refine {
 impl Refine {
     /// The vectors for the forms of `cone` on p null coordinates.
     fn new(cone: &ReachableCone, p: usize) -> Self {
-        let k = cone.forms.len();
+        let mut refine = Self::default();
+        refine.fit(cone, p);
+        refine
+    }
+
+    /// Sizes the vectors for the forms of `cone` on p null coordinates (allocating only where
+    /// they grow) and takes the forms' scale.
+    fn fit(&mut self, cone: &ReachableCone, p: usize) {
+        self.size(cone.forms.len(), p);
+        self.scale = cone.forms.iter().map(DMatrix::amax).fold(0.0, f64::max);
+    }
+
+    /// Sizes the vectors for k forms on p null coordinates.
+    fn size(&mut self, k: usize, p: usize) {
         let w = k.saturating_sub(1);
-        Self {
-            scale: cone.forms.iter().map(DMatrix::amax).fold(0.0, f64::max),
-            frame: vec![0.0; k * w],
-            x: vec![0.0; p],
-            image: vec![0.0; k],
-            products: vec![0.0; k * p],
-            residual: vec![0.0; w],
-            jacobian: vec![0.0; w * p],
-            normal: vec![0.0; w * w],
-            solution: vec![0.0; w],
+        for (v, len) in [
+            (&mut self.frame, k * w),
+            (&mut self.x, p),
+            (&mut self.image, k),
+            (&mut self.products, k * p),
+            (&mut self.residual, w),
+            (&mut self.jacobian, w * p),
+            (&mut self.normal, w * w),
+            (&mut self.solution, w),
+        ] {
+            v.resize(len, 0.0);
         }
     }
 
@@ -793,6 +848,80 @@ impl Refine {
             for i in 0..k {
                 let identity = if i == j { 1.0 } else { 0.0 };
                 self.frame[(j - 1) * k + i] = identity - 2.0 * h(i) * h(j) / hh;
+            }
+        }
+    }
+}
+
+/// The vectors of [`ReachableCone::reach_warm`], kept between calls: a cone of the same sizes
+/// reuses them without allocating.
+#[derive(Debug, Clone)]
+pub(crate) struct WarmStart {
+    refine: Refine,
+    /// The forms column-major, one after the other ([`ReachableCone::flat_forms`]).
+    forms: Vec<f64>,
+    /// The unit lost coordinates of the direction (length k).
+    y: DVector<f64>,
+    /// The unit start (length p).
+    start: DVector<f64>,
+    /// The solution `x` (length p).
+    x: DVector<f64>,
+    /// `A_i x` (length p).
+    product: DVector<f64>,
+    /// `Q(x)` (length k).
+    image: DVector<f64>,
+}
+
+impl Default for WarmStart {
+    fn default() -> Self {
+        Self {
+            refine: Refine::default(),
+            forms: Vec::new(),
+            y: DVector::zeros(0),
+            start: DVector::zeros(0),
+            x: DVector::zeros(0),
+            product: DVector::zeros(0),
+            image: DVector::zeros(0),
+        }
+    }
+}
+
+impl WarmStart {
+    /// The vectors for k forms on p null coordinates, allocated now.
+    pub(crate) fn sized(k: usize, p: usize) -> Self {
+        let mut work = Self::default();
+        work.size(k, p);
+        work.forms.reserve_exact(k * p * p);
+        work
+    }
+
+    /// The unit null coordinates that the last [`ReachableCone::reach_warm`] landed on.
+    pub(crate) fn x(&self) -> &DVector<f64> {
+        &self.x
+    }
+
+    /// Sizes the vectors for the forms of `cone` on p null coordinates and copies the forms.
+    fn fit(&mut self, cone: &ReachableCone, p: usize) {
+        self.refine.fit(cone, p);
+        self.forms.clear();
+        for a in &cone.forms {
+            self.forms.extend_from_slice(a.as_slice());
+        }
+        self.size(cone.forms.len(), p);
+    }
+
+    /// Sizes the vectors for k forms on p null coordinates.
+    fn size(&mut self, k: usize, p: usize) {
+        self.refine.size(k, p);
+        for (v, len) in [
+            (&mut self.y, k),
+            (&mut self.start, p),
+            (&mut self.x, p),
+            (&mut self.product, p),
+            (&mut self.image, k),
+        ] {
+            if v.len() != len {
+                *v = DVector::zeros(len);
             }
         }
     }
@@ -1096,10 +1225,11 @@ mod tests {
                 );
                 assert_eq!(instance.x, general.x, "ascent, k {k}, p {p}");
                 assert_eq!(instance.stationary, general.stationary, "ascent, k {k}, p {p}");
-                let (instance, general) = (
-                    c.solve_along(y.as_slice(), start.as_slice(), &flat, &mut Refine::new(&c, p)),
-                    c.gauss_newton::<0, 0>(y.as_slice(), start.as_slice(), &flat, &mut Refine::new(&c, p)),
-                );
+                let mut work = Refine::new(&c, p);
+                let general = c
+                    .gauss_newton::<0, 0>(y.as_slice(), start.as_slice(), &flat, &mut work)
+                    .then(|| DVector::from_column_slice(&work.x[..p]));
+                let instance = c.solve_along(y.as_slice(), start.as_slice(), &flat, &mut Refine::new(&c, p));
                 assert_eq!(instance, general, "Gauss-Newton, k {k}, p {p}");
                 if let Some(x) = instance {
                     solved += 1;

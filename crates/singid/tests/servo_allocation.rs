@@ -6,8 +6,13 @@
 //! a self-motion, its first step (which reads κ and plans the walk) included, and leaving a cusp
 //! of the cuspidal 3R arm, its first step (which starts the walk along the fibre) included.
 //!
-//! What may still allocate (`Servo::step_into`'s documentation): the corank ≥ 2 path, chains of
-//! more than 7 joints, and the rare configurations the stack step leaves to the full SVD.
+//! At corank 3 (the UR5 upright), once a band's first step has searched the reachable cone:
+//! blocked steps that the last step's certificate decides, and escaping steps that start from
+//! the last step's null rate, allocate nothing either.
+//!
+//! What may still allocate (`Servo::step_into`'s documentation): a corank ≥ 2 step that
+//! searches the cone (a band's first step, and a command the search leaves undecided), chains
+//! of more than 7 joints, and the rare configurations the stack step leaves to the full SVD.
 //!
 //! Its own binary without the test harness (`harness = false`): the harness's main thread sets
 //! up its wait for the test's result concurrently with the test, and those allocations were
@@ -83,6 +88,7 @@ fn count(seen: &[usize; 7], name: &str) -> usize {
 
 fn main() {
     regular_and_corank_one_steps_do_not_allocate();
+    running_corank_three_steps_do_not_allocate();
     println!("servo_allocation: no heap allocation in the counted steps");
 }
 
@@ -214,6 +220,50 @@ fn regular_and_corank_one_steps_do_not_allocate() {
     ];
     let (allocated, _) = allocations(ur5, ServoOptions::default(), &upright, &twist, 0, 1);
     assert!(allocated > 0, "{allocated} allocations at corank 3");
+}
+
+/// The UR5 upright (corank 3) commanded along each lost direction, both signs, and along a
+/// mix of them that the cone holds: after the first step, which searches the cone, the blocked
+/// commands' steps (a certificate decides them) and the escaping one's (Gauss–Newton from the
+/// last null rate) allocate nothing. A command the search leaves undecided searches every step;
+/// it is not counted.
+fn running_corank_three_steps_do_not_allocate() {
+    let ur5 = &catalog::ur5();
+    let upright = [
+        0.0,
+        -std::f64::consts::FRAC_PI_2,
+        0.0,
+        -std::f64::consts::FRAC_PI_2,
+        0.0,
+        0.0,
+    ];
+    let analysis = ur5.analyze(&upright, &AnalysisOptions::default()).unwrap();
+    let u = &analysis.singular_directions;
+    assert_eq!(u.ncols(), 3);
+    let mut blocked = 0;
+    for k in 0..3 {
+        for side in [1.0, -1.0] {
+            let command = u.column(k) * (0.05 * side);
+            let (_, first) = allocations(ur5, ServoOptions::default(), &upright, command.as_slice(), 0, 1);
+            if count(&first, "fallback") == 1 {
+                continue;
+            }
+            assert_eq!(count(&first, "blocked"), 1, "u_{k}, side {side}: {first:?}");
+            blocked += 1;
+            let (allocated, seen) =
+                allocations(ur5, ServoOptions::default(), &upright, command.as_slice(), 1, 200);
+            assert_eq!(count(&seen, "blocked"), 200, "u_{k}, side {side}: {seen:?}");
+            assert_eq!(
+                allocated, 0,
+                "blocked along u_{k}, side {side}: {allocated} allocations in 200 steps"
+            );
+        }
+    }
+    assert!(blocked >= 4, "{blocked} blocked commands");
+    let inside = (u.column(0) + u.column(1) + u.column(2)) * -0.03;
+    let (allocated, seen) = allocations(ur5, ServoOptions::default(), &upright, inside.as_slice(), 1, 30);
+    assert_eq!(count(&seen, "escaping"), 30, "{seen:?}");
+    assert_eq!(allocated, 0, "escaping: {allocated} allocations in 30 steps");
 }
 
 /// `options` with per-joint limits cut to `n` joints.

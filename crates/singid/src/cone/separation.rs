@@ -30,12 +30,48 @@ const MIN_AXIS: f64 = 1e-4;
 fn combination(forms: &[DMatrix<f64>], lambda: &DVector<f64>) -> DMatrix<f64> {
     let p = forms.first().map_or(0, DMatrix::nrows);
     let mut sum = DMatrix::zeros(p, p);
+    combination_into(forms, lambda, &mut sum);
+    sum
+}
+
+/// [`combination`] into `sum` (p × p, overwritten).
+fn combination_into(forms: &[DMatrix<f64>], lambda: &DVector<f64>, sum: &mut DMatrix<f64>) {
+    sum.fill(0.0);
     for (a, &l) in forms.iter().zip(lambda.iter()) {
         for (s, x) in sum.iter_mut().zip(a.iter()) {
             *s += x * l;
         }
     }
-    sum
+}
+
+/// The vectors of [`ReachableCone::certifies_outside_in`], kept between calls: a cone of the
+/// same sizes reuses them without allocating (but after a check that fails, whose factorisation
+/// keeps its matrix).
+#[derive(Debug, Clone)]
+pub(crate) struct Certify {
+    /// `λ = U_lᵀ functional` (length k).
+    lambda: DVector<f64>,
+    /// `U_lᵀ direction` (length k).
+    y: DVector<f64>,
+    /// `Σ λ_i A_i − τ I` (p × p), then its Cholesky factor.
+    shifted: DMatrix<f64>,
+}
+
+impl Default for Certify {
+    fn default() -> Self {
+        Self::sized(0, 0)
+    }
+}
+
+impl Certify {
+    /// The vectors for k forms on p null coordinates, allocated now.
+    pub(crate) fn sized(k: usize, p: usize) -> Self {
+        Self {
+            lambda: DVector::zeros(k),
+            y: DVector::zeros(k),
+            shifted: DMatrix::zeros(p, p),
+        }
+    }
 }
 
 /// An orthonormal basis of the complement of the unit `y` (k × (k − 1)): the columns 2…k of
@@ -60,13 +96,32 @@ impl ReachableCone {
     /// or a direction without a lost component, which `reach` leaves undecided.
     #[must_use]
     pub fn certifies_outside(&self, functional: &DVector<f64>, direction: &DVector<f64>) -> bool {
-        let lambda = self.lost_directions.transpose() * functional;
-        let y = self.lost_directions.transpose() * direction;
-        self.certifies(&lambda, &y)
+        self.certifies_outside_in(functional, direction, &mut Certify::default())
     }
 
-    /// [`ReachableCone::certifies_outside`] in lost coordinates (`lambda`, `y`: length k).
-    fn certifies(&self, lambda: &DVector<f64>, y: &DVector<f64>) -> bool {
+    /// [`ReachableCone::certifies_outside`] in the vectors of `work`.
+    pub(crate) fn certifies_outside_in(
+        &self,
+        functional: &DVector<f64>,
+        direction: &DVector<f64>,
+        work: &mut Certify,
+    ) -> bool {
+        let (k, p) = (self.forms.len(), self.null_basis.ncols());
+        if work.lambda.len() != k {
+            (work.lambda, work.y) = (DVector::zeros(k), DVector::zeros(k));
+        }
+        self.lost_directions.tr_mul_to(functional, &mut work.lambda);
+        self.lost_directions.tr_mul_to(direction, &mut work.y);
+        if work.shifted.shape() != (p, p) {
+            work.shifted = DMatrix::zeros(p, p);
+        }
+        let Certify { lambda, y, shifted } = work;
+        self.certifies(lambda, y, shifted)
+    }
+
+    /// [`ReachableCone::certifies_outside`] in lost coordinates (`lambda`, `y`: length k), with
+    /// `shifted` (p × p) for `Σ λ_i A_i − τ I`; a failed factorisation leaves it empty.
+    fn certifies(&self, lambda: &DVector<f64>, y: &DVector<f64>, shifted: &mut DMatrix<f64>) -> bool {
         let (size, length) = (lambda.norm(), y.norm());
         let finite = size > 0.0 && size.is_finite() && length > 0.0 && length.is_finite();
         if !finite || self.is_degenerate() || lambda.dot(y) > -SEPARATION * size * length {
@@ -74,11 +129,18 @@ impl ReachableCone {
         }
         let p = self.null_basis.ncols();
         let tau = SLACK * p as f64 * size * self.scale();
-        let mut shifted = combination(&self.forms, lambda);
+        combination_into(&self.forms, lambda, shifted);
         for i in 0..p {
             shifted[(i, i)] -= tau;
         }
-        shifted.cholesky().is_some()
+        // The factorisation takes the matrix and, where it succeeds, gives it back.
+        match std::mem::replace(shifted, DMatrix::zeros(0, 0)).cholesky() {
+            Some(factor) => {
+                *shifted = factor.unpack_dirty();
+                true
+            }
+            None => false,
+        }
     }
 
     /// A functional (task space, length m) that certifies `direction` outside the cone
@@ -98,7 +160,7 @@ impl ReachableCone {
             return None;
         }
         let y = y / length;
-        let d = y.len() - 1;
+        let (d, p) = (y.len() - 1, self.null_basis.ncols());
         let w = orthogonal_complement(&y);
         let radius = 1.0 / SEPARATION;
         // The ellipsoid {t : (t − c)ᵀ P⁻¹ (t − c) ≤ 1}.
@@ -114,7 +176,7 @@ impl ReachableCone {
                 -&centre
             } else {
                 let lambda = &w * &centre - &y;
-                if self.certifies(&lambda, &y) {
+                if self.certifies(&lambda, &y, &mut DMatrix::zeros(p, p)) {
                     return Some(&self.lost_directions * lambda);
                 }
                 let eig = symmetric_eigen(&combination(&self.forms, &lambda));

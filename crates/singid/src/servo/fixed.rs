@@ -167,8 +167,9 @@ pub(super) trait FixedStep: Send + Sync {
 
     /// The forms `A_k = Qᵀ Θ_sym(u_k) Q` (p × p, `p = n − m + lost`) of a corank ≥ 2 band, one
     /// per lost direction `u_k` (the SVD's columns `m − lost … m − 1`, its signs), on the null
-    /// basis `Q = [v_{m−lost+1} … v_n]`, and the Hessian's scale.
-    fn cone_forms(&self, terms: &ConeTerms) -> (Vec<DMatrix<f64>>, f64);
+    /// basis `Q = [v_{m−lost+1} … v_n]`, written into `out` (`lost` matrices, p × p); returns the
+    /// Hessian's scale.
+    fn cone_forms(&self, terms: &ConeTerms, out: &mut [DMatrix<f64>]) -> f64;
 }
 
 /// A shared [`FixedStep`] (the servo is `Clone`); `None` for chains of more than 7 joints.
@@ -235,11 +236,11 @@ impl Stack {
     }
 
     /// [`FixedStep::cone_forms`] of terms this stack step returned.
-    pub(super) fn cone_forms(&self, terms: &ConeTerms) -> (Vec<DMatrix<f64>>, f64) {
+    pub(super) fn cone_forms(&self, terms: &ConeTerms, out: &mut [DMatrix<f64>]) -> f64 {
         self.0
             .as_ref()
             .expect("cone terms come from a stack step")
-            .cone_forms(terms)
+            .cone_forms(terms, out)
     }
 
     /// [`FixedStep::cubic`]; `None` where there is no stack step.
@@ -321,7 +322,7 @@ impl<const N: usize> FixedStep for TaskChain<N> {
         (kappa.is_finite() && w0_norm.is_finite()).then_some(Cubic { kappa, w0_norm, lost })
     }
 
-    fn cone_forms(&self, terms: &ConeTerms) -> (Vec<DMatrix<f64>>, f64) {
+    fn cone_forms(&self, terms: &ConeTerms, out: &mut [DMatrix<f64>]) -> f64 {
         let (m, lost) = (self.m, terms.lost);
         let jac = SMatrix::<f64, 6, N>::from_fn(|r, c| terms.jacobian[r][c]);
         let tw = Twists::from_jacobian(&jac);
@@ -340,14 +341,15 @@ impl<const N: usize> FixedStep for TaskChain<N> {
             |l, k, j, x| thetas[l][k][j] = x,
         );
         let p = N - m + lost;
-        let forms = thetas[..lost]
-            .iter()
-            .map(|theta| {
-                let form = null_form::<N>(theta, |i, c| terms.svd.v(i, m - lost + c), p);
-                DMatrix::from_fn(p, p, |a, b| form[a][b])
-            })
-            .collect();
-        (forms, scale)
+        for (theta, out) in thetas[..lost].iter().zip(out) {
+            let form = null_form::<N>(theta, |i, c| terms.svd.v(i, m - lost + c), p);
+            for b in 0..p {
+                for a in 0..p {
+                    out[(a, b)] = form[a][b];
+                }
+            }
+        }
+        scale
     }
 
     fn self_motion_sense(

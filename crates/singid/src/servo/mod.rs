@@ -30,16 +30,17 @@
 //!
 //! For chains of up to 7 joints a step outside the band and in a corank-1 band runs on stack
 //! arrays and allocates nothing on the heap; at corank ≥ 2 the SVD and the forms run on the
-//! stack ([`Servo::step_into`] says what still allocates).
+//! stack and the cone on matrices kept between steps ([`Servo::step_into`] says what still
+//! allocates).
 
+mod corank;
 mod cusp;
 mod eigen;
 mod fixed;
 
 use nalgebra::{DMatrix, DMatrixView, DVector};
 
-use crate::analysis::{rounding_level, symmetric_eigen, Tolerances};
-use crate::cone::{ConeReach, ReachableCone};
+use crate::analysis::{rounding_level, Tolerances};
 use crate::error::{check_finite, check_positive, check_task_vector, Error, Result};
 use crate::fibre::{follow_self_motion, within_limits, OnStack};
 use crate::kinematics::{base_jacobian, check_overflow, Task};
@@ -152,6 +153,9 @@ fn smoothstep(x: f64, lo: f64, hi: f64) -> f64 {
 /// ([`ReachableCone::certifies_outside`]), kept between cycles: each cycle checks it on its own
 /// cone (one Cholesky factorisation) before searching the cone, and where it holds the verdict
 /// is the search's, outside.
+///
+/// [`ReachableCone::certifies_outside`]: crate::ReachableCone::certifies_outside
+/// [`ReachableCone::separating_functional`]: crate::ReachableCone::separating_functional
 #[derive(Debug, Clone, PartialEq)]
 enum Separation {
     /// None looked for since the last verdict other than outside.
@@ -490,6 +494,8 @@ pub struct Servo {
     cone_start: Option<DVector<f64>>,
     /// At corank ≥ 2, what the last cycle's search left for a command outside the cone.
     separation: Separation,
+    /// The corank ≥ 2 step's cone and vectors, kept between steps.
+    cone_work: corank::ConeWork,
     /// While reconfiguring along a self-motion: whether a way was found (`follow_self_motion`).
     reconfiguring: Option<bool>,
     /// The walk along a cusp's fibre (`A = 0`, `κ ≠ 0`), meaningful while `leaving_cusp`.
@@ -570,6 +576,7 @@ impl Servo {
             null_sign_known: false,
             cone_start: None,
             separation: Separation::Unknown,
+            cone_work: corank::ConeWork::default(),
             found: fixed::Found::General,
             reconfiguring: None,
             cusp: cusp::CuspWalk::with_capacity(n),
@@ -641,9 +648,12 @@ impl Servo {
     /// reconfiguring along a self-motion, its planning step included: the cubic coefficient `κ`
     /// and the walk of [`crate::fibre::follow_self_motion`]): it runs on stack arrays, and the
     /// status carries its direction inline ([`TaskVector`]). What may still allocate:
-    /// - corank ≥ 2: the SVD and the forms run on the stack, the reachable cone on heap
-    ///   matrices (a command outside it, once certified, is checked each cycle without a
-    ///   search);
+    /// - corank ≥ 2: a step that searches the reachable cone (a band's first step, a command
+    ///   the search leaves undecided, one whose certificate or last null rate no longer
+    ///   holds). The SVD and the forms run on the stack and the cone on matrices kept between
+    ///   steps, so a running band allocates nothing: a command outside the cone, once
+    ///   certified, is checked each cycle without a search, and one inside starts from the
+    ///   last step's null rate (Gauss–Newton);
     /// - chains of more than 7 joints (the full SVD at every step);
     /// - the configurations the stack step leaves to the full SVD: within a relative `1e-6` of
     ///   the band's edge, a task Jacobian numerically zero (a one-row task in the band), entries
@@ -727,7 +737,7 @@ impl Servo {
                     band: terms.band,
                     lost: terms.lost,
                 };
-                let forms = |servo: &Self| Ok(servo.stack.cone_forms(&terms));
+                let forms = |servo: &Self, out: &mut [DMatrix<f64>]| Ok(servo.stack.cone_forms(&terms, out));
                 self.cone(q, &factors, twist, forms, qdot)?
             }
             fixed::Fixed::General => {
@@ -785,16 +795,14 @@ impl Servo {
                 band,
                 lost,
             };
-            let forms = |servo: &Self| {
+            let forms = |servo: &Self, out: &mut [DMatrix<f64>]| {
                 let derivatives = Derivatives::new(&servo.robot, q, servo.rows.clone())?;
                 let null_basis = svd.v.columns(m - lost, n - m + lost).into_owned();
-                let forms = (m - lost..m)
-                    .map(|i| {
-                        let theta = symmetric_part(&derivatives.theta(&svd.u.column(i).into_owned()));
-                        null_basis.transpose() * theta * &null_basis
-                    })
-                    .collect();
-                Ok((forms, derivatives.hessian_scale()))
+                for (form, i) in out.iter_mut().zip(m - lost..m) {
+                    let theta = symmetric_part(&derivatives.theta(&svd.u.column(i).into_owned()));
+                    form.copy_from(&(null_basis.transpose() * theta * &null_basis));
+                }
+                Ok(derivatives.hessian_scale())
             };
             return self.cone(q, &factors, v.as_slice(), forms, out);
         }
@@ -844,134 +852,6 @@ impl Servo {
             },
             out,
         )
-    }
-
-    /// The law of a band of corank ≥ 2 (`f.lost` singular values under the band's width
-    /// `f.band`), shared by the stack step and the general path: writes the unlimited rate for the command
-    /// `v` (length m) into `out` (length n) and returns the status. `forms` gives the forms
-    /// `A_k = Qᵀ Θ_sym(u_k) Q` for the factors' lost directions `u_k` (their signs) on
-    /// `Q = [v_{m−lost+1} … v_n]`, and the Hessian's scale, where the command has a lost
-    /// component.
-    fn cone(
-        &mut self,
-        q: &[f64],
-        f: &Factors<'_>,
-        v: &[f64],
-        forms: impl FnOnce(&Self) -> Result<(Vec<DMatrix<f64>>, f64)>,
-        out: &mut [f64],
-    ) -> Result<ServoStatus> {
-        let (m, n) = (self.rows.len(), self.robot.dof());
-        let (band, lost) = (f.band, f.lost);
-        let v = DVector::from_column_slice(v);
-        let sigma_min = f.sigma[m - 1];
-        let sigma_ratio = sigma_min / f.sigma[0].max(f64::MIN_POSITIVE);
-        let mut regular = DVector::zeros(n);
-        // The regular part, exact.
-        for i in 0..m - lost {
-            regular.axpy(f.u.column(i).dot(&v) / f.sigma[i], &f.v.column(i), 1.0);
-        }
-        let mut rate = DVector::zeros(n);
-        // First-order terms of the lost directions, joining the exact inverse at the edge.
-        for i in m - lost..m {
-            let delta = f.u.column(i).dot(&v);
-            rate.axpy(delta * f.sigma[i] / (band * band), &f.v.column(i), 1.0);
-        }
-        // Weight of the null motions: 1 at the singularity, 0 at the band's edge.
-        let weight = 1.0 - (sigma_min / band).powi(2);
-        let lost_part: DVector<f64> = f.u.columns(m - lost, lost).transpose() * &v;
-        if lost_part.norm() <= ALIGNED * v.norm() || v.norm() == 0.0 {
-            out.copy_from_slice((regular + rate).as_slice());
-            return Ok(ServoStatus::NearSingular { sigma_ratio });
-        }
-        let (mut forms, hscale) = forms(self)?;
-        // The null space of the regular rows: v_{m−lost+1} … v_n.
-        let null_basis = f.v.columns(m - lost, n - m + lost).into_owned();
-        let mut lost_directions = f.u.columns(m - lost, lost).into_owned();
-        // Coordinates of the lost part in the canonical basis.
-        for ((c, i), form) in lost_directions
-            .as_mut_slice()
-            .chunks_exact_mut(m)
-            .zip(m - lost..m)
-            .zip(&mut forms)
-        {
-            canonical_sign(c);
-            *form *= dot(c, f.u.column(i).as_slice()).signum();
-        }
-        let zero = SERVO_A_RTOL * hscale;
-        let cone = ReachableCone::new(lost_directions, null_basis, forms, zero);
-        let (lost_directions, null_basis) = (&cone.lost_directions, &cone.null_basis);
-        let requested = lost_directions * (lost_directions.transpose() * &v);
-        let size = requested.norm();
-        let unit = &requested / size;
-        let status_direction = TaskVector::from_slice(unit.as_slice());
-        let rate = regular + rate;
-        // A certificate from the last cycle that still holds decides without a search.
-        let certified = match &self.separation {
-            Separation::Certified(functional) => cone.certifies_outside(functional, &unit),
-            _ => false,
-        };
-        let reach = if certified {
-            None
-        } else {
-            Some(cone.reach_from(&unit, self.cone_start.as_ref()))
-        };
-        if !matches!(reach, None | Some(ConeReach::Outside { .. })) {
-            self.separation = Separation::Unknown;
-        } else if reach.is_some() && self.separation != Separation::NotFound {
-            self.separation = cone
-                .separating_functional(&unit)
-                .map_or(Separation::NotFound, Separation::Certified);
-        }
-        let (rate, status) = match reach {
-            Some(ConeReach::Inside {
-                mut null_rate,
-                curvature,
-            }) => {
-                let x = null_basis.transpose() * &null_rate;
-                self.cone_start = Some(x);
-                let rho = (size / (curvature * self.options.ramp_time)).sqrt();
-                self.continue_sign(q, null_rate.as_mut_slice());
-                (
-                    rate + null_rate * rho * weight,
-                    ServoStatus::Escaping {
-                        direction: status_direction,
-                        order: 2,
-                        sigma_ratio,
-                    },
-                )
-            }
-            None | Some(ConeReach::Outside { .. }) => {
-                // Of the lost part, the first-order terms realise Σ δ_i² (σ_i/b)² / Σ δ_i².
-                let realised = (m - lost..m)
-                    .zip(lost_part.iter())
-                    .map(|(i, d)| d * d * (f.sigma[i] / band).powi(2))
-                    .sum::<f64>()
-                    / lost_part.norm_squared();
-                let blocked = ServoStatus::Blocked {
-                    direction: status_direction,
-                    sigma_ratio,
-                };
-                (rate, first_order_relabel(blocked, realised, sigma_ratio))
-            }
-            Some(ConeReach::Undecided) => {
-                // The null motion that leaves fastest: the top eigenvector of Σ A_k².
-                let p = null_basis.ncols();
-                let sum = cone.forms.iter().fold(DMatrix::zeros(p, p), |acc, a| acc + a * a);
-                let eig = symmetric_eigen(&sum);
-                let x = eig.eigenvectors.column(eig.eigenvalues.imax()).into_owned();
-                let speed = self.options.reconfiguration_speed * size / v.norm();
-                let mut null_rate = null_basis * x;
-                self.continue_sign(q, null_rate.as_mut_slice());
-                (
-                    rate + null_rate * speed * weight,
-                    ServoStatus::Fallback {
-                        reason: FallbackReason::ConeUndecided { corank: lost },
-                    },
-                )
-            }
-        };
-        out.copy_from_slice(rate.as_slice());
-        Ok(status)
     }
 
     /// The law of a corank-1 band (`line`), shared by the stack step and the general path:
