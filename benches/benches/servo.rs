@@ -1,8 +1,9 @@
 //! Servo latency: one `Servo::step_into` on a UR5, at a regular configuration and at singular
 //! ones (the stretched elbow, a fold, commanded toward its feasible side `f`; the wrist, a
 //! self-motion, commanded along its lost direction `u`; the upright pose, corank 3, commanded
-//! along the first of its lost directions, which the cone test leaves undecided, and along the
-//! first of `±u_k` outside the cone, blocked), beside one damped-least-squares step
+//! along the first of its lost directions, which the cone test leaves undecided, along the
+//! first of `±u_k` outside the cone, blocked, and along the first mix `Σ ±u_k` inside it,
+//! escaping), beside one damped-least-squares step
 //! written with nalgebra (Jacobian, `J Jᵀ + λ² I`, Cholesky solve), the first-order baseline.
 //! "singid step" is a first step (the servo reset before each: at the fold it escapes, at the
 //! self-motion it plans the reconfiguration, at corank 3 it searches the reachable cone, and
@@ -63,6 +64,24 @@ fn servo(c: &mut Criterion) {
             .expect("a lost direction outside the cone")
             * 0.05
     };
+    // At the upright pose, 5 cm/s along the first mix `Σ ±u_k` inside the cone (escaping).
+    let inside = |q: &[f64]| {
+        let analysis = robot.analyze(q, &AnalysisOptions::default()).expect("valid q");
+        let Classification::HigherCorank { cone } = &analysis.classification else {
+            panic!("corank ≥ 2");
+        };
+        let lost = &analysis.singular_directions;
+        (0..1 << lost.ncols())
+            .map(|signs: usize| {
+                let mix: DVector<f64> = (0..lost.ncols())
+                    .map(|i| lost.column(i) * if signs >> i & 1 == 1 { -1.0 } else { 1.0 })
+                    .sum();
+                mix.normalize()
+            })
+            .find(|d| matches!(cone.reach(d), ConeReach::Inside { .. }))
+            .expect("a mix of the lost directions inside the cone")
+            * 0.05
+    };
     let upright = [
         0.0,
         -std::f64::consts::FRAC_PI_2,
@@ -89,6 +108,7 @@ fn servo(c: &mut Criterion) {
         ),
         ("upright, corank 3", upright, command(&upright)),
         ("upright, corank 3, blocked", upright, blocked(&upright)),
+        ("upright, corank 3, inside", upright, inside(&upright)),
     ];
     let mut g = c.benchmark_group("servo");
     g.throughput(Throughput::Elements(1));
