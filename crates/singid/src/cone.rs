@@ -262,8 +262,8 @@ impl ReachableCone {
         start: &DVector<f64>,
         work: &mut WarmStart,
     ) -> Option<f64> {
-        let (k, p) = (self.forms.len(), self.null_basis.ncols());
-        if start.len() != p || start.norm() <= 0.0 || self.is_degenerate() {
+        let p = self.null_basis.ncols();
+        if start.len() != p || !(start.norm() > 0.0) || self.is_degenerate() {
             return None;
         }
         work.fit(self, p);
@@ -293,7 +293,6 @@ impl ReachableCone {
             a.mul_to(&work.x, &mut work.product);
             work.image[i] = work.x.dot(&work.product);
         }
-        debug_assert_eq!(work.image.len(), k);
         (self.substantial(&work.image) && work.image.dot(&work.y) > 0.0).then(|| work.image.norm())
     }
 
