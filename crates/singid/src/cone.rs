@@ -9,9 +9,9 @@
 
 mod separation;
 
-pub(crate) use separation::Certify;
+pub(crate) use separation::{Certify, Separate};
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, DVectorView};
 
 use crate::analysis::symmetric_eigen;
 
@@ -140,11 +140,24 @@ impl Draws {
     }
 
     fn unit(&mut self, len: usize) -> DVector<f64> {
+        let mut v = DVector::zeros(len);
+        self.unit_into(v.as_mut_slice());
+        v
+    }
+
+    /// A unit vector of the draws into `out`: uniform in the cube, kept where its norm is in
+    /// `(1e-3, 1]`, normalised.
+    fn unit_into(&mut self, out: &mut [f64]) {
         loop {
-            let v = DVector::from_fn(len, |_, _| self.next());
-            let norm = v.norm();
+            for o in out.iter_mut() {
+                *o = self.next();
+            }
+            let norm = norm_of(out);
             if norm > 1e-3 && norm <= 1.0 {
-                return v / norm;
+                for o in out.iter_mut() {
+                    *o /= norm;
+                }
+                return;
             }
         }
     }
@@ -188,8 +201,8 @@ impl ReachableCone {
 
     /// Whether the image `Q(x)` of a unit null rate is large enough for `x` to reach a direction
     /// ([`IMAGE_FLOOR`]).
-    fn substantial(&self, image: &DVector<f64>) -> bool {
-        image.norm() >= IMAGE_FLOOR * self.scale()
+    fn substantial(&self, image_norm: f64) -> bool {
+        image_norm >= IMAGE_FLOOR * self.scale()
     }
 
     /// Number of lost directions `k`.
@@ -214,24 +227,40 @@ impl ReachableCone {
     /// its component in the lost subspace counts) with the regular rows held.
     #[must_use]
     pub fn reach(&self, direction: &DVector<f64>) -> ConeReach {
-        let y = self.lost_directions.transpose() * direction;
-        let norm = y.norm();
-        if norm == 0.0 || !norm.is_finite() || self.is_degenerate() {
-            return ConeReach::Undecided;
+        let mut work = Search::default();
+        match self.reach_in(direction, &mut work) {
+            Reach::Inside { curvature } => ConeReach::Inside {
+                null_rate: &self.null_basis * work.x(),
+                curvature,
+            },
+            Reach::Outside { best_cosine } => ConeReach::Outside { best_cosine },
+            Reach::Undecided => ConeReach::Undecided,
         }
-        let y = y / norm;
-        let best = self.best_cosine(&y);
+    }
+
+    /// [`ReachableCone::reach`] in the vectors of `work`, which allocate only where they grow
+    /// (and where the search looks beside the zeros of `Q`, [`ReachableCone::beside_zeros`]);
+    /// inside, the unit null coordinates `x` of the null rate `N x` are in [`Search::x`].
+    pub(crate) fn reach_in(&self, direction: &DVector<f64>, work: &mut Search) -> Reach {
+        let p = self.null_basis.ncols();
+        work.fit(self, p);
+        self.lost_directions.tr_mul_to(direction, &mut work.y);
+        let norm = work.y.norm();
+        if norm == 0.0 || !norm.is_finite() || self.is_degenerate() {
+            return Reach::Undecided;
+        }
+        work.y /= norm;
+        let best = self.best_cosine_in(work);
         match best.reaching {
-            Some((cosine, x)) if cosine >= INSIDE_COSINE => ConeReach::Inside {
-                null_rate: &self.null_basis * &x,
-                curvature: self.image(&x).norm(),
+            Some(cosine) if cosine >= INSIDE_COSINE => Reach::Inside {
+                curvature: self.image_norm(&work.best, &mut work.image),
             },
             // Against the cosine of every null rate tried, however small its image: a boundary
             // ray reached only as |Q| → 0 is not outside.
-            _ if best.cosine < OUTSIDE_COSINE => ConeReach::Outside {
+            _ if best.cosine < OUTSIDE_COSINE => Reach::Outside {
                 best_cosine: best.cosine,
             },
-            _ => ConeReach::Undecided,
+            _ => Reach::Undecided,
         }
     }
 
@@ -240,7 +269,7 @@ impl ReachableCone {
     #[must_use]
     pub fn reach_from(&self, direction: &DVector<f64>, start: Option<&DVector<f64>>) -> ConeReach {
         if let Some(x0) = start {
-            let mut work = WarmStart::default();
+            let mut work = Search::default();
             if let Some(curvature) = self.reach_warm(direction, x0, &mut work) {
                 return ConeReach::Inside {
                     null_rate: &self.null_basis * work.x(),
@@ -251,19 +280,19 @@ impl ReachableCone {
         self.reach(direction)
     }
 
-    /// The warm start of [`ReachableCone::reach_from`] in the vectors of `work`, which allocate
-    /// only where they grow: Gauss–Newton toward the lost part of `direction` (length m) from
-    /// the null coordinates `start` (length p, not zero). Where it lands on a substantial image
-    /// along the direction, `|Q(x)|` (the curvature of [`ConeReach::Inside`]), with the unit `x`
-    /// in [`WarmStart::x`]; `None` otherwise, which decides nothing.
+    /// The warm start of [`ReachableCone::reach_from`] in the vectors of `work`: Gauss–Newton
+    /// toward the lost part of `direction` (length m) from the null coordinates `start`
+    /// (length p, not zero). Where it lands on a substantial image along the direction,
+    /// `|Q(x)|` (the curvature of [`ConeReach::Inside`]), with the unit `x` in [`Search::x`];
+    /// `None` otherwise, which decides nothing.
     pub(crate) fn reach_warm(
         &self,
         direction: &DVector<f64>,
         start: &DVector<f64>,
-        work: &mut WarmStart,
+        work: &mut Search,
     ) -> Option<f64> {
-        let p = self.null_basis.ncols();
-        if start.len() != p || !(start.norm() > 0.0) || self.is_degenerate() {
+        let (p, size) = (self.null_basis.ncols(), start.norm());
+        if start.len() != p || size.is_nan() || size <= 0.0 || self.is_degenerate() {
             return None;
         }
         work.fit(self, p);
@@ -273,27 +302,21 @@ impl ReachableCone {
             return None;
         }
         work.y /= norm;
-        work.start.copy_from(start);
-        let length = work.start.norm();
-        work.start /= length;
+        work.x.copy_from_slice(start.as_slice());
+        let length = norm_of(&work.x);
+        for x in &mut work.x {
+            *x /= length;
+        }
         if !by_size!(
             self,
             p,
-            gauss_newton(
-                work.y.as_slice(),
-                work.start.as_slice(),
-                &work.forms,
-                &mut work.refine
-            )
+            gauss_newton(work.y.as_slice(), &work.x, &work.forms, &mut work.refine)
         ) {
             return None;
         }
-        work.x.copy_from_slice(&work.refine.x[..p]);
-        for (i, a) in self.forms.iter().enumerate() {
-            a.mul_to(&work.x, &mut work.product);
-            work.image[i] = work.x.dot(&work.product);
-        }
-        (self.substantial(&work.image) && work.image.dot(&work.y) > 0.0).then(|| work.image.norm())
+        work.best.copy_from_slice(&work.refine.x[..p]);
+        let norm = self.image_norm(&work.best, &mut work.image);
+        (self.substantial(norm) && dot(&work.image, work.y.as_slice()) > 0.0).then_some(norm)
     }
 
     /// The fraction of lost directions (uniform on the unit sphere of the lost subspace) that are
@@ -304,13 +327,14 @@ impl ReachableCone {
             return 0.0;
         }
         let mut draws = Draws(0x5EED);
-        let k = self.corank();
+        let mut work = Search::default();
+        work.fit(self, self.null_basis.ncols());
         let inside = (0..samples)
             .filter(|_| {
-                let y = draws.unit(k);
-                self.best_cosine(&y)
+                draws.unit_into(work.y.as_mut_slice());
+                self.best_cosine_in(&mut work)
                     .reaching
-                    .is_some_and(|(cosine, _)| cosine >= INSIDE_COSINE)
+                    .is_some_and(|cosine| cosine >= INSIDE_COSINE)
             })
             .count();
         inside as f64 / samples as f64
@@ -326,70 +350,90 @@ impl ReachableCone {
     /// [`OUTSIDE_COSINE`], where no solution is near; then, where none of those reached `y` and
     /// `Σ y_i A_i` is not definite, from beside the zeros of `Q`
     /// ([`ReachableCone::beside_zeros`]).
-    fn best_cosine(&self, y: &DVector<f64>) -> BestCosine {
-        let p = self.null_basis.ncols();
-        let combined = self
-            .forms
-            .iter()
-            .zip(y.iter())
-            .fold(DMatrix::zeros(p, p), |acc, (a, &w)| acc + a * w);
-        let eig = symmetric_eigen(&combined);
-        let top = eig.eigenvalues.imax();
-        let mut starts = vec![eig.eigenvectors.column(top).into_owned()];
-        let mut draws = Draws(0xC0DE);
-        starts.extend((0..STARTS).map(|_| draws.unit(p)));
-        let cosine = |x: &DVector<f64>| {
-            let image = self.image(x);
-            let norm = image.norm();
+    fn best_cosine_in(&self, work: &mut Search) -> BestCosine {
+        let (k, p) = (self.forms.len(), self.null_basis.ncols());
+        let Search {
+            y,
+            eigen,
+            eigenvectors,
+            x,
+            best,
+            refined_from,
+            image,
+            ascent,
+            refine,
+            forms,
+        } = work;
+        let y = y.as_slice();
+        // Σ y_i A_i and its top eigenvector, the first start.
+        eigen.fill(0.0);
+        for (a, &w) in self.forms.iter().zip(y) {
+            for (c, e) in eigen.iter_mut().zip(a.iter()) {
+                *c += e * w;
+            }
+        }
+        crate::eigen::symmetric_eigen_in_place(eigen, eigenvectors, p);
+        let eigenvalues = (0..p).map(|i| eigen[i * p + i]);
+        let top = eigenvalues
+            .clone()
+            .enumerate()
+            .fold(
+                (0, f64::NEG_INFINITY),
+                |(t, m), (i, v)| if v > m { (i, v) } else { (t, m) },
+            )
+            .0;
+        let (lowest, highest) = eigenvalues.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+            (l.min(v), h.max(v))
+        });
+        let cosine = |x: &[f64], image: &mut [f64]| {
+            let norm = self.image_norm(x, image);
             if norm == 0.0 {
                 -1.0
             } else {
-                image.dot(y) / norm
+                dot(image, y) / norm
             }
         };
-        let mut best = BestCosine {
+        let mut result = BestCosine {
             cosine: -2.0,
             reaching: None,
         };
-        // The ascent's vectors, allocated once for every start.
-        let k = self.forms.len();
-        let mut ascent = Ascent::new(k, p);
-        let forms = self.flat_forms();
-        let mut refine = Refine::new(self, p);
-        let mut refined_from: Vec<DVector<f64>> = Vec::new();
-        for start in starts {
-            let ascended = self.ascend(y.as_slice(), start, &forms, &mut ascent);
-            let (mut x, mut value) = (ascended.x, ascended.value);
-            best.cosine = best.cosine.max(value);
+        let mut draws = Draws(0xC0DE);
+        refined_from.clear();
+        for start in 0..=STARTS {
+            if start == 0 {
+                x.copy_from_slice(&eigenvectors[top * p..(top + 1) * p]);
+            } else {
+                draws.unit_into(x);
+            }
+            let (mut value, stationary) = self.ascend(y, x, forms, ascent);
+            result.cosine = result.cosine.max(value);
             // The ascent may end near a zero of Q (the cosine tends to 1 along a boundary ray),
             // where the image is not substantial; an exact solution from there may be. A local
             // maximum of the cosine under OUTSIDE_COSINE has none near it: the refinement, a
             // local method, is not run from there.
-            let mut substantial = self.substantial(&self.image(&x));
-            let local_maximum = ascended.stationary && value < OUTSIDE_COSINE && substantial;
+            let mut substantial = self.substantial(self.image_norm(x, image));
+            let local_maximum = stationary && value < OUTSIDE_COSINE && substantial;
             // Nor again from a point it already ran from.
-            let repeated = refined_from
-                .iter()
-                .any(|r| same_point(r.as_slice(), x.as_slice()));
+            let repeated = refined_from.chunks_exact(p).any(|r| same_point(r, x));
             let refine_here = !(local_maximum || repeated);
             if refine_here {
-                refined_from.push(x.clone());
-            }
-            if let Some(refined) = refine_here
-                .then(|| self.solve_along(y.as_slice(), x.as_slice(), &forms, &mut refine))
-                .flatten()
-                .filter(|r| self.substantial(&self.image(r)))
-            {
-                let v = cosine(&refined);
-                best.cosine = best.cosine.max(v);
-                if v > value || !substantial {
-                    (x, value, substantial) = (refined, v, true);
+                refined_from.extend_from_slice(x);
+                if by_size!(self, p, gauss_newton(y, x, forms, refine))
+                    && self.substantial(self.image_norm(&refine.x[..p], image))
+                {
+                    let v = cosine(&refine.x[..p], image);
+                    result.cosine = result.cosine.max(v);
+                    if v > value || !substantial {
+                        x.copy_from_slice(&refine.x[..p]);
+                        (value, substantial) = (v, true);
+                    }
                 }
             }
-            if substantial && best.reaching.as_ref().is_none_or(|(c, _)| value > *c) {
-                best.reaching = Some((value, x));
+            if substantial && result.reaching.is_none_or(|c| value > c) {
+                result.reaching = Some(value);
+                best.copy_from_slice(x);
             }
-            if best.reaching.as_ref().is_some_and(|(c, _)| *c >= 1.0 - 1e-14) {
+            if result.reaching.is_some_and(|c| c >= 1.0 - 1e-14) {
                 break;
             }
         }
@@ -398,22 +442,31 @@ impl ReachableCone {
         // above the floor lie in a narrow region that the ascents seldom enter: Gauss–Newton
         // toward y from points beside each zero.
         // (None where Σ y_i A_i is definite: then yᵀQ(x) keeps its sign and Q has no zero.)
-        let definite = eig.eigenvalues.min() > 0.0 || eig.eigenvalues.max() < 0.0;
-        if !definite && best.reaching.as_ref().is_none_or(|(c, _)| *c < INSIDE_COSINE) {
-            for x in self.beside_zeros(y) {
-                let Some(refined) = self.solve_along(y.as_slice(), x.as_slice(), &forms, &mut refine) else {
+        let definite = lowest > 0.0 || highest < 0.0;
+        if k < p && !definite && result.reaching.is_none_or(|c| c < INSIDE_COSINE) {
+            for start in self.beside_zeros(&DVector::from_column_slice(y)) {
+                if !by_size!(self, p, gauss_newton(y, start.as_slice(), forms, refine)) {
                     continue;
-                };
-                if self.substantial(&self.image(&refined)) {
-                    let v = cosine(&refined);
-                    best.cosine = best.cosine.max(v);
-                    if best.reaching.as_ref().is_none_or(|(c, _)| v > *c) {
-                        best.reaching = Some((v, refined));
+                }
+                if self.substantial(self.image_norm(&refine.x[..p], image)) {
+                    let v = cosine(&refine.x[..p], image);
+                    result.cosine = result.cosine.max(v);
+                    if result.reaching.is_none_or(|c| v > c) {
+                        result.reaching = Some(v);
+                        best.copy_from_slice(&refine.x[..p]);
                     }
                 }
             }
         }
-        best
+        result
+    }
+
+    /// `|Q(x)|` for the null coordinates `x` (length p), `Q(x)` written into `image` (length k).
+    fn image_norm(&self, x: &[f64], image: &mut [f64]) -> f64 {
+        for (o, a) in image.iter_mut().zip(&self.forms) {
+            *o = quadratic(a.as_slice(), x);
+        }
+        norm_of(image)
     }
 
     /// Unit null coordinates beside the zeros of `Q` on the unit sphere, toward the unit lost
@@ -486,15 +539,18 @@ impl ReachableCone {
         beside
     }
 
-    /// The largest cosine between `Q(x)` and the unit lost coordinates `y` near `start` on the
-    /// unit sphere: Newton's method on `f(x) = yᵀQ(x)/|Q(x)|` (homogeneous of degree 0, so its
-    /// gradient lies in the sphere's tangent space and its Hessian there is the projected
-    /// Euclidean one): each iteration tries Newton's step (`μ` at [`MIN_DAMPING`]), then damps
-    /// toward a gradient step (`(μ I − H) δ = ∇f`, `μ` kept between iterations) until a step
-    /// raises `f`, at most [`ITERATIONS`] iterations; the point reached and its cosine.
-    fn ascend(&self, y: &[f64], start: DVector<f64>, forms: &[f64], work: &mut Ascent) -> Ascended {
-        let p = start.len();
-        by_size!(self, p, ascend_of(y, start, forms, work))
+    /// The largest cosine between `Q(x)` and the unit lost coordinates `y` near the unit start
+    /// `x` on the unit sphere: Newton's method on `f(x) = yᵀQ(x)/|Q(x)|` (homogeneous of degree
+    /// 0, so its gradient lies in the sphere's tangent space and its Hessian there is the
+    /// projected Euclidean one): each iteration tries Newton's step (`μ` at [`MIN_DAMPING`]),
+    /// then damps toward a gradient step (`(μ I − H) δ = ∇f`, `μ` kept between iterations) until
+    /// a step raises `f`, at most [`ITERATIONS`] iterations. The point reached is left in `x`;
+    /// returns its cosine and whether the ascent stopped at a stationary point (the gradient,
+    /// or the step's predicted gain, at rounding) rather than at a step that failed to raise
+    /// the cosine or at its iteration limit.
+    fn ascend(&self, y: &[f64], x: &mut [f64], forms: &[f64], work: &mut Ascent) -> (f64, bool) {
+        let p = x.len();
+        by_size!(self, p, ascend_of(y, x, forms, work))
     }
 
     /// [`ReachableCone::ascend`] for `K` forms on `P` null coordinates, or any sizes where
@@ -504,12 +560,12 @@ impl ReachableCone {
     fn ascend_of<const K: usize, const P: usize>(
         &self,
         y: &[f64],
-        start: DVector<f64>,
+        x: &mut [f64],
         forms: &[f64],
         work: &mut Ascent,
-    ) -> Ascended {
+    ) -> (f64, bool) {
         let (k, p) = if K == 0 {
-            (self.forms.len(), start.len())
+            (self.forms.len(), x.len())
         } else {
             (K, P)
         };
@@ -532,8 +588,7 @@ impl ReachableCone {
         let (grad_a, grad_b, grad) = (&mut grad_a[..p], &mut grad_b[..p], &mut grad[..p]);
         let (normal, factor, rhs) = (&mut normal[..p * p], &mut factor[..p * p], &mut rhs[..p]);
         let (delta, trial) = (&mut delta[..p], &mut trial[..p]);
-        let mut x = start;
-        let xs = &mut x.as_mut_slice()[..p];
+        let xs = &mut x[..p];
         // Images at the rounding level of the forms point anywhere: they do not count.
         let floor = IMAGE_ROUNDING * self.scale();
         let mut value = cosine_of(forms, p, xs, y, floor, image);
@@ -653,33 +708,20 @@ impl ReachableCone {
                 break;
             }
         }
-        Ascended { x, value, stationary }
-    }
-
-    /// Gauss–Newton from the unit `start` on `Wᵀ Q(x) = 0`, `|x| = 1` (`W` an orthonormal
-    /// basis of `y⊥`; minimum-norm steps in the sphere's tangent space) on the forms `forms`
-    /// ([`ReachableCone::flat_forms`]), in the vectors of `work`; the converged unit `x`, or
-    /// `None`.
-    fn solve_along(
-        &self,
-        y: &[f64],
-        start: &[f64],
-        forms: &[f64],
-        work: &mut Refine,
-    ) -> Option<DVector<f64>> {
-        let p = start.len();
-        by_size!(self, p, gauss_newton(y, start, forms, work))
-            .then(|| DVector::from_column_slice(&work.x[..p]))
+        (value, stationary)
     }
 
     /// The forms column-major, p × p each, one after the other.
+    #[cfg(test)]
     fn flat_forms(&self) -> Vec<f64> {
         self.forms.iter().flat_map(|a| a.iter().copied()).collect()
     }
 
-    /// [`ReachableCone::solve_along`] for `K` forms on `P` null coordinates, or any sizes where
-    /// `K = 0`: the same operations with lengths the compiler knows. Whether it converged, the
-    /// unit `x` then in `work.x`.
+    /// Gauss–Newton from the unit `start` on `Wᵀ Q(x) = 0`, `|x| = 1` (`W` an orthonormal
+    /// basis of `y⊥`; minimum-norm steps in the sphere's tangent space) on the forms `forms`
+    /// (column-major, one after the other), in the vectors of `work`, for `K` forms on `P` null
+    /// coordinates, or any sizes where `K = 0` (the same operations; [`by_size`] picks the
+    /// instance): whether it converged, the unit `x` then in `work.x`.
     #[inline]
     fn gauss_newton<const K: usize, const P: usize>(
         &self,
@@ -767,19 +809,7 @@ impl ReachableCone {
     }
 }
 
-/// Where an ascent of the cosine ended.
-struct Ascended {
-    /// The unit null coordinates reached.
-    x: DVector<f64>,
-    /// The cosine there.
-    value: f64,
-    /// Whether it stopped at a stationary point (the gradient, or the step's predicted gain,
-    /// at rounding) rather than at a step that failed to raise the cosine or at its iteration
-    /// limit.
-    stationary: bool,
-}
-
-/// The vectors of [`ReachableCone::solve_along`] for k forms on p null coordinates.
+/// The vectors of [`ReachableCone::gauss_newton`] for k forms on p null coordinates.
 #[derive(Debug, Clone, Default)]
 struct Refine {
     /// The largest magnitude of an entry of the forms: the residual's scale.
@@ -804,6 +834,7 @@ struct Refine {
 
 impl Refine {
     /// The vectors for the forms of `cone` on p null coordinates.
+    #[cfg(test)]
     fn new(cone: &ReachableCone, p: usize) -> Self {
         let mut refine = Self::default();
         refine.fit(cone, p);
@@ -852,80 +883,6 @@ impl Refine {
     }
 }
 
-/// The vectors of [`ReachableCone::reach_warm`], kept between calls: a cone of the same sizes
-/// reuses them without allocating.
-#[derive(Debug, Clone)]
-pub(crate) struct WarmStart {
-    refine: Refine,
-    /// The forms column-major, one after the other ([`ReachableCone::flat_forms`]).
-    forms: Vec<f64>,
-    /// The unit lost coordinates of the direction (length k).
-    y: DVector<f64>,
-    /// The unit start (length p).
-    start: DVector<f64>,
-    /// The solution `x` (length p).
-    x: DVector<f64>,
-    /// `A_i x` (length p).
-    product: DVector<f64>,
-    /// `Q(x)` (length k).
-    image: DVector<f64>,
-}
-
-impl Default for WarmStart {
-    fn default() -> Self {
-        Self {
-            refine: Refine::default(),
-            forms: Vec::new(),
-            y: DVector::zeros(0),
-            start: DVector::zeros(0),
-            x: DVector::zeros(0),
-            product: DVector::zeros(0),
-            image: DVector::zeros(0),
-        }
-    }
-}
-
-impl WarmStart {
-    /// The vectors for k forms on p null coordinates, allocated now.
-    pub(crate) fn sized(k: usize, p: usize) -> Self {
-        let mut work = Self::default();
-        work.size(k, p);
-        work.forms.reserve_exact(k * p * p);
-        work
-    }
-
-    /// The unit null coordinates that the last [`ReachableCone::reach_warm`] landed on.
-    pub(crate) fn x(&self) -> &DVector<f64> {
-        &self.x
-    }
-
-    /// Sizes the vectors for the forms of `cone` on p null coordinates and copies the forms.
-    fn fit(&mut self, cone: &ReachableCone, p: usize) {
-        self.refine.fit(cone, p);
-        self.forms.clear();
-        for a in &cone.forms {
-            self.forms.extend_from_slice(a.as_slice());
-        }
-        self.size(cone.forms.len(), p);
-    }
-
-    /// Sizes the vectors for k forms on p null coordinates.
-    fn size(&mut self, k: usize, p: usize) {
-        self.refine.size(k, p);
-        for (v, len) in [
-            (&mut self.y, k),
-            (&mut self.start, p),
-            (&mut self.x, p),
-            (&mut self.product, p),
-            (&mut self.image, k),
-        ] {
-            if v.len() != len {
-                *v = DVector::zeros(len);
-            }
-        }
-    }
-}
-
 /// Solves `a z = b` (`a` w × w row-major, overwritten) by Gaussian elimination with partial
 /// pivoting into `z`; `false` where a pivot is zero or a result not finite. Inlined into each
 /// size of [`ReachableCone::gauss_newton`], whose `w` is then a constant (an outlined call took a
@@ -963,6 +920,7 @@ fn solve_pivoted(a: &mut [f64], b: &[f64], w: usize, z: &mut [f64]) -> bool {
 }
 
 /// The vectors of [`ReachableCone::ascend`].
+#[derive(Debug, Clone, Default)]
 struct Ascent {
     /// `Q(x)` (length k).
     image: Vec<f64>,
@@ -983,19 +941,29 @@ struct Ascent {
 
 impl Ascent {
     /// The vectors for k forms on p null coordinates.
+    #[cfg(test)]
     fn new(k: usize, p: usize) -> Self {
-        Self {
-            image: vec![0.0; k],
-            products: vec![0.0; k * p],
-            combined: vec![0.0; p * p],
-            grad_a: vec![0.0; p],
-            grad_b: vec![0.0; p],
-            grad: vec![0.0; p],
-            normal: vec![0.0; p * p],
-            factor: vec![0.0; p * p],
-            rhs: vec![0.0; p],
-            delta: vec![0.0; p],
-            trial: vec![0.0; p],
+        let mut ascent = Self::default();
+        ascent.size(k, p);
+        ascent
+    }
+
+    /// Sizes the vectors for k forms on p null coordinates (allocating only where they grow).
+    fn size(&mut self, k: usize, p: usize) {
+        for (v, len) in [
+            (&mut self.image, k),
+            (&mut self.products, k * p),
+            (&mut self.combined, p * p),
+            (&mut self.grad_a, p),
+            (&mut self.grad_b, p),
+            (&mut self.grad, p),
+            (&mut self.normal, p * p),
+            (&mut self.factor, p * p),
+            (&mut self.rhs, p),
+            (&mut self.delta, p),
+            (&mut self.trial, p),
+        ] {
+            v.resize(len, 0.0);
         }
     }
 }
@@ -1118,12 +1086,110 @@ fn cosine_of(forms: &[f64], p: usize, x: &[f64], y: &[f64], floor: f64, image: &
     }
 }
 
-/// What [`ReachableCone::best_cosine`] finds.
+/// What [`ReachableCone::best_cosine_in`] finds.
 struct BestCosine {
     /// The largest cosine between `Q(x)` and the direction over the unit `x` tried.
     cosine: f64,
-    /// The largest over the `x` with a substantial image, and that `x`.
-    reaching: Option<(f64, DVector<f64>)>,
+    /// The largest over the `x` with a substantial image (that `x` in [`Search::best`]).
+    reaching: Option<f64>,
+}
+
+/// [`ConeReach`] with the null coordinates of an inside verdict left in the search's vectors
+/// ([`Search::x`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Reach {
+    /// Inside: `|Q(x)|` at the unit `x` that reaches the direction.
+    Inside { curvature: f64 },
+    /// Outside, with the best cosine.
+    Outside { best_cosine: f64 },
+    /// Not decided.
+    Undecided,
+}
+
+/// The vectors of a search of the cone ([`ReachableCone::reach_in`]) for k forms on p null
+/// coordinates, kept between searches: a cone of the same sizes reuses them.
+#[derive(Debug, Clone)]
+pub(crate) struct Search {
+    /// The unit lost coordinates `y` of the direction (length k).
+    y: DVector<f64>,
+    /// `Σ y_i A_i`, then diagonalised (p × p, column-major).
+    eigen: Vec<f64>,
+    /// Its eigenvectors (p × p, column-major).
+    eigenvectors: Vec<f64>,
+    /// The current point (length p).
+    x: Vec<f64>,
+    /// The best reaching point (length p).
+    best: Vec<f64>,
+    /// The points refined from, one after the other (length p each).
+    refined_from: Vec<f64>,
+    /// `Q(x)` (length k).
+    image: Vec<f64>,
+    ascent: Ascent,
+    refine: Refine,
+    /// The forms column-major, one after the other ([`ReachableCone::flat_forms`]).
+    forms: Vec<f64>,
+}
+
+impl Default for Search {
+    fn default() -> Self {
+        Self {
+            y: DVector::zeros(0),
+            eigen: Vec::new(),
+            eigenvectors: Vec::new(),
+            x: Vec::new(),
+            best: Vec::new(),
+            refined_from: Vec::new(),
+            image: Vec::new(),
+            ascent: Ascent::default(),
+            refine: Refine::default(),
+            forms: Vec::new(),
+        }
+    }
+}
+
+impl Search {
+    /// The vectors for k forms on p null coordinates, allocated now.
+    pub(crate) fn sized(k: usize, p: usize) -> Self {
+        let mut work = Self::default();
+        work.size(k, p);
+        work.forms.reserve_exact(k * p * p);
+        work
+    }
+
+    /// The unit null coordinates of the last inside verdict (length p).
+    pub(crate) fn x(&self) -> DVectorView<'_, f64> {
+        DVectorView::from_slice(&self.best, self.best.len())
+    }
+
+    /// Sizes the vectors for the forms of `cone` on p null coordinates and copies the forms.
+    fn fit(&mut self, cone: &ReachableCone, p: usize) {
+        self.refine.fit(cone, p);
+        self.forms.clear();
+        for a in &cone.forms {
+            self.forms.extend_from_slice(a.as_slice());
+        }
+        self.size(cone.forms.len(), p);
+    }
+
+    /// Sizes the vectors for k forms on p null coordinates.
+    fn size(&mut self, k: usize, p: usize) {
+        self.refine.size(k, p);
+        self.ascent.size(k, p);
+        if self.y.len() != k {
+            self.y = DVector::zeros(k);
+        }
+        for (v, len) in [
+            (&mut self.eigen, p * p),
+            (&mut self.eigenvectors, p * p),
+            (&mut self.x, p),
+            (&mut self.best, p),
+            (&mut self.image, k),
+        ] {
+            v.resize(len, 0.0);
+        }
+        self.refined_from.clear();
+        self.refined_from.reserve((STARTS + 1) * p);
+    }
 }
 
 /// `max over unit v of λ_min(Σ v_i A_i)` and the `v` reaching it, by projected supergradient
@@ -1213,23 +1279,29 @@ mod tests {
             for _ in 0..20 {
                 let (y, start) = (draws.unit(k), draws.unit(p));
                 let ascent = || Ascent::new(k, p);
+                let (mut x_instance, mut x_general) = (start.clone(), start.clone());
                 let (instance, general) = (
-                    c.ascend(y.as_slice(), start.clone(), &flat, &mut ascent()),
-                    c.ascend_of::<0, 0>(y.as_slice(), start.clone(), &flat, &mut ascent()),
+                    c.ascend(y.as_slice(), x_instance.as_mut_slice(), &flat, &mut ascent()),
+                    c.ascend_of::<0, 0>(y.as_slice(), x_general.as_mut_slice(), &flat, &mut ascent()),
                 );
-                assert_eq!(
-                    instance.value.to_bits(),
-                    general.value.to_bits(),
-                    "ascent, k {k}, p {p}"
-                );
-                assert_eq!(instance.x, general.x, "ascent, k {k}, p {p}");
-                assert_eq!(instance.stationary, general.stationary, "ascent, k {k}, p {p}");
-                let mut work = Refine::new(&c, p);
-                let general = c
-                    .gauss_newton::<0, 0>(y.as_slice(), start.as_slice(), &flat, &mut work)
-                    .then(|| DVector::from_column_slice(&work.x[..p]));
-                let instance = c.solve_along(y.as_slice(), start.as_slice(), &flat, &mut Refine::new(&c, p));
-                assert_eq!(instance, general, "Gauss-Newton, k {k}, p {p}");
+                assert_eq!(instance.0.to_bits(), general.0.to_bits(), "ascent, k {k}, p {p}");
+                assert_eq!(x_instance, x_general, "ascent, k {k}, p {p}");
+                assert_eq!(instance.1, general.1, "ascent, k {k}, p {p}");
+                let solve = |sized: bool| {
+                    let mut work = Refine::new(&c, p);
+                    let converged = if sized {
+                        by_size!(
+                            c,
+                            p,
+                            gauss_newton(y.as_slice(), start.as_slice(), &flat, &mut work)
+                        )
+                    } else {
+                        c.gauss_newton::<0, 0>(y.as_slice(), start.as_slice(), &flat, &mut work)
+                    };
+                    converged.then(|| DVector::from_column_slice(&work.x[..p]))
+                };
+                let instance = solve(true);
+                assert_eq!(instance, solve(false), "Gauss-Newton, k {k}, p {p}");
                 if let Some(x) = instance {
                     solved += 1;
                     let image = c.image(&x);

@@ -12,6 +12,7 @@ pub mod classification;
 pub mod cone;
 pub mod dh;
 mod directional;
+mod eigen;
 pub mod error;
 pub mod escape;
 pub mod fibre;

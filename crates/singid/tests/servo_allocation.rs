@@ -6,13 +6,15 @@
 //! a self-motion, its first step (which reads κ and plans the walk) included, and leaving a cusp
 //! of the cuspidal 3R arm, its first step (which starts the walk along the fibre) included.
 //!
-//! At corank 3 (the UR5 upright), once a band's first step has searched the reachable cone:
-//! blocked steps that the last step's certificate decides, and escaping steps that start from
-//! the last step's null rate, allocate nothing either.
+//! At corank 3 (the UR5 upright), every step allocates nothing either: the first, which searches
+//! the reachable cone, a command the search leaves undecided, which searches every step, a
+//! blocked command that a certificate decides, and one inside the cone, over 300 integrated
+//! steps that leave the band and come back.
 //!
-//! What may still allocate (`Servo::step_into`'s documentation): a corank ≥ 2 step that
-//! searches the cone (a band's first step, and a command the search leaves undecided), chains
-//! of more than 7 joints, and the rare configurations the stack step leaves to the full SVD.
+//! What may still allocate (`Servo::step_into`'s documentation): a corank ≥ 2 search that looks
+//! beside the zeros of the cone's quadratic map (fewer lost directions than null coordinates),
+//! chains of more than 7 joints, and the rare configurations the stack step leaves to the full
+//! SVD.
 //!
 //! Its own binary without the test harness (`harness = false`): the harness's main thread sets
 //! up its wait for the test's result concurrently with the test, and those allocations were
@@ -88,7 +90,7 @@ fn count(seen: &[usize; 7], name: &str) -> usize {
 
 fn main() {
     regular_and_corank_one_steps_do_not_allocate();
-    running_corank_three_steps_do_not_allocate();
+    corank_three_steps_do_not_allocate();
     println!("servo_allocation: no heap allocation in the counted steps");
 }
 
@@ -207,27 +209,26 @@ fn regular_and_corank_one_steps_do_not_allocate() {
         );
     }
 
-    // The counter counts: at the upright pose (corank 3) the reachable cone is built on heap
-    // matrices, which allocates, so a zero above is not the counter missing the servo's
-    // allocations.
-    let upright = [
-        0.0,
-        -std::f64::consts::FRAC_PI_2,
-        0.0,
-        -std::f64::consts::FRAC_PI_2,
-        0.0,
-        0.0,
-    ];
-    let (allocated, _) = allocations(ur5, ServoOptions::default(), &upright, &twist, 0, 1);
-    assert!(allocated > 0, "{allocated} allocations at corank 3");
+    // The counter counts: a chain of 8 joints takes the full SVD, which allocates, so a zero
+    // above is not the counter missing the servo's allocations.
+    let planar = catalog::planar(&[0.3, 0.25, 0.2, 0.2, 0.15, 0.1, 0.1, 0.05]).unwrap();
+    let (allocated, _) = allocations(
+        &planar,
+        ServoOptions::default(),
+        &[0.3; 8],
+        &[0.01, 0.0, 0.0],
+        0,
+        1,
+    );
+    assert!(allocated > 0, "{allocated} allocations on the general path");
 }
 
 /// The UR5 upright (corank 3) commanded along each lost direction, both signs, and along a
-/// mix of them that the cone holds: after the first step, which searches the cone, the blocked
-/// commands' steps (a certificate decides them) and the escaping one's (Gauss–Newton from the
-/// last null rate) allocate nothing. A command the search leaves undecided searches every step;
-/// it is not counted.
-fn running_corank_three_steps_do_not_allocate() {
+/// mix of them that the cone holds, 300 integrated steps from the first: no allocation, whether
+/// the step searches the cone (the first step; a command the search leaves undecided), a
+/// certificate decides it (blocked) or Gauss–Newton starts from the last step's null rate
+/// (escaping). Between them the steps see every corank-3 status.
+fn corank_three_steps_do_not_allocate() {
     let ur5 = &catalog::ur5();
     let upright = [
         0.0,
@@ -240,30 +241,25 @@ fn running_corank_three_steps_do_not_allocate() {
     let analysis = ur5.analyze(&upright, &AnalysisOptions::default()).unwrap();
     let u = &analysis.singular_directions;
     assert_eq!(u.ncols(), 3);
-    let mut blocked = 0;
-    for k in 0..3 {
-        for side in [1.0, -1.0] {
-            let command = u.column(k) * (0.05 * side);
-            let (_, first) = allocations(ur5, ServoOptions::default(), &upright, command.as_slice(), 0, 1);
-            if count(&first, "fallback") == 1 {
-                continue;
-            }
-            assert_eq!(count(&first, "blocked"), 1, "u_{k}, side {side}: {first:?}");
-            blocked += 1;
-            let (allocated, seen) =
-                allocations(ur5, ServoOptions::default(), &upright, command.as_slice(), 1, 200);
-            assert_eq!(count(&seen, "blocked"), 200, "u_{k}, side {side}: {seen:?}");
-            assert_eq!(
-                allocated, 0,
-                "blocked along u_{k}, side {side}: {allocated} allocations in 200 steps"
-            );
+    let mut commands: Vec<_> = (0..3)
+        .flat_map(|k| [u.column(k) * 0.05, u.column(k) * -0.05])
+        .collect();
+    commands.push((u.column(0) + u.column(1) + u.column(2)) * -0.03);
+    let mut all = [0; 7];
+    for (i, command) in commands.iter().enumerate() {
+        let (allocated, seen) =
+            allocations(ur5, ServoOptions::default(), &upright, command.as_slice(), 0, 300);
+        assert_eq!(
+            allocated, 0,
+            "command {i}: {allocated} allocations in 300 steps {seen:?}"
+        );
+        for (a, s) in all.iter_mut().zip(seen) {
+            *a += s;
         }
     }
-    assert!(blocked >= 4, "{blocked} blocked commands");
-    let inside = (u.column(0) + u.column(1) + u.column(2)) * -0.03;
-    let (allocated, seen) = allocations(ur5, ServoOptions::default(), &upright, inside.as_slice(), 1, 30);
-    assert_eq!(count(&seen, "escaping"), 30, "{seen:?}");
-    assert_eq!(allocated, 0, "escaping: {allocated} allocations in 30 steps");
+    for status in ["blocked", "escaping", "fallback", "near_singular"] {
+        assert!(count(&all, status) > 0, "no {status} step: {all:?}");
+    }
 }
 
 /// `options` with per-joint limits cut to `n` joints.

@@ -11,7 +11,6 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::{ReachableCone, OUTSIDE_COSINE};
-use crate::analysis::symmetric_eigen;
 
 /// The separation `s` a certificate needs: `√(1 − s²) = 1 − 1.25e-5`, under the outside cosine.
 const SEPARATION: f64 = 5e-3;
@@ -26,15 +25,7 @@ const SLACK: f64 = 1e-12;
 const MAX_CUTS: usize = 400;
 const MIN_AXIS: f64 = 1e-4;
 
-/// `Σ λ_i A_i` (p × p), summed in order from zero.
-fn combination(forms: &[DMatrix<f64>], lambda: &DVector<f64>) -> DMatrix<f64> {
-    let p = forms.first().map_or(0, DMatrix::nrows);
-    let mut sum = DMatrix::zeros(p, p);
-    combination_into(forms, lambda, &mut sum);
-    sum
-}
-
-/// [`combination`] into `sum` (p × p, overwritten).
+/// `Σ λ_i A_i` into `sum` (p × p, overwritten), summed in order from zero.
 fn combination_into(forms: &[DMatrix<f64>], lambda: &DVector<f64>, sum: &mut DMatrix<f64>) {
     sum.fill(0.0);
     for (a, &l) in forms.iter().zip(lambda.iter()) {
@@ -45,8 +36,7 @@ fn combination_into(forms: &[DMatrix<f64>], lambda: &DVector<f64>, sum: &mut DMa
 }
 
 /// The vectors of [`ReachableCone::certifies_outside_in`], kept between calls: a cone of the
-/// same sizes reuses them without allocating (but after a check that fails, whose factorisation
-/// keeps its matrix).
+/// same sizes reuses them without allocating.
 #[derive(Debug, Clone)]
 pub(crate) struct Certify {
     /// `λ = U_lᵀ functional` (length k).
@@ -74,17 +64,77 @@ impl Certify {
     }
 }
 
-/// An orthonormal basis of the complement of the unit `y` (k × (k − 1)): the columns 2…k of
-/// the Householder reflection that maps `y` to `∓e₁`.
-fn orthogonal_complement(y: &DVector<f64>) -> DMatrix<f64> {
+/// The vectors of [`ReachableCone::separating_functional_in`] for k forms on p null
+/// coordinates (`d = k − 1`), kept between calls: a cone of the same sizes reuses them.
+#[derive(Debug, Clone)]
+pub(crate) struct Separate {
+    /// The unit lost coordinates `ŷ` (length k).
+    y: DVector<f64>,
+    /// `W`, an orthonormal basis of `ŷ⊥` (k × d).
+    complement: DMatrix<f64>,
+    /// The ellipsoid's centre `c` (length d) and shape `P` (d × d).
+    centre: DVector<f64>,
+    shape: DMatrix<f64>,
+    /// `λ = W c − ŷ` (length k).
+    lambda: DVector<f64>,
+    /// The cut `g` (length d), and `P g`, then the step (length d).
+    cut: DVector<f64>,
+    pg: DVector<f64>,
+    /// `Σ λ_i A_i` and its factorisation (p × p).
+    shifted: DMatrix<f64>,
+    /// `Σ λ_i A_i` diagonalised, and its eigenvectors (p × p, column-major).
+    eigen: Vec<f64>,
+    eigenvectors: Vec<f64>,
+    /// `Q(x)` (length k).
+    image: DVector<f64>,
+}
+
+impl Default for Separate {
+    fn default() -> Self {
+        Self::sized(0, 0)
+    }
+}
+
+impl Separate {
+    /// The vectors for k forms on p null coordinates, allocated now.
+    pub(crate) fn sized(k: usize, p: usize) -> Self {
+        let d = k.saturating_sub(1);
+        Self {
+            y: DVector::zeros(k),
+            complement: DMatrix::zeros(k, d),
+            centre: DVector::zeros(d),
+            shape: DMatrix::zeros(d, d),
+            lambda: DVector::zeros(k),
+            cut: DVector::zeros(d),
+            pg: DVector::zeros(d),
+            shifted: DMatrix::zeros(p, p),
+            eigen: vec![0.0; p * p],
+            eigenvectors: vec![0.0; p * p],
+            image: DVector::zeros(k),
+        }
+    }
+
+    /// Sizes the vectors for k forms on p null coordinates (allocating only where they differ).
+    fn size(&mut self, k: usize, p: usize) {
+        if self.y.len() != k || self.shifted.nrows() != p {
+            *self = Self::sized(k, p);
+        }
+    }
+}
+
+/// An orthonormal basis of the complement of the unit `y` (k × (k − 1)) into `w`: the columns
+/// 2…k of the Householder reflection that maps `y` to `∓e₁`.
+fn orthogonal_complement_into(y: &DVector<f64>, w: &mut DMatrix<f64>) {
     let k = y.len();
-    let mut h = y.clone();
-    h[0] += if y[0] < 0.0 { -1.0 } else { 1.0 };
-    let hh = h.norm_squared();
-    DMatrix::from_fn(k, k - 1, |i, j| {
-        let identity = if i == j + 1 { 1.0 } else { 0.0 };
-        identity - 2.0 * h[i] * h[j + 1] / hh
-    })
+    let h0 = y[0] + if y[0] < 0.0 { -1.0 } else { 1.0 };
+    let h = |i: usize| if i == 0 { h0 } else { y[i] };
+    let hh = (0..k).map(|i| h(i) * h(i)).sum::<f64>();
+    for j in 0..k - 1 {
+        for i in 0..k {
+            let identity = if i == j + 1 { 1.0 } else { 0.0 };
+            w[(i, j)] = identity - 2.0 * h(i) * h(j + 1) / hh;
+        }
+    }
 }
 
 impl ReachableCone {
@@ -120,7 +170,7 @@ impl ReachableCone {
     }
 
     /// [`ReachableCone::certifies_outside`] in lost coordinates (`lambda`, `y`: length k), with
-    /// `shifted` (p × p) for `Σ λ_i A_i − τ I`; a failed factorisation leaves it empty.
+    /// `shifted` (p × p) for `Σ λ_i A_i − τ I` and its factorisation.
     fn certifies(&self, lambda: &DVector<f64>, y: &DVector<f64>, shifted: &mut DMatrix<f64>) -> bool {
         let (size, length) = (lambda.norm(), y.norm());
         let finite = size > 0.0 && size.is_finite() && length > 0.0 && length.is_finite();
@@ -133,14 +183,7 @@ impl ReachableCone {
         for i in 0..p {
             shifted[(i, i)] -= tau;
         }
-        // The factorisation takes the matrix and, where it succeeds, gives it back.
-        match std::mem::replace(shifted, DMatrix::zeros(0, 0)).cholesky() {
-            Some(factor) => {
-                *shifted = factor.unpack_dirty();
-                true
-            }
-            None => false,
-        }
+        cholesky_in_place(shifted)
     }
 
     /// A functional (task space, length m) that certifies `direction` outside the cone
@@ -154,50 +197,130 @@ impl ReachableCone {
     /// certified only by a region of `t` narrower than that).
     #[must_use]
     pub fn separating_functional(&self, direction: &DVector<f64>) -> Option<DVector<f64>> {
-        let y = self.lost_directions.transpose() * direction;
-        let length = y.norm();
-        if !(length > 0.0 && length.is_finite()) || self.is_degenerate() {
-            return None;
+        let mut functional = DVector::zeros(self.lost_directions.nrows());
+        self.separating_functional_in(direction, &mut Separate::default(), &mut functional)
+            .then_some(functional)
+    }
+
+    /// [`ReachableCone::separating_functional`] in the vectors of `work`, the functional (length
+    /// m) written into `functional`; whether one was found.
+    pub(crate) fn separating_functional_in(
+        &self,
+        direction: &DVector<f64>,
+        work: &mut Separate,
+        functional: &mut DVector<f64>,
+    ) -> bool {
+        let (k, p) = (self.forms.len(), self.null_basis.ncols());
+        if k == 0 || self.is_degenerate() {
+            return false;
         }
-        let y = y / length;
-        let (d, p) = (y.len() - 1, self.null_basis.ncols());
-        let w = orthogonal_complement(&y);
+        work.size(k, p);
+        let Separate {
+            y,
+            complement: w,
+            centre,
+            shape,
+            lambda,
+            cut,
+            pg,
+            shifted,
+            eigen,
+            eigenvectors,
+            image,
+        } = work;
+        self.lost_directions.tr_mul_to(direction, y);
+        let length = y.norm();
+        if !(length > 0.0 && length.is_finite()) {
+            return false;
+        }
+        *y /= length;
+        let d = k - 1;
+        orthogonal_complement_into(y, w);
         let radius = 1.0 / SEPARATION;
         // The ellipsoid {t : (t − c)ᵀ P⁻¹ (t − c) ≤ 1}.
-        let mut centre = DVector::zeros(d);
-        let mut shape = DMatrix::identity(d, d) * (radius * radius);
+        centre.fill(0.0);
+        shape.fill_with_identity();
+        *shape *= radius * radius;
         let n = d as f64;
         for _ in 0..MAX_CUTS {
             if shape.trace() < MIN_AXIS * MIN_AXIS {
-                return None;
+                return false;
             }
             // Outside the ball the cut is toward its centre; inside, along the supergradient.
-            let cut = if centre.norm() > radius {
-                -&centre
+            if centre.norm() > radius {
+                cut.copy_from(centre);
+                cut.neg_mut();
             } else {
-                let lambda = &w * &centre - &y;
-                if self.certifies(&lambda, &y, &mut DMatrix::zeros(p, p)) {
-                    return Some(&self.lost_directions * lambda);
+                w.mul_to(centre, lambda);
+                *lambda -= &*y;
+                if self.certifies(lambda, y, shifted) {
+                    self.lost_directions.mul_to(lambda, functional);
+                    return true;
                 }
-                let eig = symmetric_eigen(&combination(&self.forms, &lambda));
-                let x = eig.eigenvectors.column(eig.eigenvalues.imin()).into_owned();
-                w.transpose() * self.image(&x)
-            };
-            let pg = &shape * &cut;
-            let gpg = cut.dot(&pg);
-            if !(gpg > 0.0 && gpg.is_finite()) {
-                return None;
+                combination_into(&self.forms, lambda, shifted);
+                eigen.copy_from_slice(shifted.as_slice());
+                crate::eigen::symmetric_eigen_in_place(eigen, eigenvectors, p);
+                let lowest = (0..p)
+                    .fold((0, f64::INFINITY), |(l, m), i| {
+                        if eigen[i * p + i] < m {
+                            (i, eigen[i * p + i])
+                        } else {
+                            (l, m)
+                        }
+                    })
+                    .0;
+                let x = &eigenvectors[lowest * p..(lowest + 1) * p];
+                self.image_norm(x, image.as_mut_slice());
+                w.tr_mul_to(image, cut);
             }
-            let step = pg / gpg.sqrt();
+            shape.mul_to(cut, pg);
+            let gpg = cut.dot(pg);
+            if !(gpg > 0.0 && gpg.is_finite()) {
+                return false;
+            }
+            // The step pg/√(gᵀPg), in pg.
+            *pg /= gpg.sqrt();
+            let step = &*pg;
             if d == 1 {
                 // The half of the interval on the supergradient's side.
-                centre += &step * 0.5;
-                shape *= 0.25;
+                centre.axpy(0.5, step, 1.0);
+                *shape *= 0.25;
             } else {
-                centre += &step / (n + 1.0);
-                shape = (shape - &step * step.transpose() * (2.0 / (n + 1.0))) * (n * n / (n * n - 1.0));
+                centre.axpy(1.0 / (n + 1.0), step, 1.0);
+                let (shrink, grow) = (2.0 / (n + 1.0), n * n / (n * n - 1.0));
+                for c in 0..d {
+                    for r in 0..d {
+                        shape[(r, c)] = (shape[(r, c)] - step[r] * step[c] * shrink) * grow;
+                    }
+                }
             }
         }
-        None
+        false
     }
+}
+
+/// Cholesky's factorisation `a = L Lᵀ` of the symmetric `a` in place (its lower triangle, read
+/// and overwritten); whether every pivot was positive (false for NaN).
+fn cholesky_in_place(a: &mut DMatrix<f64>) -> bool {
+    let p = a.nrows();
+    for j in 0..p {
+        let mut pivot = a[(j, j)];
+        for l in 0..j {
+            pivot -= a[(j, l)] * a[(j, l)];
+        }
+        // Not positive, or NaN.
+        if pivot.is_nan() || pivot <= 0.0 {
+            return false;
+        }
+        let root = pivot.sqrt();
+        a[(j, j)] = root;
+        for i in j + 1..p {
+            let mut s = a[(i, j)];
+            for l in 0..j {
+                s -= a[(i, l)] * a[(j, l)];
+            }
+            a[(i, j)] = s / root;
+        }
+    }
+    true
 }

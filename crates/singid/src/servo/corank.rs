@@ -3,26 +3,29 @@
 //! null motion that starts the tool along the command's lost part where the reachable cone
 //! holds it; blocked outside the cone, a fallback where the search cannot tell.
 //!
-//! The cone and the step's vectors are kept between steps ([`ConeWork`]), so that a band that
-//! keeps its size refills them in place: a step that a certificate decides, or that the last
-//! step's null rate starts (Gauss–Newton), allocates nothing; a search does.
+//! The cone, the search's and the step's vectors are allocated with the servo, one set for each
+//! number of lost directions ([`ConeWork`]), and refilled in place: a corank ≥ 2 step allocates
+//! nothing, whether a certificate decides it, the last step's null rate starts it
+//! (Gauss–Newton) or it searches the cone, except where the search looks beside the zeros of
+//! `Q` (fewer lost directions than null coordinates, none of the searched points reaching the
+//! command).
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, DVectorView};
 
 use super::{
     dot, first_order_relabel, Factors, FallbackReason, Separation, Servo, ServoStatus, TaskVector, ALIGNED,
     SERVO_A_RTOL,
 };
-use crate::analysis::symmetric_eigen;
-use crate::cone::{Certify, ConeReach, ReachableCone, WarmStart};
+use crate::cone::{Certify, Reach, ReachableCone, Search, Separate};
 use crate::error::Result;
 use crate::svd::canonical_sign;
 
 /// The corank ≥ 2 step's cone and vectors for a task of m rows, n joints and k lost
-/// directions (`p = n − m + k` null coordinates), kept between steps.
+/// directions (`p = n − m + k` null coordinates), kept between steps. `Default` is an empty
+/// placeholder (no allocation).
 #[derive(Debug, Clone)]
 pub(super) struct ConeWork {
-    /// The k it is sized for (0 before the first band of corank ≥ 2).
+    /// The number k of lost directions it is sized for (0: none, the placeholder).
     lost: usize,
     /// The cone of the step: lost directions (m × k), null basis (n × p), forms (k of p × p).
     cone: ReachableCone,
@@ -40,8 +43,20 @@ pub(super) struct ConeWork {
     unit: DVector<f64>,
     /// The null rate (length n).
     null_rate: DVector<f64>,
-    warm: WarmStart,
+    /// The last inside verdict's null coordinates (length p), where `start_known`: the next
+    /// step's Gauss–Newton starts there.
+    start: DVector<f64>,
+    start_known: bool,
+    search: Search,
     certify: Certify,
+    separate: Separate,
+    /// The functional that certified the last outside verdict (length m), while
+    /// `Servo::separation` is `Certified`.
+    functional: DVector<f64>,
+    /// `Σ A_k²` (p × p), and it diagonalised with its eigenvectors (p × p, column-major).
+    squares: DMatrix<f64>,
+    eigen: Vec<f64>,
+    eigenvectors: Vec<f64>,
 }
 
 impl Default for ConeWork {
@@ -57,43 +72,71 @@ impl Default for ConeWork {
             coordinates: empty(),
             unit: empty(),
             null_rate: empty(),
-            warm: WarmStart::default(),
+            start: empty(),
+            start_known: false,
+            search: Search::default(),
             certify: Certify::default(),
+            separate: Separate::default(),
+            functional: empty(),
+            squares: DMatrix::zeros(0, 0),
+            eigen: Vec::new(),
+            eigenvectors: Vec::new(),
         }
     }
 }
 
 impl ConeWork {
-    /// Sizes the matrices and vectors for m rows, n joints and `lost` lost directions; nothing
-    /// is allocated where they already have those sizes.
-    fn fit(&mut self, m: usize, n: usize, lost: usize) {
-        if self.lost == lost && self.command.len() == m && self.regular.len() == n {
-            return;
-        }
+    /// The matrices and vectors for m rows, n joints and `lost` lost directions (2 ≤ lost ≤ m).
+    pub(super) fn sized(m: usize, n: usize, lost: usize) -> Self {
         let p = n - m + lost;
-        self.lost = lost;
-        self.cone = ReachableCone::new(
-            DMatrix::zeros(m, lost),
-            DMatrix::zeros(n, p),
-            vec![DMatrix::zeros(p, p); lost],
-            0.0,
-        );
-        (self.command, self.unit) = (DVector::zeros(m), DVector::zeros(m));
-        (self.regular, self.rate, self.null_rate) = (DVector::zeros(n), DVector::zeros(n), DVector::zeros(n));
-        (self.lost_part, self.coordinates) = (DVector::zeros(lost), DVector::zeros(lost));
-        self.warm = WarmStart::sized(lost, p);
-        self.certify = Certify::sized(lost, p);
+        Self {
+            lost,
+            cone: ReachableCone::new(
+                DMatrix::zeros(m, lost),
+                DMatrix::zeros(n, p),
+                vec![DMatrix::zeros(p, p); lost],
+                0.0,
+            ),
+            command: DVector::zeros(m),
+            regular: DVector::zeros(n),
+            rate: DVector::zeros(n),
+            lost_part: DVector::zeros(lost),
+            coordinates: DVector::zeros(lost),
+            unit: DVector::zeros(m),
+            null_rate: DVector::zeros(n),
+            start: DVector::zeros(p),
+            start_known: false,
+            search: Search::sized(lost, p),
+            certify: Certify::sized(lost, p),
+            separate: Separate::sized(lost, p),
+            functional: DVector::zeros(m),
+            squares: DMatrix::zeros(p, p),
+            eigen: vec![0.0; p * p],
+            eigenvectors: vec![0.0; p * p],
+        }
+    }
+
+    /// One for each number of lost directions a task of m rows on n joints can have (2 … m).
+    pub(super) fn for_task(m: usize, n: usize) -> Vec<Self> {
+        (2..=m).map(|lost| Self::sized(m, n, lost)).collect()
+    }
+
+    /// Forgets the last step's null rate, so that the next step searches.
+    pub(super) fn forget_start(&mut self) {
+        self.start_known = false;
     }
 }
 
 /// How a step's command stood against the cone.
+#[derive(Debug, Clone, Copy)]
 enum Verdict {
     /// Outside, by the last step's certificate (no search).
     Certified,
-    /// Inside, reached from the last step's null rate: `|Q(x)|`, with `x` in the warm start.
+    /// Inside, reached from the last step's null rate: `|Q(x)|`, with `x` in the search's
+    /// vectors.
     Warm(f64),
     /// The search's verdict.
-    Searched(ConeReach),
+    Searched(Reach),
 }
 
 impl Servo {
@@ -111,10 +154,12 @@ impl Servo {
         forms: impl FnOnce(&Self, &mut [DMatrix<f64>]) -> Result<f64>,
         out: &mut [f64],
     ) -> Result<ServoStatus> {
-        let mut work = std::mem::take(&mut self.cone_work);
-        work.fit(self.rows.len(), self.robot.dof(), f.lost);
+        // Sized at construction for every number of lost directions (2 … m).
+        let slot = f.lost - 2;
+        let mut work = std::mem::take(&mut self.cone_work[slot]);
+        debug_assert_eq!(work.lost, f.lost);
         let status = self.cone_in(q, f, v, forms, &mut work, out);
-        self.cone_work = work;
+        self.cone_work[slot] = work;
         status
     }
 
@@ -183,48 +228,59 @@ impl Servo {
         // A certificate from the last cycle that still holds decides without a search; the last
         // cycle's null rate, where Gauss–Newton lands from it, without one either.
         let cone = &w.cone;
-        let verdict = match &self.separation {
-            Separation::Certified(functional)
-                if cone.certifies_outside_in(functional, &w.unit, &mut w.certify) =>
-            {
+        let verdict = match self.separation {
+            Separation::Certified if cone.certifies_outside_in(&w.functional, &w.unit, &mut w.certify) => {
                 Verdict::Certified
             }
-            _ => match self
-                .cone_start
-                .as_ref()
-                .and_then(|start| cone.reach_warm(&w.unit, start, &mut w.warm))
+            _ => match w
+                .start_known
+                .then(|| cone.reach_warm(&w.unit, &w.start, &mut w.search))
+                .flatten()
             {
                 Some(curvature) => Verdict::Warm(curvature),
-                None => Verdict::Searched(cone.reach(&w.unit)),
+                None => Verdict::Searched(cone.reach_in(&w.unit, &mut w.search)),
             },
         };
-        match &verdict {
+        match verdict {
             Verdict::Certified => {}
-            Verdict::Searched(ConeReach::Outside { .. }) => {
+            Verdict::Searched(Reach::Outside { .. }) => {
                 if self.separation != Separation::NotFound {
-                    self.separation = cone
-                        .separating_functional(&w.unit)
-                        .map_or(Separation::NotFound, Separation::Certified);
+                    self.separation =
+                        if cone.separating_functional_in(&w.unit, &mut w.separate, &mut w.functional) {
+                            Separation::Certified
+                        } else {
+                            Separation::NotFound
+                        };
                 }
             }
             _ => self.separation = Separation::Unknown,
         }
         let curvature = match verdict {
-            Verdict::Warm(curvature) => {
-                cone.null_basis.mul_to(w.warm.x(), &mut w.null_rate);
+            Verdict::Warm(curvature) | Verdict::Searched(Reach::Inside { curvature }) => {
+                cone.null_basis.mul_to(&w.search.x(), &mut w.null_rate);
                 Some(curvature)
             }
-            Verdict::Searched(ConeReach::Inside { null_rate, curvature }) => {
-                w.null_rate.copy_from(&null_rate);
-                Some(curvature)
-            }
-            Verdict::Certified | Verdict::Searched(ConeReach::Outside { .. }) => None,
-            Verdict::Searched(ConeReach::Undecided) => {
+            Verdict::Certified | Verdict::Searched(Reach::Outside { .. }) => None,
+            Verdict::Searched(Reach::Undecided) => {
                 // The null motion that leaves fastest: the top eigenvector of Σ A_k².
                 let p = cone.null_basis.ncols();
-                let sum = cone.forms.iter().fold(DMatrix::zeros(p, p), |acc, a| acc + a * a);
-                let eig = symmetric_eigen(&sum);
-                let x = eig.eigenvectors.column(eig.eigenvalues.imax()).into_owned();
+                w.squares.fill(0.0);
+                for a in &cone.forms {
+                    w.squares.gemm(1.0, a, a, 1.0);
+                }
+                w.eigen.copy_from_slice(w.squares.as_slice());
+                crate::eigen::symmetric_eigen_in_place(&mut w.eigen, &mut w.eigenvectors, p);
+                let top = (0..p)
+                    .fold((0, f64::NEG_INFINITY), |(t, m), i| {
+                        let value = w.eigen[i * p + i];
+                        if value > m {
+                            (i, value)
+                        } else {
+                            (t, m)
+                        }
+                    })
+                    .0;
+                let x = DVectorView::from_slice(&w.eigenvectors[top * p..(top + 1) * p], p);
                 let speed = self.options.reconfiguration_speed * size / command_size;
                 cone.null_basis.mul_to(&x, &mut w.null_rate);
                 self.continue_sign(q, w.null_rate.as_mut_slice());
@@ -237,12 +293,8 @@ impl Servo {
         };
         let status = if let Some(curvature) = curvature {
             // The next step starts from this null rate's coordinates.
-            match &mut self.cone_start {
-                Some(start) if start.len() == cone.null_basis.ncols() => {
-                    cone.null_basis.tr_mul_to(&w.null_rate, start);
-                }
-                start => *start = Some(cone.null_basis.tr_mul(&w.null_rate)),
-            }
+            cone.null_basis.tr_mul_to(&w.null_rate, &mut w.start);
+            w.start_known = true;
             let rho = (size / (curvature * self.options.ramp_time)).sqrt();
             self.continue_sign(q, w.null_rate.as_mut_slice());
             add_scaled(&mut w.rate, &w.null_rate, rho, weight);

@@ -30,12 +30,11 @@
 //!
 //! For chains of up to 7 joints a step outside the band and in a corank-1 band runs on stack
 //! arrays and allocates nothing on the heap; at corank ≥ 2 the SVD and the forms run on the
-//! stack and the cone on matrices kept between steps ([`Servo::step_into`] says what still
-//! allocates).
+//! stack and the cone and its search on vectors allocated with the servo ([`Servo::step_into`]
+//! says what still allocates).
 
 mod corank;
 mod cusp;
-mod eigen;
 mod fixed;
 
 use nalgebra::{DMatrix, DMatrixView, DVector};
@@ -156,12 +155,13 @@ fn smoothstep(x: f64, lo: f64, hi: f64) -> f64 {
 ///
 /// [`ReachableCone::certifies_outside`]: crate::ReachableCone::certifies_outside
 /// [`ReachableCone::separating_functional`]: crate::ReachableCone::separating_functional
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Separation {
     /// None looked for since the last verdict other than outside.
     Unknown,
-    /// The functional (task space, length m) that certified the last outside verdict.
-    Certified(DVector<f64>),
+    /// A functional certified the last outside verdict (kept in the corank ≥ 2 step's
+    /// vectors, task space, length m).
+    Certified,
     /// Looked for after an outside verdict and not found
     /// ([`ReachableCone::separating_functional`]): not looked for again until the verdict
     /// changes.
@@ -231,7 +231,7 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> NullTerms<S> {
     fn new(n: usize, p: usize, basis: S, form: S, scratch: S, hessian_scale: f64, turning: &[f64]) -> Self {
         let slope = -dot(&basis.as_ref()[..n], &turning[..n]);
         let (mut eigenvalues, mut eigenvectors) = (form, scratch);
-        eigen::symmetric_eigen_in_place(eigenvalues.as_mut(), eigenvectors.as_mut(), p);
+        crate::eigen::symmetric_eigen_in_place(eigenvalues.as_mut(), eigenvectors.as_mut(), p);
         Self {
             n,
             p,
@@ -491,11 +491,11 @@ pub struct Servo {
     /// step); meaningful while `null_sign_known`.
     null_sign: Vec<f64>,
     null_sign_known: bool,
-    cone_start: Option<DVector<f64>>,
     /// At corank ≥ 2, what the last cycle's search left for a command outside the cone.
     separation: Separation,
-    /// The corank ≥ 2 step's cone and vectors, kept between steps.
-    cone_work: corank::ConeWork,
+    /// The corank ≥ 2 step's cone and vectors, one for each number of lost directions
+    /// (2 … m), with the last inside verdict's null coordinates.
+    cone_work: Vec<corank::ConeWork>,
     /// While reconfiguring along a self-motion: whether a way was found (`follow_self_motion`).
     reconfiguring: Option<bool>,
     /// The walk along a cusp's fibre (`A = 0`, `κ ≠ 0`), meaningful while `leaving_cusp`.
@@ -564,6 +564,7 @@ impl Servo {
                 .any(Option::is_some)
                 .then(|| known.iter().map(|l| l.unwrap_or(f64::INFINITY)).collect())
         });
+        let cone_work = corank::ConeWork::for_task(rows.len(), n);
         Ok(Self {
             speed_limits,
             stack: fixed::Stack::new(robot, &rows),
@@ -574,9 +575,8 @@ impl Servo {
             moving: false,
             null_sign: vec![0.0; n],
             null_sign_known: false,
-            cone_start: None,
             separation: Separation::Unknown,
-            cone_work: corank::ConeWork::default(),
+            cone_work,
             found: fixed::Found::General,
             reconfiguring: None,
             cusp: cusp::CuspWalk::with_capacity(n),
@@ -648,12 +648,11 @@ impl Servo {
     /// reconfiguring along a self-motion, its planning step included: the cubic coefficient `κ`
     /// and the walk of [`crate::fibre::follow_self_motion`]): it runs on stack arrays, and the
     /// status carries its direction inline ([`TaskVector`]). What may still allocate:
-    /// - corank ≥ 2: a step that searches the reachable cone (a band's first step, a command
-    ///   the search leaves undecided, one whose certificate or last null rate no longer
-    ///   holds). The SVD and the forms run on the stack and the cone on matrices kept between
-    ///   steps, so a running band allocates nothing: a command outside the cone, once
-    ///   certified, is checked each cycle without a search, and one inside starts from the
-    ///   last step's null rate (Gauss–Newton);
+    /// - corank ≥ 2, only where the search of the reachable cone looks beside the zeros of its
+    ///   quadratic map (fewer lost directions than null coordinates, and none of the searched
+    ///   points reaching the command). The SVD and the forms run on the stack, and the cone,
+    ///   the search, the certificate and the ellipsoid method that looks for one on vectors
+    ///   allocated with the servo, one set for each number of lost directions;
     /// - chains of more than 7 joints (the full SVD at every step);
     /// - the configurations the stack step leaves to the full SVD: within a relative `1e-6` of
     ///   the band's edge, a task Jacobian numerically zero (a one-row task in the band), entries
@@ -766,7 +765,9 @@ impl Servo {
     /// plan and the cusp's walk (outside the band, or on a reset).
     fn forget_null_motion(&mut self) {
         self.null_sign_known = false;
-        self.cone_start = None;
+        for work in &mut self.cone_work {
+            work.forget_start();
+        }
         self.separation = Separation::Unknown;
         self.reconfiguring = None;
         self.leaving_cusp = false;
@@ -1242,13 +1243,13 @@ impl Servo {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::catalog;
 
     /// A seeded generator of uniform numbers in `[−½, ½)` (a 64-bit LCG's top 53 bits), for the
-    /// servo modules' tests.
-    pub(super) fn uniform(seed: u64) -> impl FnMut() -> f64 {
+    /// servo modules' tests and the eigen-decomposition's.
+    pub(crate) fn uniform(seed: u64) -> impl FnMut() -> f64 {
         let mut state = seed;
         move || {
             state = state

@@ -1,5 +1,6 @@
 //! The eigen-decomposition of a small symmetric matrix in caller-given storage (a stack array
-//! for the servo's corank-1 band on chains of up to 7 joints): cyclic Jacobi rotations.
+//! for the servo's corank-1 band on chains of up to 7 joints, the reachable cone's search
+//! vectors at corank ≥ 2): cyclic Jacobi rotations.
 // Index loops mirror the matrix formulas they implement.
 #![allow(clippy::needless_range_loop)]
 
@@ -87,7 +88,7 @@ mod tests {
     use nalgebra::DMatrix;
 
     fn random() -> impl FnMut() -> f64 {
-        super::super::tests::uniform(987_654_321_u64)
+        crate::servo::tests::uniform(987_654_321_u64)
     }
 
     /// The stack decomposition of `m` against nalgebra's `symmetric_eigen`: the same sorted
