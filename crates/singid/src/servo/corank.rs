@@ -154,8 +154,14 @@ impl Servo {
         forms: impl FnOnce(&Self, &mut [DMatrix<f64>]) -> Result<f64>,
         out: &mut [f64],
     ) -> Result<ServoStatus> {
-        // Sized at construction for every number of lost directions (2 … m).
+        // Sized at construction for every number of lost directions (2 … m). A null rate of
+        // another number of lost directions starts nothing: it is forgotten.
         let slot = f.lost - 2;
+        for (i, other) in self.cone_work.iter_mut().enumerate() {
+            if i != slot {
+                other.forget_start();
+            }
+        }
         let mut work = std::mem::take(&mut self.cone_work[slot]);
         debug_assert_eq!(work.lost, f.lost);
         let status = self.cone_in(q, f, v, forms, &mut work, out);
