@@ -3,12 +3,12 @@
 //! null motion that starts the tool along the command's lost part where the reachable cone
 //! holds it; blocked outside the cone, a fallback where the search cannot tell.
 //!
-//! The cone, the search's and the step's vectors are allocated with the servo, one set for each
-//! number of lost directions ([`ConeWork`]), and refilled in place: a corank ≥ 2 step allocates
-//! nothing, whether a certificate decides it, the last step's null rate starts it
-//! (Gauss–Newton) or it searches the cone, except where the search looks beside the zeros of
-//! `Q` (fewer lost directions than null coordinates, none of the searched points reaching the
-//! command).
+//! The cone, the search's and the step's vectors are allocated with the servo (for chains of up
+//! to 7 joints), one set for each number of lost directions ([`ConeWork`]), and refilled in
+//! place: a corank ≥ 2 step allocates nothing, whether a certificate decides it, the last
+//! step's null rate starts it (Gauss–Newton) or it searches the cone, except where the search
+//! looks beside the zeros of `Q` (fewer lost directions than null coordinates, none of the
+//! searched points reaching the command).
 
 use nalgebra::{DMatrix, DVector, DVectorView};
 
@@ -116,9 +116,20 @@ impl ConeWork {
         }
     }
 
-    /// One for each number of lost directions a task of m rows on n joints can have (2 … m).
+    /// One for each number of lost directions a task of m rows on n joints can have (2 … m):
+    /// sized now for chains of up to 7 joints, whose steps allocate nothing; placeholders,
+    /// sized at their first use, for longer chains, whose general path allocates anyway (and
+    /// whose null spaces would make them large).
     pub(super) fn for_task(m: usize, n: usize) -> Vec<Self> {
-        (2..=m).map(|lost| Self::sized(m, n, lost)).collect()
+        (2..=m)
+            .map(|lost| {
+                if n <= 7 {
+                    Self::sized(m, n, lost)
+                } else {
+                    Self::default()
+                }
+            })
+            .collect()
     }
 
     /// Forgets the last step's null rate, so that the next step searches.
@@ -154,8 +165,8 @@ impl Servo {
         forms: impl FnOnce(&Self, &mut [DMatrix<f64>]) -> Result<f64>,
         out: &mut [f64],
     ) -> Result<ServoStatus> {
-        // Sized at construction for every number of lost directions (2 … m). A null rate of
-        // another number of lost directions starts nothing: it is forgotten.
+        // One for each number of lost directions (2 … m). A null rate of another number of
+        // lost directions starts nothing: it is forgotten.
         let slot = f.lost - 2;
         for (i, other) in self.cone_work.iter_mut().enumerate() {
             if i != slot {
@@ -163,7 +174,9 @@ impl Servo {
             }
         }
         let mut work = std::mem::take(&mut self.cone_work[slot]);
-        debug_assert_eq!(work.lost, f.lost);
+        if work.lost != f.lost {
+            work = ConeWork::sized(self.rows.len(), self.robot.dof(), f.lost);
+        }
         let status = self.cone_in(q, f, v, forms, &mut work, out);
         self.cone_work[slot] = work;
         status
